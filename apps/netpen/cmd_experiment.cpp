@@ -1,0 +1,8 @@
+// netpen experiment: not implemented yet; registers nothing until its module lands.
+#include "commands.hpp"
+
+namespace netpen::app {
+
+void register_experiment(CLI::App& /*app*/) {}
+
+}  // namespace netpen::app

@@ -1,0 +1,31 @@
+#pragma once
+// Each subcommand of `netpen` registers itself on the root CLI11 app. Subcommands stay thin:
+// parse options, load configs, call the library, report. Errors are thrown as exceptions and
+// reported once by main() with a non-zero exit.
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace netpen::app {
+
+// Thrown by a subcommand to exit with a specific status after printing `what()`.
+class CommandError : public std::runtime_error {
+ public:
+  explicit CommandError(const std::string& what, int exit_code = 1) : std::runtime_error(what), exit_code_(exit_code) {}
+  int exit_code() const { return exit_code_; }
+
+ private:
+  int exit_code_;
+};
+
+void register_plant(CLI::App& app);       // open-loop plant from thruster commands
+void register_render(CLI::App& app);      // render the simulated camera view
+void register_detect(CLI::App& app);      // AprilTag front end on images / video
+void register_survey(CLI::App& app);      // scripted mapping survey recording
+void register_map(CLI::App& app);         // build the tag map from a recording
+void register_plan(CLI::App& app);        // inspection path and reference
+void register_run(CLI::App& app);         // one closed-loop mission
+void register_experiment(CLI::App& app);  // paper reproduction experiments
+
+}  // namespace netpen::app

@@ -1,0 +1,3 @@
+netpen_add_library(control
+  SOURCES
+  DEPS netpen::model netpen::io)

@@ -1,0 +1,3 @@
+netpen_add_library(estimation
+  SOURCES
+  DEPS netpen::core netpen::io)

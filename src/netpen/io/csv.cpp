@@ -1,0 +1,88 @@
+#include "netpen/io/csv.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace netpen::io {
+
+CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header)
+    : path_(path), columns_(header.size()) {
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  for (std::size_t i = 0; i < header.size(); ++i) std::fprintf(file_, "%s%s", i ? "," : "", header[i].c_str());
+  std::fputc('\n', file_);
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvWriter::write_row(const std::vector<double>& values) {
+  if (values.size() != columns_) {
+    throw std::invalid_argument(path_.string() + ": row has " + std::to_string(values.size()) + " values, header has " +
+                                std::to_string(columns_));
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) std::fprintf(file_, "%s%.9g", i ? "," : "", values[i]);
+  std::fputc('\n', file_);
+}
+
+void CsvWriter::flush() { std::fflush(file_); }
+
+int CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+CsvTable read_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open: " + std::strerror(errno));
+  CsvTable t;
+  std::string line;
+  int line_no = 0;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    if (!s.empty() && s.back() == ',') out.emplace_back();
+    return out;
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (t.header.empty()) {
+      t.header = split(line);
+      continue;
+    }
+    const auto cells = split(line);
+    if (cells.size() != t.header.size()) {
+      throw std::runtime_error(path.string() + ":" + std::to_string(line_no) + ": expected " +
+                               std::to_string(t.header.size()) + " columns, found " + std::to_string(cells.size()));
+    }
+    std::vector<double> row;
+    row.reserve(cells.size());
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      if (cells[c].empty() || end == cells[c].c_str() || *end != '\0' || !std::isfinite(v)) {
+        throw std::runtime_error(path.string() + ":" + std::to_string(line_no) + ": column '" + t.header[c] +
+                                 "': not a finite number: '" + cells[c] + "'");
+      }
+      row.push_back(v);
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (t.header.empty()) throw std::runtime_error(path.string() + ": empty file, expected a header line");
+  return t;
+}
+
+}  // namespace netpen::io

@@ -1,0 +1,38 @@
+#pragma once
+// A small streaming CSV writer with a fixed header. Rows are flushed as they are written so that an
+// interrupted run still leaves a valid file up to its last complete row.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace netpen::io {
+
+class CsvWriter {
+ public:
+  CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  std::size_t columns() const { return columns_; }
+  // Throws std::invalid_argument if the row length differs from the header's.
+  void write_row(const std::vector<double>& values);
+  void flush();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::filesystem::path path_;
+  std::size_t columns_ = 0;
+};
+
+// Reads a numeric CSV with a header line. Throws std::runtime_error "file:line: what" on a
+// malformed row (wrong column count, a non-number).
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const;  // -1 if absent
+};
+CsvTable read_csv(const std::filesystem::path& path);
+
+}  // namespace netpen::io

@@ -1,0 +1,3 @@
+netpen_add_library(mapping
+  SOURCES
+  DEPS netpen::vision netpen::io Ceres::ceres)

@@ -1,0 +1,3 @@
+netpen_add_library(mission
+  SOURCES
+  DEPS netpen::sim netpen::mapping netpen::estimation netpen::planning netpen::control)

@@ -1,0 +1,3 @@
+netpen_add_library(model
+  SOURCES
+  DEPS netpen::core netpen::io)

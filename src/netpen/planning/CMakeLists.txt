@@ -1,0 +1,3 @@
+netpen_add_library(planning
+  SOURCES
+  DEPS netpen::core netpen::io PkgConfig::POLYCLIPPING)

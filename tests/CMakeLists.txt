@@ -1,0 +1,6 @@
+# One folder per module, mirroring src/netpen; each folder's CMakeLists registers its tests.
+foreach(dir core io model sim vision mapping estimation planning control mission integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,54 @@
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "netpen/io/atomic_file.hpp"
+#include "netpen/io/csv.hpp"
+
+namespace netpen::io {
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("netpen_test_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
+  const auto d = temp_dir("atomic");
+  write_file_atomic(d / "a.txt", "first");
+  write_file_atomic(d / "a.txt", "second");
+  EXPECT_EQ(read_file(d / "a.txt"), "second");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(d)) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(Csv, RoundTripAndMalformedRows) {
+  const auto d = temp_dir("csv");
+  {
+    CsvWriter w(d / "t.csv", {"t", "x"});
+    w.write_row({0.5, 1.25});
+    w.write_row({1.0, -3});
+    EXPECT_THROW(w.write_row({1.0}), std::invalid_argument);
+  }
+  const auto t = read_csv(d / "t.csv");
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.column("x"), 1);
+  EXPECT_DOUBLE_EQ(t.rows[1][1], -3.0);
+
+  std::ofstream(d / "bad.csv") << "a,b\n1,2\n3,nan\n";
+  try {
+    read_csv(d / "bad.csv");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3: column 'b'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace netpen::io

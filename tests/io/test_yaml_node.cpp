@@ -1,0 +1,82 @@
+#include <gtest/gtest.h>
+
+#include "netpen/io/yaml_node.hpp"
+
+namespace netpen::io {
+namespace {
+
+// Returns the ConfigError message thrown by f, or "" if none was thrown.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(YamlNode, ReadsValidValues) {
+  const auto n = YamlNode::parse_string("mass_kg: 11.5\nname: rov\nlist: [1, 2, 3]\nflag: true\n", "v.yaml");
+  EXPECT_DOUBLE_EQ(n.get_double("mass_kg", Range::positive()), 11.5);
+  EXPECT_EQ(n.get_string("name"), "rov");
+  EXPECT_EQ(n.get_vector3("list"), Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(n.get_bool("flag"));
+  EXPECT_DOUBLE_EQ(n.get_double("absent", 4.0, Range::any()), 4.0);
+  EXPECT_NO_THROW(n.expect_done());
+}
+
+TEST(YamlNode, UnknownKeyNamesFileLineAndKey) {
+  const auto n = YamlNode::parse_string("a: 1\nb:\n  c: 2\n  typo: 3\n", "cfg.yaml");
+  n.get_double("a");
+  const auto b = n.at("b");
+  b.get_double("c");
+  EXPECT_EQ(error_of([&] { b.expect_done(); }), "cfg.yaml:4: b.typo: unknown key");
+}
+
+TEST(YamlNode, MissingKey) {
+  const auto n = YamlNode::parse_string("a: 1\nb: 2\n", "cfg.yaml");
+  EXPECT_EQ(error_of([&] { n.get_double("mass_kg"); }), "cfg.yaml:1: mass_kg: missing required key");
+}
+
+TEST(YamlNode, NanAndInfRejected) {
+  const auto n = YamlNode::parse_string("x: .nan\ny: .inf\nz: [1, -.inf, 2]\n", "f.yaml");
+  EXPECT_EQ(error_of([&] { n.get_double("x"); }), "f.yaml:1: x: must be finite, found '.nan'");
+  EXPECT_EQ(error_of([&] { n.get_double("y"); }), "f.yaml:2: y: must be finite, found '.inf'");
+  EXPECT_EQ(error_of([&] { n.get_doubles("z"); }), "f.yaml:3: z[1]: must be finite, found '-.inf'");
+}
+
+TEST(YamlNode, OutOfRangeRejected) {
+  const auto n = YamlNode::parse_string("mass_kg: -3\nratio: 1.5\n", "f.yaml");
+  EXPECT_EQ(error_of([&] { n.get_double("mass_kg", Range::positive()); }), "f.yaml:1: mass_kg: must be > 0, found -3");
+  EXPECT_EQ(error_of([&] { n.get_double("ratio", Range::closed(0, 1)); }),
+            "f.yaml:2: ratio: must be in [0, 1], found 1.5");
+}
+
+TEST(YamlNode, WrongTypesRejected) {
+  const auto n = YamlNode::parse_string("x: abc\nv: [1, 2]\nm: 3\nb: maybe\nk: {a: 1}\n", "f.yaml");
+  EXPECT_EQ(error_of([&] { n.get_double("x"); }), "f.yaml:1: x: expected a number, found 'abc'");
+  EXPECT_EQ(error_of([&] { n.get_vector3("v"); }), "f.yaml:2: v: expected 3 numbers, found 2");
+  EXPECT_EQ(error_of([&] { n.at("m").expect_done(); }), "f.yaml:3: m: expected a map of keys");
+  EXPECT_EQ(error_of([&] { n.get_bool("b"); }), "f.yaml:4: b: expected true or false, found 'maybe'");
+  EXPECT_EQ(error_of([&] { n.get_double("k"); }), "f.yaml:5: k: expected a number");
+}
+
+TEST(YamlNode, EnumRejectsUnlistedValue) {
+  const auto n = YamlNode::parse_string("model: fisheye9\n", "f.yaml");
+  EXPECT_EQ(error_of([&] { n.get_enum("model", {"plumb_bob", "equidistant"}); }),
+            "f.yaml:1: model: must be one of {plumb_bob, equidistant}, found 'fisheye9'");
+}
+
+TEST(YamlNode, SyntaxErrorAndMissingFile) {
+  EXPECT_NE(error_of([] { YamlNode::parse_string("a: [1, 2\n", "bad.yaml"); }).find("bad.yaml:"), std::string::npos);
+  EXPECT_EQ(error_of([] { YamlNode::load_file("/nonexistent/x.yaml"); }), "/nonexistent/x.yaml: file not found");
+}
+
+TEST(YamlNode, RelativePathsResolveAgainstTheFile) {
+  const YamlNode n(YAML::Load("vehicle: ../vehicles/v.yaml\n"), "/cfg/scenarios/s.yaml", "");
+  EXPECT_EQ(n.get_path("vehicle"), std::filesystem::path("/cfg/scenarios/../vehicles/v.yaml"));
+}
+
+}  // namespace
+}  // namespace netpen::io

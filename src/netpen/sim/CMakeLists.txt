@@ -1,3 +1,11 @@
+# sim: truth plant, current, world, sensors. Never a dependency of an onboard module.
+set(NETPEN_SIM_SOURCES
+  # plant, world, current, disturbances, imu/depth/dvl sources go here
+)
+# The camera renderer's sources are listed in sensors/camera_sources.cmake, which sets
+# NETPEN_SIM_CAMERA_SOURCES (paths relative to this folder).
+set(NETPEN_SIM_CAMERA_SOURCES)
+include(${CMAKE_CURRENT_SOURCE_DIR}/sensors/camera_sources.cmake OPTIONAL)
 netpen_add_library(sim
-  SOURCES
+  SOURCES ${NETPEN_SIM_SOURCES} ${NETPEN_SIM_CAMERA_SOURCES}
   DEPS netpen::model netpen::vision netpen::io)

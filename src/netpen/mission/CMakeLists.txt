@@ -1,3 +1,6 @@
+# mission: the SIL runner (scheduler, wiring, metrics) and scenario loading. The top of the tree:
+# it is the only library that sees both the simulator and the onboard stack, and it keeps them
+# apart: onboard components receive only sensor messages.
 netpen_add_library(mission
-  SOURCES
+  SOURCES metrics.cpp
   DEPS netpen::sim netpen::mapping netpen::estimation netpen::planning netpen::control)

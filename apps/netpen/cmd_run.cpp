@@ -1,8 +1,62 @@
-// netpen run: not implemented yet; registers nothing until its module lands.
+// netpen run: one closed-loop mission in the SIL simulator.
+#include <cstdio>
+
 #include "commands.hpp"
+#include "netpen/control/load.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/scenario.hpp"
+#include "netpen/mission/sil_runner.hpp"
+#include "netpen/mission/survey.hpp"
+#include "run_support.hpp"
+#include "signals.hpp"
 
 namespace netpen::app {
 
-void register_run(CLI::App& /*app*/) {}
+void register_run(CLI::App& app) {
+  struct Opts {
+    std::string scenario;
+    std::string controller;
+    std::string map;
+    std::optional<std::uint64_t> seed;
+    std::optional<double> duration;
+    std::string out;
+    bool no_plots = false;
+    bool truth_state = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("run", "Run one closed-loop mission in the software-in-the-loop simulator.");
+  sub->add_option("--scenario", o->scenario, "scenario name (config/scenarios/NAME.yaml) or file")->required();
+  sub->add_option("--controller", o->controller, "nfc | pid | nfc-dob | stsmc | nfc-consistent | FILE (default: the scenario's)");
+  sub->add_option("--map", o->map,
+                  "tag map (poses.yaml) from `netpen map`; default: the scenario's map, else a survey and map are made "
+                  "first and saved in OUT/");
+  sub->add_option("--seed", o->seed, "random seed (default: the scenario's)");
+  sub->add_option("--duration", o->duration, "simulated time limit in s (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--out", o->out, "output folder (default: results/run-SCENARIO)");
+  sub->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
+  sub->add_flag("--truth-state", o->truth_state,
+                "evaluation only: feed the TRUE state to the mission and controller instead of the EKF estimate");
+  sub->callback([o] {
+    const mission::Scenario sc = mission::load_scenario(o->scenario);
+    const std::filesystem::path out =
+        o->out.empty() ? std::filesystem::path("results") / ("run-" + sc.name) : std::filesystem::path(o->out);
+    std::filesystem::create_directories(out);
+    const mapping::TagMap map = obtain_map(sc, o->map, out, o->seed);
+    mission::RunOptions ro;
+    if (!o->controller.empty()) ro.controller_path = control::resolve_controller(o->controller);
+    ro.seed = o->seed;
+    ro.duration_s = o->duration;
+    ro.out_dir = out;
+    ro.write_plots = !o->no_plots;
+    ro.truth_state_feedback = o->truth_state;
+    ro.stop_requested = install_interrupt_handler();
+    const mission::RunResult r = mission::run_mission(sc, map, ro);
+    print_run_summary(r.summary);
+    std::printf("outputs: %s/{summary.json,log.csv,truth.tum,estimate.tum,plots/}\n", out.c_str());
+    if (r.interrupted) throw CommandError("interrupted: partial results written to " + out.string(), 130);
+  });
+}
 
 }  // namespace netpen::app

@@ -1,1 +1,2 @@
 netpen_add_test(test_mission_metrics SOURCES test_metrics.cpp DEPS netpen::mission)
+netpen_add_test(test_mission_scenarios SOURCES test_scenarios.cpp DEPS netpen::mission)

@@ -1,3 +1,4 @@
+# estimation: the error-state EKF (IMU, depth, DVL, rig pose). Onboard: never depends on sim.
 netpen_add_library(estimation
-  SOURCES
+  SOURCES ekf.cpp ekf_params.cpp
   DEPS netpen::core netpen::io)

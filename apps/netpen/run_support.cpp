@@ -1,0 +1,66 @@
+#include "run_support.hpp"
+
+#include <cstdio>
+
+#include "commands.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/mapping/recording.hpp"
+#include "netpen/mission/survey.hpp"
+#include "signals.hpp"
+
+namespace netpen::app {
+
+mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesystem::path& survey_dir,
+                               const std::filesystem::path& map_path, std::optional<std::uint64_t> seed) {
+  mission::SurveyOptions so;
+  so.seed = seed;
+  so.stop_requested = install_interrupt_handler();
+  const mission::SurveyResult r = mission::run_survey(sc, so);
+  if (r.interrupted) throw CommandError("interrupted during the survey", 130);
+  mapping::write_recording(survey_dir, r.recording);
+  mapping::MapBuildReport report;
+  const mapping::TagMap map = mapping::MapBuilder(sc.map_builder).build(r.recording, &report);
+  mapping::save_tag_map(map, map_path);
+  std::fprintf(stderr, "survey: %.0f s, %zu frames; map: %zu tags, %d keyframes, reprojection RMS %.3f px -> %s\n",
+               r.sim_time_s, r.recording.frames.size(), map.tag_count(), report.keyframes, report.reprojection_rms_px,
+               map_path.c_str());
+  return map;
+}
+
+mapping::TagMap obtain_map(const mission::Scenario& sc, const std::string& map_arg, const std::filesystem::path& out,
+                           std::optional<std::uint64_t> seed) {
+  if (!map_arg.empty()) {
+    if (!std::filesystem::exists(map_arg)) {
+      throw CommandError(map_arg + ": tag map not found; build one with `netpen survey --scenario " + sc.name +
+                         " --out REC && netpen map REC --out " + map_arg + "`");
+    }
+    return mapping::load_tag_map(map_arg);
+  }
+  if (sc.map_path) {
+    if (!std::filesystem::exists(*sc.map_path)) throw CommandError(sc.map_path->string() + ": the scenario's tag map is missing");
+    return mapping::load_tag_map(*sc.map_path);
+  }
+  std::fprintf(stderr, "no --map given: flying the survey and building the tag map first (%s)\n",
+               (out / "map.yaml").c_str());
+  return survey_and_map(sc, out / "survey", out / "map.yaml", seed);
+}
+
+void print_run_summary(const nlohmann::json& s) {
+  std::printf("%s with %s (seed %llu, state from %s): %s after %.1f s%s\n", s["scenario"].get<std::string>().c_str(),
+              s["controller"].get<std::string>().c_str(), static_cast<unsigned long long>(s["seed"].get<std::uint64_t>()),
+              s["state_source"].get<std::string>().c_str(), s["fsm_final_state"].get<std::string>().c_str(),
+              s["sim_time_s"].get<double>(), s["interrupted"].get<bool>() ? " (interrupted)" : "");
+  std::printf("  MAE x %.4f m  z %.4f m  yaw %.4f rad   localization RMSE %.4f m / %.4f rad   min net distance %.3f m\n",
+              s["mae_x_m"].get<double>(), s["mae_z_m"].get<double>(), s["mae_yaw_rad"].get<double>(),
+              s["localization_rmse_m"].get<double>(), s["localization_yaw_rmse_rad"].get<double>(),
+              s["min_net_distance_m"].get<double>());
+  const auto& e = s["effort"];
+  std::printf("  effort: RMS thrust %.2f N, %.4f Wh, chatter %.3f /s, saturated %.1f %%   frames %lld (%lld with tags)\n",
+              e["rms_thrust_n"].get<double>(), e["energy_wh"].get<double>(), e["chatter_per_s"].get<double>(),
+              100.0 * e["thruster_saturation_fraction"].get<double>(), s["frames"].get<long long>(),
+              s["frames_with_detections"].get<long long>());
+  std::printf("  wall %.1f s, real-time factor %.1f\n", s["timing"]["wall_time_s"].get<double>(),
+              s["timing"]["realtime_factor"].get<double>());
+}
+
+}  // namespace netpen::app

@@ -1,0 +1,25 @@
+#pragma once
+// Helpers shared by `netpen run` and `netpen experiment`.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/scenario.hpp"
+
+namespace netpen::app {
+
+// The tag map for a run: the given file (a missing file is an error), else the scenario's map, else
+// a fresh survey + map build saved as out/survey/ and out/map.yaml (announced on stderr).
+mapping::TagMap obtain_map(const mission::Scenario& sc, const std::string& map_arg, const std::filesystem::path& out,
+                           std::optional<std::uint64_t> seed);
+
+// Surveys and maps: writes out/survey/ and map_path; prints a one-line report.
+mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesystem::path& survey_dir,
+                               const std::filesystem::path& map_path, std::optional<std::uint64_t> seed);
+
+void print_run_summary(const nlohmann::json& summary);
+
+}  // namespace netpen::app

@@ -1,0 +1,17 @@
+# netpen map-based localizer (mapping::Localizer), the documented default.
+# A scenario carries the same keys in its `localizer:` section. Every key is required.
+# Pixel values are in distorted (as-detected) pixels; docs/mapping.md explains each stage.
+localizer:
+  corner_sigma_px: 0.5        # 1-sigma corner noise of the detector; sets the covariance scale
+  robust_loss: huber          # none | huber | cauchy, on each corner residual (whitened by sigma)
+  loss_scale: 2.0             # in sigmas: residuals beyond 2 sigma grow linearly (huber)
+  max_hamming: 0              # detections with more corrected bits are dropped (counted invalid)
+  min_decision_margin: 0.0    # libapriltag decision margin below this: dropped
+  consensus_px: 20.0          # a tag supports a pose hypothesis if its corner RMS is below this
+  reject_px: 2.5              # after refinement, a tag with a larger corner RMS is rejected
+  prev_max_age_s: 0.5         # the previous estimate seeds and tie-breaks if at most this old
+  prev_max_rotation_deg: 15.0 # ...and only for hypotheses within this rotation of it
+  max_tilt_deg: 30.0          # hypotheses tilted more than this from the gravity hint are dropped
+  min_ambiguity_ratio: 3.0    # one tag, flip not decided by history or gravity: required IPPE error ratio, else no pose
+  max_iterations: 10          # Ceres iterations per frame
+  covariance_scale: 1.0       # multiplies the reported covariance (unmodelled errors, e.g. turbidity)

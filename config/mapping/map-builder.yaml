@@ -1,0 +1,41 @@
+# netpen map builder (mapping::MapBuilder, `netpen map`). Every key is required unless marked.
+# Frames: the map is NED (x north, y east, z down, origin at the water surface when depth priors
+# are on); the written poses.yaml is ENU. Pixel values are distorted (as-detected) pixels.
+map_builder:
+  tags:
+    default_size_m: 0.1           # black-square edge of every tag not listed below
+    sizes_m: {}                   # optional per-id sizes, e.g. {0: 0.16, 7: 0.08}
+  reference_tag:                  # the gauge: this tag is held at this pose (NED)
+    id: -1                        # -1: no reference tag, the first keyframe anchors the map instead
+    position_m: [0.0, 0.0, 0.0]
+    rpy_deg: [0.0, 0.0, 0.0]      # ZYX roll, pitch, yaw of R_map_tag
+  observations:
+    corner_sigma_px: 0.5          # 1-sigma corner noise
+    robust_loss: huber            # none | huber | cauchy
+    loss_scale: 2.0               # sigmas
+    max_hamming: 0
+    min_decision_margin: 0.0
+    min_tag_size_px: 12.0         # shortest tag edge in the image; smaller detections are unreliable
+    init_reject_px: 15.0          # pre-graph consistency gate against the initial estimate
+    reject_px: 3.0                # post-solve gate; survivors are solved again
+    max_tilt_deg: 30.0            # keyframe initialisation: pose hypotheses beyond this vs IMU gravity are dropped
+  keyframes:
+    min_translation_m: 0.05       # new keyframe after this much camera motion (through a common tag)
+    min_rotation_deg: 5.0         # ...or this much rotation
+    max_interval_s: 2.0           # ...or this long
+  depth_prior:
+    enabled: true
+    sigma_m: 0.01
+    sensor_in_rig_m: [0.0, 0.0, 0.0]  # depth sensor position in the rig (FRD)
+    max_gap_s: 0.2                # no prior if the nearest depth samples are further apart
+  gravity_prior:
+    enabled: true
+    sigma_deg: 1.0
+    window_s: 0.1                 # accelerometer samples averaged within +-window of the keyframe
+    max_deviation_m_s2: 0.3       # skip if |mean specific force| departs from g by more (accelerating)
+    gravity_m_s2: 9.81
+  solver:
+    optimize_extrinsics: false    # refine T_rig_camera of cameras 1..N-1 (camera 0 defines the rig)
+    compute_covariance: true      # tag covariance (ceres::Covariance) -> position/rotation_noise
+    max_iterations: 100
+    num_threads: 2

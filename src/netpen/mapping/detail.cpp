@@ -1,0 +1,335 @@
+#include "netpen/mapping/detail.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/covariance.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+namespace netpen::mapping::detail {
+
+bool corner_whitening(const vision::CameraModel& camera, const Eigen::Vector2d& ideal_px, double sigma_px,
+                      Eigen::Matrix2d* W) {
+  if (camera.intrinsics().model == vision::DistortionModel::kNone) {
+    *W = Eigen::Matrix2d::Identity() / sigma_px;
+    return true;
+  }
+  // Central differences on OpenCV's forward model; the lens map is smooth on this scale.
+  constexpr double h = 0.5;
+  Eigen::Matrix2d J;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector2d d = Eigen::Vector2d::Zero();
+    d[k] = h;
+    const Eigen::Vector2d a = camera.distort_px(ideal_px + d);
+    const Eigen::Vector2d b = camera.distort_px(ideal_px - d);
+    if (!a.allFinite() || !b.allFinite()) return false;
+    J.col(k) = (a - b) / (2.0 * h);
+  }
+  if (!(std::abs(J.determinant()) > 1e-6)) return false;
+  *W = J / sigma_px;
+  return true;
+}
+
+double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
+                      const std::array<Eigen::Vector2d, 4>& ideal_px) {
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Vector2d u;
+    if (!cam.project(T_cam_tag * tag_corner_in_tag(i, size_m), &u)) return std::numeric_limits<double>::infinity();
+    sum += (u - ideal_px[i]).squaredNorm();
+  }
+  return std::sqrt(sum / 4.0);
+}
+
+bool ippe_square(const Pinhole& cam, const std::array<Eigen::Vector2d, 4>& ideal_px, double size_m,
+                 TagPoseCandidates* out) {
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d p = tag_corner_in_tag(i, size_m);
+    obj.emplace_back(p.x(), p.y(), p.z());
+    if (!ideal_px[i].allFinite()) return false;
+    img.emplace_back(ideal_px[i].x(), ideal_px[i].y());
+  }
+  const cv::Matx33d K(cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+  std::vector<cv::Mat> rvecs, tvecs;
+  int n = 0;
+  try {
+    n = cv::solvePnPGeneric(obj, img, K, cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+  } catch (const cv::Exception&) {
+    return false;
+  }
+  if (n <= 0) return false;
+  out->count = 0;
+  for (int s = 0; s < n && s < 2; ++s) {
+    cv::Matx33d Rcv;
+    cv::Rodrigues(rvecs[s], Rcv);
+    Eigen::Matrix3d R;
+    cv::cv2eigen(Rcv, R);
+    Eigen::Vector3d t(tvecs[s].at<double>(0), tvecs[s].at<double>(1), tvecs[s].at<double>(2));
+    if (!R.allFinite() || !t.allFinite() || t.z() <= 0.0) continue;
+    const Pose3 T = make_pose(R, t);
+    out->T_cam_tag[out->count] = T;
+    out->rms_px[out->count] = corners_rms_px(cam, T, size_m, ideal_px);
+    ++out->count;
+  }
+  if (out->count == 0) return false;
+  if (out->count == 2 && out->rms_px[1] < out->rms_px[0]) {
+    std::swap(out->T_cam_tag[0], out->T_cam_tag[1]);
+    std::swap(out->rms_px[0], out->rms_px[1]);
+  }
+  out->ambiguity_ratio = out->count == 2 ? out->rms_px[1] / std::max(out->rms_px[0], 1e-9)
+                                         : std::numeric_limits<double>::infinity();
+  return true;
+}
+
+
+ceres::LossFunction* make_loss(RobustLossKind kind, double scale) {
+  switch (kind) {
+    case RobustLossKind::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustLossKind::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case RobustLossKind::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs) {
+  for (int i = 0; i < 4; ++i) {
+    if (!t.corners_px[i].allFinite() || !t.corners_undistorted_px[i].allFinite()) return false;
+  }
+  obs->ideal_px = t.corners_undistorted_px;
+  obs->id = t.id;
+  for (int i = 0; i < 4; ++i) {
+    if (!corner_whitening(camera, obs->ideal_px[i], sigma_px, &obs->W[i])) return false;
+  }
+  // A tag smaller than a few pixels, or with collapsed corners, gives no usable pose.
+  const Eigen::Vector2d d1 = obs->ideal_px[2] - obs->ideal_px[0];
+  const Eigen::Vector2d d2 = obs->ideal_px[3] - obs->ideal_px[1];
+  if (std::abs(d1.x() * d2.y() - d1.y() * d2.x()) < 4.0) return false;
+  return ippe_square(Pinhole::of(camera), obs->ideal_px, obs->size_m, &obs->cand);
+}
+
+double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig) {
+  const Eigen::Vector3d f = R_map_rig.transpose() * Eigen::Vector3d(0, 0, -1);
+  return std::acos(std::clamp(f.dot(up_rig.normalized()), -1.0, 1.0));
+}
+
+double rotation_distance_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(A.transpose() * B).angle();
+}
+
+namespace {
+
+// Whitened residuals of one observation at a rig pose, as the refinement sees them.
+RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam) {
+  RigCornersResidual r;
+  for (int i = 0; i < 4; ++i) r.p_map[i] = o.T_map_tag * tag_corner_in_tag(i, o.size_m);
+  r.u_meas = o.ideal_px;
+  r.W = o.W;
+  const Pose3 T_cam_rig = cam.T_rig_camera().inverse();
+  r.R_cam_rig = T_cam_rig.linear();
+  r.t_cam_rig = T_cam_rig.translation();
+  const Pinhole ph = Pinhole::of(cam);
+  r.fx = ph.fx;
+  r.fy = ph.fy;
+  r.cx = ph.cx;
+  r.cy = ph.cy;
+  return r;
+}
+
+// Distorted-pixel corner RMS of one residual functor at a pose; +inf if behind the camera.
+double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px) {
+  const auto q = to_qstore(T_map_rig.linear());
+  const Eigen::Vector3d p = T_map_rig.translation();
+  double res[8];
+  if (!r(q.data(), p.data(), res)) return std::numeric_limits<double>::infinity();
+  double s = 0;
+  for (double v : res) s += v * v;
+  return std::sqrt(s / 4.0) * sigma_px;
+}
+
+struct RefineOut {
+  bool ok = false;
+  Pose3 T = Pose3::Identity();
+  Matrix6d cov = Matrix6d::Identity();
+};
+
+RefineOut refine(const std::vector<RigCornersResidual>& res, const std::vector<bool>& use, const Pose3& T0,
+                 const RigSolveOptions& opt, bool covariance) {
+  RefineOut out;
+  auto q = to_qstore(T0.linear());
+  Eigen::Vector3d p = T0.translation();
+  ceres::Problem::Options popt;
+  popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  problem.AddParameterBlock(q.data(), 4, new RightQuaternionManifold);
+  problem.AddParameterBlock(p.data(), 3);
+  ceres::LossFunction* loss = make_loss(opt.loss, opt.loss_scale);
+  for (std::size_t i = 0; i < res.size(); ++i) {
+    if (!use[i]) continue;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3>(new RigCornersResidual(res[i])),
+                             loss, q.data(), p.data());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.max_iterations;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.num_threads = 1;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return out;
+  out.T = make_pose(from_qstore(q.data()), p);
+  if (!out.T.matrix().allFinite()) return out;
+  if (covariance) {
+    ceres::Covariance::Options copt;
+    copt.algorithm_type = ceres::DENSE_SVD;
+    copt.apply_loss_function = true;
+    ceres::Covariance cov(copt);
+    std::vector<std::pair<const double*, const double*>> blocks{{q.data(), q.data()}, {q.data(), p.data()},
+                                                                {p.data(), p.data()}};
+    if (!cov.Compute(blocks, &problem)) return out;
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qp, pp;
+    cov.GetCovarianceBlockInTangentSpace(q.data(), q.data(), qq.data());
+    cov.GetCovarianceBlockInTangentSpace(q.data(), p.data(), qp.data());
+    cov.GetCovarianceBlockInTangentSpace(p.data(), p.data(), pp.data());
+    out.cov.topLeftCorner<3, 3>() = qq;
+    out.cov.topRightCorner<3, 3>() = qp;
+    out.cov.bottomLeftCorner<3, 3>() = qp.transpose();
+    out.cov.bottomRightCorner<3, 3>() = pp;
+    if (!out.cov.allFinite()) return out;
+  }
+  out.ok = true;
+  return out;
+}
+
+}  // namespace
+
+RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<vision::CameraModel>& cameras,
+                              const RigSolveOptions& opt) {
+  RigSolveResult result;
+  const std::size_t n = obs.size();
+  result.used.assign(n, false);
+  if (n == 0) return result;
+
+  std::vector<RigCornersResidual> res;
+  res.reserve(n);
+  for (const auto& o : obs) res.push_back(make_rig_residual(o, cameras[static_cast<std::size_t>(o.camera)]));
+
+  struct Hyp {
+    Pose3 T;
+    int support = 0;
+    double err = 0.0;
+    double d_prev = 0.0;
+    double tilt = 0.0;
+  };
+  std::vector<Hyp> hyps;
+  auto add_hyp = [&](const Pose3& T) {
+    Hyp h{T};
+    h.tilt = tilt_rad(T.linear(), opt.up_rig);
+    if (h.tilt > opt.max_tilt_rad) return;
+    h.d_prev = opt.previous ? rotation_distance_rad(opt.previous->linear(), T.linear()) : 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double e = whitened_rms_px(res[j], T, opt.sigma_px);
+      if (e < opt.consensus_px) ++h.support;
+      h.err += std::pow(std::min(e, opt.consensus_px), 2);
+    }
+    hyps.push_back(h);
+  };
+  int single_candidates = 0;
+  for (const auto& o : obs) {
+    const Pose3 T_rig_cam = cameras[static_cast<std::size_t>(o.camera)].T_rig_camera();
+    for (int s = 0; s < o.cand.count; ++s) {
+      const std::size_t before = hyps.size();
+      add_hyp(o.T_map_tag * o.cand.T_cam_tag[s].inverse() * T_rig_cam.inverse());
+      single_candidates += static_cast<int>(hyps.size() - before);
+    }
+  }
+  if (opt.previous) add_hyp(*opt.previous);
+  if (hyps.empty()) return result;
+
+  // Most support first; then (previous recent) closest to it; then least tilt; then least error.
+  auto better = [&](const Hyp& a, const Hyp& b) {
+    if (a.support != b.support) return a.support > b.support;
+    if (opt.previous) {
+      const bool an = a.d_prev < opt.prev_max_rotation_rad, bn = b.d_prev < opt.prev_max_rotation_rad;
+      if (an != bn) return an;
+      if (an && std::abs(a.d_prev - b.d_prev) > 1e-3) return a.d_prev < b.d_prev;
+    }
+    if (std::abs(a.tilt - b.tilt) > 0.035) return a.tilt < b.tilt;  // 2 deg: below that, gravity cannot tell
+    return a.err < b.err;
+  };
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < hyps.size(); ++i) {
+    if (better(hyps[i], hyps[best])) best = i;
+  }
+  if (hyps[best].support == 0) return result;
+  if (n == 1) {
+    // Which rule made the choice between the tag's two IPPE solutions (hyps[0..1] when both passed
+    // the tilt gate); the previous estimate, when present, is hyps.back().
+    const double kDistinct = 0.087;  // 5 deg: closer solutions are the same answer for practical purposes
+    if (single_candidates < 2) {
+      result.flip = obs[0].cand.count == 2 ? FlipRule::kGravity : FlipRule::kError;
+    } else if (rotation_distance_rad(hyps[0].T.linear(), hyps[1].T.linear()) < kDistinct) {
+      result.flip = FlipRule::kError;
+    } else if (opt.previous && hyps[best].d_prev < opt.prev_max_rotation_rad &&
+               std::abs(hyps[0].d_prev - hyps[1].d_prev) > kDistinct) {
+      result.flip = FlipRule::kPrevious;
+    } else if (std::abs(hyps[0].tilt - hyps[1].tilt) > 0.035) {
+      result.flip = FlipRule::kGravity;
+    } else if (obs[0].cand.ambiguity_ratio >= opt.min_ambiguity_ratio) {
+      result.flip = FlipRule::kError;
+    } else {
+      result.flip = FlipRule::kAmbiguous;
+      return result;
+    }
+  }
+
+  std::vector<bool> use(n, false);
+  for (std::size_t j = 0; j < n; ++j) use[j] = whitened_rms_px(res[j], hyps[best].T, opt.sigma_px) < opt.consensus_px;
+  Pose3 T = hyps[best].T;
+  RefineOut r;
+  bool settled = false;
+  for (int round = 0; round < 3 && !settled; ++round) {
+    r = refine(res, use, T, opt, opt.compute_covariance);
+    if (!r.ok) return result;
+    T = r.T;
+    std::vector<bool> keep(n, false);
+    for (std::size_t j = 0; j < n; ++j) keep[j] = whitened_rms_px(res[j], T, opt.sigma_px) < opt.reject_px;
+    settled = keep == use;
+    use = keep;
+    if (std::none_of(use.begin(), use.end(), [](bool b) { return b; })) return result;
+  }
+  if (!settled) {
+    r = refine(res, use, T, opt, opt.compute_covariance);
+    if (!r.ok) return result;
+    T = r.T;
+  }
+  result.covariance = r.cov;
+  double sum = 0;
+  int count = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!use[j]) continue;
+    const double e = whitened_rms_px(res[j], T, opt.sigma_px);
+    sum += e * e * 4.0;
+    count += 4;
+  }
+  result.ok = true;
+  result.T_map_rig = T;
+  result.used = use;
+  result.used_count = count / 4;
+  result.rms_px = count ? std::sqrt(sum / count) : 0.0;
+  return result;
+}
+
+}  // namespace netpen::mapping::detail

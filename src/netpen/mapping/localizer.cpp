@@ -1,0 +1,137 @@
+#include "netpen/mapping/localizer.hpp"
+
+#include <stdexcept>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/detail.hpp"
+
+namespace netpen::mapping {
+
+LocalizerParams parse_localizer_params(const io::YamlNode& node) {
+  LocalizerParams p;
+  p.corner_sigma_px = node.get_double("corner_sigma_px", io::Range::positive());
+  const std::string loss = node.get_enum("robust_loss", {"none", "huber", "cauchy"});
+  p.loss = loss == "huber" ? RobustLoss::kHuber : loss == "cauchy" ? RobustLoss::kCauchy : RobustLoss::kNone;
+  p.loss_scale = node.get_double("loss_scale", io::Range::positive());
+  p.max_hamming = node.get_int("max_hamming", io::Range::closed(0, 10));
+  p.min_decision_margin = node.get_double("min_decision_margin", io::Range::non_negative());
+  p.consensus_px = node.get_double("consensus_px", io::Range::positive());
+  p.reject_px = node.get_double("reject_px", io::Range::positive());
+  p.prev_max_age_s = node.get_double("prev_max_age_s", io::Range::non_negative());
+  p.prev_max_rotation_deg = node.get_double("prev_max_rotation_deg", io::Range::closed(0, 180));
+  p.max_tilt_deg = node.get_double("max_tilt_deg", io::Range::closed(0, 180));
+  p.min_ambiguity_ratio = node.get_double("min_ambiguity_ratio", io::Range::closed(1, 1e6));
+  p.max_iterations = node.get_int("max_iterations", io::Range::closed(1, 1000));
+  p.covariance_scale = node.get_double("covariance_scale", io::Range::positive());
+  node.expect_done();
+  return p;
+}
+
+LocalizerParams load_localizer_params(const std::string& path) {
+  const io::YamlNode root = io::YamlNode::load_file(path);
+  const LocalizerParams p = parse_localizer_params(root.at("localizer"));
+  root.expect_done();
+  return p;
+}
+
+Localizer::Localizer(const TagMap& map, std::vector<vision::CameraModel> cameras, LocalizerParams params)
+    : map_(map), cameras_(std::move(cameras)), params_(params) {
+  map_.validate();
+  if (cameras_.empty()) throw std::invalid_argument("Localizer: at least one camera is required");
+  if (!(params_.corner_sigma_px > 0) || !(params_.loss_scale > 0) || !(params_.consensus_px > 0) ||
+      !(params_.reject_px > 0) || params_.max_iterations < 1 || !(params_.covariance_scale > 0)) {
+    throw std::invalid_argument("Localizer: invalid parameters");
+  }
+}
+
+void Localizer::set_gravity_hint(const Eigen::Vector3d& f) {
+  // A bad IMU value must not poison the flip decision: keep the last good hint.
+  if (f.allFinite() && f.norm() > 1.0) up_rig_ = f.normalized();
+}
+
+void Localizer::reset() { last_.reset(); }
+
+std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& frame) {
+  ++stats_.frames;
+  if (frame.camera_index < 0 || frame.camera_index >= static_cast<int>(cameras_.size())) {
+    stats_.observations_invalid += static_cast<long>(frame.tags.size());
+    ++stats_.frames_failed;
+    return std::nullopt;
+  }
+  const vision::CameraModel& cam = cameras_[static_cast<std::size_t>(frame.camera_index)];
+  std::vector<detail::RigObs> obs;
+  obs.reserve(frame.tags.size());
+  for (const TagObservation& t : frame.tags) {
+    if (t.hamming > params_.max_hamming || !(t.decision_margin >= params_.min_decision_margin)) {
+      ++stats_.observations_invalid;
+      continue;
+    }
+    const MapTag* mt = map_.find(t.id);
+    if (!mt) {
+      ++stats_.tags_unknown;
+      continue;
+    }
+    detail::RigObs o;
+    o.camera = frame.camera_index;
+    o.T_map_tag = mt->T_map_tag;
+    o.size_m = mt->size_m;
+    if (!detail::prepare_rig_obs(cam, t, params_.corner_sigma_px, &o)) {
+      ++stats_.observations_invalid;
+      continue;
+    }
+    obs.push_back(o);
+  }
+  if (obs.empty()) {
+    ++stats_.frames_without_known_tags;
+    return std::nullopt;
+  }
+  detail::RigSolveOptions opt;
+  opt.loss = static_cast<detail::RobustLossKind>(params_.loss);
+  opt.loss_scale = params_.loss_scale;
+  opt.sigma_px = params_.corner_sigma_px;
+  opt.consensus_px = params_.consensus_px;
+  opt.reject_px = params_.reject_px;
+  opt.max_iterations = params_.max_iterations;
+  opt.prev_max_rotation_rad = deg_to_rad(params_.prev_max_rotation_deg);
+  opt.max_tilt_rad = deg_to_rad(params_.max_tilt_deg);
+  opt.up_rig = up_rig_;
+  opt.min_ambiguity_ratio = params_.min_ambiguity_ratio;
+  if (last_ && frame.capture_stamp >= last_->capture_stamp &&
+      to_seconds(frame.capture_stamp - last_->capture_stamp) <= params_.prev_max_age_s) {
+    opt.previous = last_->T_map_rig;
+  }
+  const detail::RigSolveResult r = detail::solve_rig_pose(obs, cameras_, opt);
+  if (obs.size() == 1) ++stats_.single_tag_frames;
+  if (r.flip == detail::FlipRule::kAmbiguous) {
+    ++stats_.frames_ambiguous;
+    return std::nullopt;
+  }
+  if (!r.ok) {
+    ++stats_.frames_failed;
+    stats_.tags_rejected += static_cast<long>(obs.size());
+    return std::nullopt;
+  }
+  switch (r.flip) {
+    case detail::FlipRule::kPrevious: ++stats_.flips_by_previous; break;
+    case detail::FlipRule::kGravity: ++stats_.flips_by_gravity; break;
+    case detail::FlipRule::kError: ++stats_.flips_by_error; break;
+    case detail::FlipRule::kNotSingle:
+    case detail::FlipRule::kAmbiguous:
+      break;
+  }
+  stats_.tags_used += r.used_count;
+  stats_.tags_rejected += static_cast<long>(obs.size()) - r.used_count;
+  ++stats_.frames_localized;
+  RigPoseMeasurement m;
+  m.capture_stamp = frame.capture_stamp;
+  m.delivery_stamp = frame.delivery_stamp;
+  m.T_map_rig = r.T_map_rig;
+  m.covariance = r.covariance * params_.covariance_scale;
+  m.tags_used = r.used_count;
+  m.reprojection_rms_px = r.rms_px;
+  last_ = m;
+  return m;
+}
+
+}  // namespace netpen::mapping

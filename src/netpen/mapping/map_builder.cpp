@@ -1,0 +1,769 @@
+#include "netpen/mapping/map_builder.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <stdexcept>
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/covariance.h>
+#include <ceres/ordered_groups.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/detail.hpp"
+
+namespace netpen::mapping {
+
+// ---- parameters ----------------------------------------------------------------------------------
+
+MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
+  MapBuilderParams p;
+  const io::YamlNode tags = node.at("tags");
+  p.default_tag_size_m = tags.get_double("default_size_m", io::Range::positive());
+  if (auto sizes = tags.find("sizes_m")) {
+    // A map id -> size; YAML keys are the ids.
+    if (!sizes->is_map()) sizes->fail("expected a map {id: size_m}");
+    for (const std::string& k : sizes->keys()) {
+      int id = -1;
+      try {
+        std::size_t used = 0;
+        id = std::stoi(k, &used);
+        if (used != k.size() || id < 0) throw std::invalid_argument(k);
+      } catch (const std::exception&) {
+        sizes->fail(k, "tag id must be a non-negative integer");
+      }
+      p.tag_sizes_m.emplace_back(id, sizes->get_double(k, io::Range::positive()));
+    }
+    sizes->expect_done();
+  }
+  tags.expect_done();
+
+  const io::YamlNode ref = node.at("reference_tag");
+  p.reference_tag_id = ref.get_int("id", io::Range::closed(-1, 1e9));
+  const Eigen::Vector3d pos = ref.get_vector3("position_m");
+  const Eigen::Vector3d rpy = ref.get_vector3("rpy_deg", io::Range::closed(-360, 360));
+  p.T_map_reference_tag =
+      make_pose(rotation_from_rpy(deg_to_rad(rpy.x()), deg_to_rad(rpy.y()), deg_to_rad(rpy.z())), pos);
+  ref.expect_done();
+
+  const io::YamlNode obs = node.at("observations");
+  p.corner_sigma_px = obs.get_double("corner_sigma_px", io::Range::positive());
+  const std::string loss = obs.get_enum("robust_loss", {"none", "huber", "cauchy"});
+  p.loss = loss == "huber" ? RobustLoss::kHuber : loss == "cauchy" ? RobustLoss::kCauchy : RobustLoss::kNone;
+  p.loss_scale = obs.get_double("loss_scale", io::Range::positive());
+  p.max_hamming = obs.get_int("max_hamming", io::Range::closed(0, 10));
+  p.min_decision_margin = obs.get_double("min_decision_margin", io::Range::non_negative());
+  p.min_tag_size_px = obs.get_double("min_tag_size_px", io::Range::non_negative());
+  p.init_reject_px = obs.get_double("init_reject_px", io::Range::positive());
+  p.reject_px = obs.get_double("reject_px", io::Range::positive());
+  p.max_tilt_deg = obs.get_double("max_tilt_deg", io::Range::closed(0, 180));
+  obs.expect_done();
+
+  const io::YamlNode kf = node.at("keyframes");
+  p.min_translation_m = kf.get_double("min_translation_m", io::Range::non_negative());
+  p.min_rotation_deg = kf.get_double("min_rotation_deg", io::Range::non_negative());
+  p.max_interval_s = kf.get_double("max_interval_s", io::Range::positive());
+  kf.expect_done();
+
+  const io::YamlNode depth = node.at("depth_prior");
+  p.use_depth_prior = depth.get_bool("enabled");
+  p.depth_sigma_m = depth.get_double("sigma_m", io::Range::positive());
+  p.depth_sensor_in_rig_m = depth.get_vector3("sensor_in_rig_m");
+  p.depth_max_gap_s = depth.get_double("max_gap_s", io::Range::positive());
+  depth.expect_done();
+
+  const io::YamlNode grav = node.at("gravity_prior");
+  p.use_gravity_prior = grav.get_bool("enabled");
+  p.gravity_sigma_deg = grav.get_double("sigma_deg", io::Range::positive());
+  p.gravity_window_s = grav.get_double("window_s", io::Range::positive());
+  p.gravity_max_deviation_m_s2 = grav.get_double("max_deviation_m_s2", io::Range::positive());
+  p.gravity_m_s2 = grav.get_double("gravity_m_s2", io::Range::closed(9.7, 9.9));
+  grav.expect_done();
+
+  const io::YamlNode solver = node.at("solver");
+  p.optimize_extrinsics = solver.get_bool("optimize_extrinsics");
+  p.compute_covariance = solver.get_bool("compute_covariance");
+  p.max_iterations = solver.get_int("max_iterations", io::Range::closed(1, 10000));
+  p.num_threads = solver.get_int("num_threads", io::Range::closed(1, 64));
+  solver.expect_done();
+  node.expect_done();
+  return p;
+}
+
+MapBuilderParams load_map_builder_params(const std::string& path) {
+  const io::YamlNode root = io::YamlNode::load_file(path);
+  const MapBuilderParams p = parse_map_builder_params(root.at("map_builder"));
+  root.expect_done();
+  return p;
+}
+
+MapBuilder::MapBuilder(MapBuilderParams params) : params_(std::move(params)) {
+  if (!(params_.default_tag_size_m > 0) || !(params_.corner_sigma_px > 0) || !(params_.loss_scale > 0) ||
+      !(params_.reject_px > 0) || !(params_.init_reject_px > 0) || params_.max_iterations < 1 ||
+      params_.num_threads < 1 || !params_.T_map_reference_tag.matrix().allFinite()) {
+    throw std::invalid_argument("MapBuilder: invalid parameters");
+  }
+  for (const auto& [id, s] : params_.tag_sizes_m) {
+    if (!(s > 0)) throw std::invalid_argument("MapBuilder: tag " + std::to_string(id) + ": size must be > 0");
+  }
+}
+
+// ---- building --------------------------------------------------------------------------------------
+
+namespace {
+
+struct Obs {
+  int epoch = -1;
+  detail::RigObs ro;  // ro.T_map_tag unused here
+  double quality = 0.0;
+  bool keep = true;
+};
+
+struct Epoch {
+  Time stamp = 0;
+  std::vector<int> obs;
+  bool keyframe = false;
+  bool known = false;
+  std::array<double, 7> x{0, 0, 0, 1, 0, 0, 0};  // T_map_rig: q (x,y,z,w), p
+  std::optional<Eigen::Vector3d> up_rig;  // unit specific force
+  std::optional<double> depth_m;
+};
+
+struct TagVar {
+  bool known = false;
+  double size_m = 0.0;
+  std::array<double, 4> q{0, 0, 0, 1};
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  std::vector<int> obs;  // keyframe observations
+  int seen = 0;
+};
+
+Pose3 pose_of(const std::array<double, 4>& q, const Eigen::Vector3d& p) { return make_pose(detail::from_qstore(q.data()), p); }
+Pose3 pose_of(const std::array<double, 7>& x) {
+  return make_pose(detail::from_qstore(x.data()), Eigen::Vector3d(x[4], x[5], x[6]));
+}
+
+double min_edge_px(const std::array<Eigen::Vector2d, 4>& c) {
+  double m = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i) m = std::min(m, (c[(i + 1) % 4] - c[i]).norm());
+  return m;
+}
+
+std::optional<double> interpolate_depth(const std::vector<DepthSample>& d, Time t, double max_gap_s) {
+  if (d.empty()) return std::nullopt;
+  const auto it = std::lower_bound(d.begin(), d.end(), t, [](const DepthSample& s, Time x) { return s.stamp < x; });
+  const Time gap = from_seconds(max_gap_s);
+  if (it != d.end() && it->stamp == t) return it->depth_m;
+  if (it == d.begin() || it == d.end()) {
+    const DepthSample& s = it == d.end() ? d.back() : *it;
+    if (std::llabs(s.stamp - t) <= gap / 2) return s.depth_m;
+    return std::nullopt;
+  }
+  const DepthSample& a = *(it - 1);
+  const DepthSample& b = *it;
+  if (b.stamp - a.stamp > gap) return std::nullopt;
+  const double w = static_cast<double>(t - a.stamp) / static_cast<double>(b.stamp - a.stamp);
+  return (1 - w) * a.depth_m + w * b.depth_m;
+}
+
+std::optional<Eigen::Vector3d> gravity_direction(const std::vector<ImuSample>& imu, Time t, const MapBuilderParams& p) {
+  const Time w = from_seconds(p.gravity_window_s);
+  auto it = std::lower_bound(imu.begin(), imu.end(), t - w, [](const ImuSample& s, Time x) { return s.stamp < x; });
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (; it != imu.end() && it->stamp <= t + w; ++it) {
+    if (!it->accel_m_s2.allFinite()) continue;
+    sum += it->accel_m_s2;
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  const Eigen::Vector3d f = sum / n;
+  if (std::abs(f.norm() - p.gravity_m_s2) > p.gravity_max_deviation_m_s2) return std::nullopt;
+  return f.normalized();
+}
+
+// Orientation with the given "up" specific-force direction in the rig and zero yaw.
+Eigen::Matrix3d level_from_up(const std::optional<Eigen::Vector3d>& up) {
+  if (!up) return Eigen::Matrix3d::Identity();
+  // f_rig = R^T (0,0,-1): roll = atan2(-f_y, -f_z), pitch = asin(f_x) for ZYX Euler.
+  const Eigen::Vector3d f = *up;
+  const double roll = std::atan2(-f.y(), -f.z());
+  const double pitch = std::asin(std::clamp(f.x(), -1.0, 1.0));
+  return rotation_from_rpy(roll, pitch, 0.0);
+}
+
+}  // namespace
+
+TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out) const {
+  const MapBuilderParams& P = params_;
+  MapBuildReport report;
+  if (rec.cameras.empty()) throw std::runtime_error("map builder: the recording has no cameras");
+  const std::size_t ncam = rec.cameras.size();
+  std::map<int, double> sizes(P.tag_sizes_m.begin(), P.tag_sizes_m.end());
+  auto size_of = [&](int id) {
+    const auto it = sizes.find(id);
+    return it == sizes.end() ? P.default_tag_size_m : it->second;
+  };
+
+  // 1-2. Epochs and gated observations.
+  std::vector<std::size_t> order(rec.frames.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return rec.frames[a].capture_stamp < rec.frames[b].capture_stamp; });
+  std::vector<Epoch> epochs;
+  std::vector<Obs> obs;
+  std::map<int, TagVar> tags;
+  report.frames = static_cast<int>(rec.frames.size());
+  for (std::size_t fi : order) {
+    const DetectionFrame& f = rec.frames[fi];
+    if (epochs.empty() || epochs.back().stamp != f.capture_stamp) {
+      epochs.emplace_back();
+      epochs.back().stamp = f.capture_stamp;
+    }
+    const int e = static_cast<int>(epochs.size()) - 1;
+    for (const TagObservation& t : f.tags) {
+      ++report.observations;
+      if (f.camera_index < 0 || f.camera_index >= static_cast<int>(ncam) || t.id < 0 || t.hamming > P.max_hamming ||
+          !(t.decision_margin >= P.min_decision_margin)) {
+        ++report.observations_invalid;
+        continue;
+      }
+      Obs o;
+      o.epoch = e;
+      o.ro.camera = f.camera_index;
+      o.ro.size_m = size_of(t.id);
+      const vision::CameraModel& cam = rec.cameras[static_cast<std::size_t>(f.camera_index)];
+      if (!detail::prepare_rig_obs(cam, t, P.corner_sigma_px, &o.ro)) {
+        ++report.observations_invalid;
+        continue;
+      }
+      const double edge = min_edge_px(o.ro.ideal_px);
+      if (edge < P.min_tag_size_px) {
+        ++report.observations_invalid;
+        continue;
+      }
+      o.quality = edge * std::min(o.ro.cand.ambiguity_ratio, 10.0);
+      epochs[static_cast<std::size_t>(e)].obs.push_back(static_cast<int>(obs.size()));
+      ++tags[t.id].seen;
+      obs.push_back(o);
+    }
+  }
+  // Drop epochs without usable observations.
+  {
+    std::vector<Epoch> kept;
+    std::vector<int> remap(epochs.size(), -1);
+    for (std::size_t e = 0; e < epochs.size(); ++e) {
+      if (epochs[e].obs.empty()) continue;
+      remap[e] = static_cast<int>(kept.size());
+      kept.push_back(std::move(epochs[e]));
+    }
+    for (auto& o : obs) o.epoch = remap[static_cast<std::size_t>(o.epoch)];
+    epochs = std::move(kept);
+  }
+  report.epochs = static_cast<int>(epochs.size());
+  if (epochs.empty()) throw std::runtime_error("map builder: the recording has no usable tag observations");
+  if (P.reference_tag_id >= 0 && !tags.count(P.reference_tag_id)) {
+    throw std::runtime_error("map builder: reference tag " + std::to_string(P.reference_tag_id) +
+                             " is never observed in the recording");
+  }
+
+  // 3. Keyframes.
+  {
+    std::set<int> seen;
+    std::set<std::pair<int, int>> pairs;
+    int last = -1;
+    for (std::size_t e = 0; e < epochs.size(); ++e) {
+      Epoch& ep = epochs[e];
+      std::vector<int> ids;
+      for (int oi : ep.obs) ids.push_back(obs[static_cast<std::size_t>(oi)].ro.id);
+      std::sort(ids.begin(), ids.end());
+      bool kf = last < 0;
+      for (int id : ids) kf = kf || !seen.count(id);
+      for (std::size_t a = 0; a < ids.size() && !kf; ++a) {
+        for (std::size_t b = a + 1; b < ids.size() && !kf; ++b) kf = !pairs.count({ids[a], ids[b]});
+      }
+      if (!kf && to_seconds(ep.stamp - epochs[static_cast<std::size_t>(last)].stamp) > P.max_interval_s) kf = true;
+      if (!kf) {
+        // Motion through a tag seen by the same camera in both: T_kf_e = T_cam_tag(kf) * T_cam_tag(e)^-1.
+        bool common = false;
+        for (int oi : ep.obs) {
+          const Obs& o = obs[static_cast<std::size_t>(oi)];
+          for (int oj : epochs[static_cast<std::size_t>(last)].obs) {
+            const Obs& k = obs[static_cast<std::size_t>(oj)];
+            if (k.ro.id != o.ro.id || k.ro.camera != o.ro.camera) continue;
+            common = true;
+            const Pose3 d = k.ro.cand.T_cam_tag[0] * o.ro.cand.T_cam_tag[0].inverse();
+            if (d.translation().norm() > P.min_translation_m ||
+                Eigen::AngleAxisd(d.linear()).angle() > deg_to_rad(P.min_rotation_deg)) {
+              kf = true;
+            }
+            break;
+          }
+          if (common) break;
+        }
+        if (!common) kf = true;
+      }
+      if (!kf) continue;
+      ep.keyframe = true;
+      last = static_cast<int>(e);
+      for (std::size_t a = 0; a < ids.size(); ++a) {
+        seen.insert(ids[a]);
+        for (std::size_t b = a + 1; b < ids.size(); ++b) pairs.insert({ids[a], ids[b]});
+      }
+    }
+  }
+  std::vector<int> kfs;
+  for (std::size_t e = 0; e < epochs.size(); ++e) {
+    if (!epochs[e].keyframe) continue;
+    kfs.push_back(static_cast<int>(e));
+    Epoch& ep = epochs[e];
+    ep.up_rig = gravity_direction(rec.imu, ep.stamp, P);
+    if (P.use_depth_prior) ep.depth_m = interpolate_depth(rec.depth, ep.stamp, P.depth_max_gap_s);
+    for (int oi : ep.obs) {
+      const Obs& o = obs[static_cast<std::size_t>(oi)];
+      auto& tv = tags[o.ro.id];
+      tv.size_m = o.ro.size_m;
+      tv.obs.push_back(oi);
+    }
+  }
+  report.keyframes = static_cast<int>(kfs.size());
+
+  std::vector<Pose3> T_rig_cam(ncam), T_cam_rig(ncam);
+  for (std::size_t c = 0; c < ncam; ++c) {
+    T_rig_cam[c] = rec.cameras[c].T_rig_camera();
+    T_cam_rig[c] = T_rig_cam[c].inverse();
+  }
+  auto obs_rms = [&](const Obs& o, const Pose3& T_map_rig, const Pose3& T_map_tag) {
+    detail::RigObs ro = o.ro;
+    ro.T_map_tag = T_map_tag;
+    const Pose3 T_cam_tag = T_cam_rig[static_cast<std::size_t>(o.ro.camera)] * T_map_rig.inverse() * T_map_tag;
+    return detail::corners_rms_px(detail::Pinhole::of(rec.cameras[static_cast<std::size_t>(o.ro.camera)]), T_cam_tag,
+                                  o.ro.size_m, o.ro.ideal_px);
+  };
+
+  // 4. Initialisation, best observations first.
+  using Edge = std::pair<double, int>;  // quality, observation
+  std::priority_queue<Edge> pq;
+  auto push_epoch = [&](int e) {
+    for (int oi : epochs[static_cast<std::size_t>(e)].obs) {
+      if (!tags[obs[static_cast<std::size_t>(oi)].ro.id].known) pq.push({obs[static_cast<std::size_t>(oi)].quality, oi});
+    }
+  };
+  auto push_tag = [&](int id) {
+    for (int oi : tags[id].obs) {
+      if (!epochs[static_cast<std::size_t>(obs[static_cast<std::size_t>(oi)].epoch)].known) {
+        pq.push({obs[static_cast<std::size_t>(oi)].quality, oi});
+      }
+    }
+  };
+  auto set_tag = [&](int id, const Pose3& T) {
+    TagVar& tv = tags[id];
+    tv.known = true;
+    tv.q = detail::to_qstore(T.linear());
+    tv.p = T.translation();
+  };
+  auto set_epoch = [&](int e, const Pose3& T) {
+    Epoch& ep = epochs[static_cast<std::size_t>(e)];
+    ep.known = true;
+    const auto q = detail::to_qstore(T.linear());
+    std::copy(q.begin(), q.end(), ep.x.begin());
+    for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = T.translation()[i];
+    ++report.keyframes_initialized;
+  };
+  int anchor_epoch = -1;
+  if (P.reference_tag_id >= 0) {
+    set_tag(P.reference_tag_id, P.T_map_reference_tag);
+    push_tag(P.reference_tag_id);
+  } else {
+    anchor_epoch = kfs.front();
+    const Epoch& ep = epochs[static_cast<std::size_t>(anchor_epoch)];
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
+    const Eigen::Matrix3d R0 = level_from_up(P.use_gravity_prior ? ep.up_rig : std::nullopt);
+    if (ep.depth_m) p0.z() = *ep.depth_m - (R0 * P.depth_sensor_in_rig_m).z();
+    set_epoch(anchor_epoch, make_pose(R0, p0));
+    push_epoch(anchor_epoch);
+  }
+  // Looser than any plausible depth-sensor error plus the initial pose error, tighter than the
+  // distance between tag rows.
+  constexpr double kInitMaxDepthError_m = 0.1;
+  detail::RigSolveOptions ropt;
+  ropt.loss = static_cast<detail::RobustLossKind>(P.loss);
+  ropt.loss_scale = P.loss_scale;
+  ropt.sigma_px = P.corner_sigma_px;
+  ropt.consensus_px = P.init_reject_px * 2.0;
+  ropt.reject_px = P.init_reject_px;
+  ropt.max_iterations = 10;
+  ropt.compute_covariance = false;
+  while (!pq.empty()) {
+    const int oi = pq.top().second;
+    pq.pop();
+    const Obs& o = obs[static_cast<std::size_t>(oi)];
+    Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+    TagVar& tv = tags[o.ro.id];
+    if (ep.known == tv.known) continue;
+    if (ep.known) {
+      // Place the tag; of its two IPPE solutions take the one that best explains every observation
+      // of this tag from keyframes already placed (the planar flip, decided by more views).
+      const Pose3 T_map_cam = pose_of(ep.x) * T_rig_cam[static_cast<std::size_t>(o.ro.camera)];
+      int best = 0;
+      double best_err = std::numeric_limits<double>::infinity();
+      for (int s = 0; s < o.ro.cand.count; ++s) {
+        const Pose3 T = T_map_cam * o.ro.cand.T_cam_tag[s];
+        double err = 0;
+        for (int oj : tv.obs) {
+          const Obs& k = obs[static_cast<std::size_t>(oj)];
+          const Epoch& ek = epochs[static_cast<std::size_t>(k.epoch)];
+          if (!ek.known) continue;
+          err += std::min(obs_rms(k, pose_of(ek.x), T), P.init_reject_px * 4.0);
+        }
+        if (err < best_err) best_err = err, best = s;
+      }
+      set_tag(o.ro.id, T_map_cam * o.ro.cand.T_cam_tag[best]);
+      push_tag(o.ro.id);
+    } else {
+      // Place the keyframe from every placed tag it sees, robustly, with IMU gravity for flips.
+      std::vector<detail::RigObs> ros;
+      for (int oj : ep.obs) {
+        const Obs& k = obs[static_cast<std::size_t>(oj)];
+        const TagVar& tk = tags[k.ro.id];
+        if (!tk.known) continue;
+        detail::RigObs r = k.ro;
+        r.T_map_tag = pose_of(tk.q, tk.p);
+        ros.push_back(r);
+      }
+      ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
+      ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
+      if (!r.ok) continue;  // retried when another of its tags is placed
+      // The depth sensor vetoes a placement far from its reading (a misread id seen alone).
+      if (ep.depth_m && std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+                                 *ep.depth_m) > kInitMaxDepthError_m) {
+        continue;
+      }
+      set_epoch(o.epoch, r.T_map_rig);
+      push_epoch(o.epoch);
+    }
+  }
+
+  // 4b. Re-placement by consensus, twice: each tag from whichever of its observations (either IPPE
+  // solution) the most placed keyframes agree with, then each keyframe again from the updated tags.
+  // This undoes an early placement from a misread id or a wrong flip before the gate below.
+  auto place_tag_by_consensus = [&](int id) {
+    TagVar& tv = tags[id];
+    if (!tv.known || id == P.reference_tag_id) return;
+    std::vector<Pose3> cands;
+    for (int oi : tv.obs) {
+      const Obs& o = obs[static_cast<std::size_t>(oi)];
+      const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+      if (!ep.known) continue;
+      const Pose3 T_map_cam = pose_of(ep.x) * T_rig_cam[static_cast<std::size_t>(o.ro.camera)];
+      for (int s2 = 0; s2 < o.ro.cand.count; ++s2) cands.push_back(T_map_cam * o.ro.cand.T_cam_tag[s2]);
+    }
+    int best_support = -1;
+    double best_err = 0;
+    Pose3 best = pose_of(tv.q, tv.p);
+    cands.push_back(best);
+    for (const Pose3& T : cands) {
+      int support = 0;
+      double err = 0;
+      for (int oi : tv.obs) {
+        const Obs& o = obs[static_cast<std::size_t>(oi)];
+        const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+        if (!ep.known) continue;
+        const double e = obs_rms(o, pose_of(ep.x), T);
+        if (e < P.init_reject_px) ++support;
+        err += std::min(e, P.init_reject_px);
+      }
+      if (support > best_support || (support == best_support && err < best_err)) {
+        best_support = support;
+        best_err = err;
+        best = T;
+      }
+    }
+    set_tag(id, best);
+  };
+  for (int pass = 0; pass < 3; ++pass) {
+    for (auto& [id, tv] : tags) place_tag_by_consensus(id);
+    for (int e : kfs) {
+      Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      if (!ep.known || e == anchor_epoch) continue;
+      std::vector<detail::RigObs> ros;
+      for (int oj : ep.obs) {
+        const Obs& k = obs[static_cast<std::size_t>(oj)];
+        const TagVar& tk = tags[k.ro.id];
+        if (!tk.known) continue;
+        detail::RigObs r = k.ro;
+        r.T_map_tag = pose_of(tk.q, tk.p);
+        ros.push_back(r);
+      }
+      ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
+      ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+      ropt.previous = pose_of(ep.x);
+      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
+      ropt.previous.reset();
+      const bool depth_ok =
+          !ep.depth_m || std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+                                  *ep.depth_m) < kInitMaxDepthError_m;
+      if (r.ok && depth_ok) {
+        const auto q = detail::to_qstore(r.T_map_rig.linear());
+        std::copy(q.begin(), q.end(), ep.x.begin());
+        for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = r.T_map_rig.translation()[i];
+      }
+    }
+  }
+
+  // 5. Consistency gate before the graph.
+  for (int e : kfs) {
+    Epoch& ep = epochs[static_cast<std::size_t>(e)];
+    for (int oi : ep.obs) {
+      Obs& o = obs[static_cast<std::size_t>(oi)];
+      const TagVar& tv = tags[o.ro.id];
+      if (!ep.known || !tv.known) {
+        o.keep = false;
+        continue;
+      }
+      if (!(obs_rms(o, pose_of(ep.x), pose_of(tv.q, tv.p)) < P.init_reject_px)) {
+        o.keep = false;
+        ++report.observations_rejected_init;
+      }
+    }
+  }
+  for (auto& [id, tv] : tags) {
+    if (!tv.known) ++report.tags_unreached;
+  }
+
+  // 6-7. Batch solve, gate, solve again.
+  std::vector<std::array<double, 4>> cam_q(ncam);
+  std::vector<Eigen::Vector3d> cam_p(ncam);
+  for (std::size_t c = 0; c < ncam; ++c) {
+    cam_q[c] = detail::to_qstore(T_rig_cam[c].linear());
+    cam_p[c] = T_rig_cam[c].translation();
+  }
+  auto make_residual = [&](const Obs& o) {
+    detail::TagCornersResidual r;
+    for (int i = 0; i < 4; ++i) r.p_tag[i] = tag_corner_in_tag(i, o.ro.size_m);
+    r.u_meas = o.ro.ideal_px;
+    r.W = o.ro.W;
+    const detail::Pinhole ph = detail::Pinhole::of(rec.cameras[static_cast<std::size_t>(o.ro.camera)]);
+    r.fx = ph.fx;
+    r.fy = ph.fy;
+    r.cx = ph.cx;
+    r.cy = ph.cy;
+    return r;
+  };
+  auto residual_rms_px = [&](const Obs& o) {
+    const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+    const TagVar& tv = tags.at(o.ro.id);
+    const auto c = static_cast<std::size_t>(o.ro.camera);
+    const detail::TagCornersResidual r = make_residual(o);
+    double res[8];
+    if (!r(ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data(), res)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    double s = 0;
+    for (double v : res) s += v * v;
+    return std::sqrt(s / 4.0) * P.corner_sigma_px;
+  };
+
+  std::unique_ptr<ceres::Problem> problem;
+  const double grav_inv_sigma = 1.0 / deg_to_rad(P.gravity_sigma_deg);
+  for (int round = 0; round < 3; ++round) {
+    ceres::Problem::Options popt;
+    popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    problem = std::make_unique<ceres::Problem>(popt);
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    ceres::LossFunction* loss = detail::make_loss(static_cast<detail::RobustLossKind>(P.loss), P.loss_scale);
+    std::set<int> tags_in, epochs_in;
+    std::vector<bool> cam_in(ncam, false);
+    int used = 0;
+    for (int e : kfs) {
+      Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      for (int oi : ep.obs) {
+        const Obs& o = obs[static_cast<std::size_t>(oi)];
+        if (!o.keep) continue;
+        TagVar& tv = tags[o.ro.id];
+        const auto c = static_cast<std::size_t>(o.ro.camera);
+        if (!problem->HasParameterBlock(ep.x.data())) problem->AddParameterBlock(ep.x.data(), 7, new detail::PoseManifold);
+        for (auto* q : {tv.q.data(), cam_q[c].data()}) {
+          if (!problem->HasParameterBlock(q)) problem->AddParameterBlock(q, 4, new detail::RightQuaternionManifold);
+        }
+        problem->AddResidualBlock(
+            new ceres::AutoDiffCostFunction<detail::TagCornersResidual, 8, 7, 4, 3, 4, 3>(
+                new detail::TagCornersResidual(make_residual(o))),
+            loss, ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data());
+        tags_in.insert(o.ro.id);
+        epochs_in.insert(e);
+        cam_in[c] = true;
+        ++used;
+      }
+    }
+    if (used == 0) {
+      delete ordering;
+      throw std::runtime_error("map builder: no consistent observations are left to build a map from");
+    }
+    report.depth_priors = report.gravity_priors = 0;
+    for (int e : epochs_in) {
+      Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      ordering->AddElementToGroup(ep.x.data(), 0);
+      if (P.use_gravity_prior && ep.up_rig) {
+        auto* g = new detail::GravityResidual;
+        g->f_meas_unit = *ep.up_rig;
+        // Two unit axes orthogonal to the measured direction.
+        Eigen::Vector3d a = ep.up_rig->unitOrthogonal();
+        Eigen::Vector3d b = ep.up_rig->cross(a);
+        g->P.row(0) = a.transpose() * grav_inv_sigma;
+        g->P.row(1) = b.transpose() * grav_inv_sigma;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::GravityResidual, 2, 7>(g), nullptr,
+                                  ep.x.data());
+        ++report.gravity_priors;
+      }
+      if (P.use_depth_prior && ep.depth_m) {
+        auto* d = new detail::DepthResidual;
+        d->depth_m = *ep.depth_m;
+        d->lever_rig_m = P.depth_sensor_in_rig_m;
+        d->inv_sigma = 1.0 / P.depth_sigma_m;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::DepthResidual, 1, 7>(d), nullptr,
+                                  ep.x.data());
+        ++report.depth_priors;
+      }
+    }
+    for (int id : tags_in) {
+      ordering->AddElementToGroup(tags[id].q.data(), 1);
+      ordering->AddElementToGroup(tags[id].p.data(), 1);
+    }
+    for (std::size_t c = 0; c < ncam; ++c) {
+      if (!cam_in[c]) continue;
+      ordering->AddElementToGroup(cam_q[c].data(), 1);
+      ordering->AddElementToGroup(cam_p[c].data(), 1);
+      if (!(P.optimize_extrinsics && c > 0)) {
+        problem->SetParameterBlockConstant(cam_q[c].data());
+        problem->SetParameterBlockConstant(cam_p[c].data());
+      }
+    }
+    if (P.reference_tag_id >= 0) {
+      if (!tags_in.count(P.reference_tag_id)) {
+        delete ordering;
+        throw std::runtime_error("map builder: no consistent observation of the reference tag " +
+                                 std::to_string(P.reference_tag_id));
+      }
+      problem->SetParameterBlockConstant(tags[P.reference_tag_id].q.data());
+      problem->SetParameterBlockConstant(tags[P.reference_tag_id].p.data());
+    } else {
+      if (!epochs_in.count(anchor_epoch)) {
+        delete ordering;
+        throw std::runtime_error("map builder: the anchoring first keyframe has no consistent observation");
+      }
+      problem->SetParameterBlockConstant(epochs[static_cast<std::size_t>(anchor_epoch)].x.data());
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = (tags_in.size() + ncam) * 6 <= 3000 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+    so.linear_solver_ordering.reset(ordering);
+    so.max_num_iterations = P.max_iterations;
+    so.num_threads = P.num_threads;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    so.function_tolerance = 1e-9;
+    so.parameter_tolerance = 1e-10;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, problem.get(), &summary);
+    if (!summary.IsSolutionUsable()) {
+      throw std::runtime_error("map builder: Ceres failed: " + summary.message);
+    }
+    report.solver_iterations += static_cast<int>(summary.iterations.size());
+    report.final_cost = summary.final_cost;
+    report.summary = summary.BriefReport();
+    report.observations_used = used;
+
+    int dropped = 0;
+    for (int e : kfs) {
+      for (int oi : epochs[static_cast<std::size_t>(e)].obs) {
+        Obs& o = obs[static_cast<std::size_t>(oi)];
+        if (o.keep && !(residual_rms_px(o) < P.reject_px)) {
+          o.keep = false;
+          ++dropped;
+        }
+      }
+    }
+    report.observations_rejected_solve += dropped;
+    if (dropped == 0) break;
+  }
+
+  // 8. Map, covariance, report.
+  TagMap map;
+  map.bodies.push_back(MapBody{"map", true, {}});
+  std::map<int, std::pair<double, int>> rms;  // id -> (sum sq, corners)
+  for (int e : kfs) {
+    for (int oi : epochs[static_cast<std::size_t>(e)].obs) {
+      const Obs& o = obs[static_cast<std::size_t>(oi)];
+      if (!o.keep) continue;
+      const double r = residual_rms_px(o);
+      rms[o.ro.id].first += r * r * 4;
+      rms[o.ro.id].second += 4;
+    }
+  }
+  std::unique_ptr<ceres::Covariance> cov;
+  std::set<int> cov_ok;
+  if (P.compute_covariance) {
+    ceres::Covariance::Options copt;
+    copt.num_threads = P.num_threads;
+    copt.apply_loss_function = true;
+    cov = std::make_unique<ceres::Covariance>(copt);
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (const auto& [id, r] : rms) {
+      if (id == P.reference_tag_id) continue;
+      blocks.emplace_back(tags[id].q.data(), tags[id].q.data());
+      blocks.emplace_back(tags[id].p.data(), tags[id].p.data());
+    }
+    if (!blocks.empty() && cov->Compute(blocks, problem.get())) {
+      for (const auto& [id, r] : rms) cov_ok.insert(id);
+    }
+  }
+  double total_sq = 0;
+  int total_n = 0;
+  for (const auto& [id, tv] : tags) {
+    TagReport tr;
+    tr.id = id;
+    tr.observations_seen = tv.seen;
+    const auto it = rms.find(id);
+    if (it != rms.end()) {
+      tr.observations_used = it->second.second / 4;
+      tr.reprojection_rms_px = std::sqrt(it->second.first / it->second.second);
+      total_sq += it->second.first;
+      total_n += it->second.second;
+      MapTag mt;
+      mt.id = id;
+      mt.size_m = tv.size_m;
+      mt.T_map_tag = pose_of(tv.q, tv.p);
+      mt.observations = tr.observations_used;
+      mt.reprojection_rms_px = tr.reprojection_rms_px;
+      if (id == P.reference_tag_id) {
+        mt.rotation_sigma_rad.setZero();
+        mt.position_sigma_m.setZero();
+      } else if (cov_ok.count(id)) {
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cq, cp;
+        cov->GetCovarianceBlockInTangentSpace(tv.q.data(), tv.q.data(), cq.data());
+        cov->GetCovarianceBlockInTangentSpace(tv.p.data(), tv.p.data(), cp.data());
+        mt.rotation_sigma_rad = cq.diagonal().cwiseMax(0.0).cwiseSqrt();
+        mt.position_sigma_m = cp.diagonal().cwiseMax(0.0).cwiseSqrt();
+      }
+      map.bodies.front().tags.push_back(mt);
+    }
+    report.tags.push_back(tr);
+  }
+  report.reprojection_rms_px = total_n ? std::sqrt(total_sq / total_n) : 0.0;
+  for (std::size_t c = 0; c < ncam; ++c) report.camera_extrinsics.push_back(pose_of(cam_q[c], cam_p[c]));
+  for (int e : kfs) {
+    const Epoch& ep = epochs[static_cast<std::size_t>(e)];
+    if (ep.known) report.keyframe_poses.emplace_back(ep.stamp, pose_of(ep.x));
+  }
+  if (report_out) *report_out = std::move(report);
+  return map;
+}
+
+}  // namespace netpen::mapping

@@ -1,0 +1,126 @@
+#pragma once
+// Batch tag-map building from a survey recording, on Ceres (TagSLAM's problem, solved differently).
+//
+// Pipeline (docs/mapping.md, "Map builder"):
+//  1. Observations: gated (finite corners, Hamming, decision margin, minimum size in pixels), then
+//     per-tag IPPE (both solutions) and the distortion whitening of every corner.
+//  2. Rig epochs: detection frames with the same capture stamp (one per camera) share one rig pose.
+//  3. Keyframes: an epoch is kept if it sees a tag no keyframe has seen yet, if its tag set differs
+//     from the last keyframe's, or if the rig moved by `min_translation_m` / `min_rotation_deg`
+//     (measured through a commonly seen tag) or `max_interval_s` passed. This bounds the problem
+//     by the survey's motion rather than its frame count.
+//  4. Initialisation, best observations first: from the anchor (reference tag, else the first
+//     keyframe), a priority queue over keyframe<->tag edges ordered by observation quality (image
+//     size and IPPE ambiguity ratio) alternately places unknown keyframes (robust multi-tag solve,
+//     flip resolved by IMU gravity) and unknown tags (from their best observation).
+//  5. Consistency check before the graph (TagSLAM's subgraph check, done per observation): each
+//     observation must reproject within `init_reject_px` against the initialised keyframe and tag;
+//     an observation that does not (wrong id, moved tag, the wrong flip) never enters the graph.
+//  6. Batch solve: variables rig poses at keyframes, tag poses, optionally the extrinsics of cameras
+//     1..N-1 (camera 0 defines the rig). Residuals: 8 corner reprojections per observation, whitened
+//     through the distortion Jacobian, with a Huber or Cauchy loss at `loss_scale` sigmas. Priors:
+//     depth sensor on rig z, IMU gravity on roll/pitch. Gauge: the reference tag held at its given
+//     pose, or the first keyframe held at its initial pose. Schur elimination of the rig poses.
+//  7. Post-solve gate: observations with corner RMS above `reject_px` are removed, solve again.
+//  8. Report per tag: observations used, reprojection RMS; tag covariance via ceres::Covariance.
+// No I/O, no threads beyond Ceres' own (num_threads), no clock.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "netpen/core/pose.hpp"
+#include "netpen/mapping/localizer.hpp"
+#include "netpen/mapping/recording.hpp"
+#include "netpen/mapping/tag_map.hpp"
+
+namespace netpen::io {
+class YamlNode;
+}
+
+namespace netpen::mapping {
+
+struct MapBuilderParams {
+  // Tag sizes: default_tag_size_m for every id not listed in tag_sizes_m.
+  double default_tag_size_m = 0.1;
+  std::vector<std::pair<int, double>> tag_sizes_m;
+  // Gauge: the reference tag's id and pose in the map (NED). id < 0: first keyframe anchors the map.
+  int reference_tag_id = -1;
+  Pose3 T_map_reference_tag = Pose3::Identity();
+
+  double corner_sigma_px = 0.5;
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_scale = 2.0;  // sigmas
+  int max_hamming = 0;
+  double min_decision_margin = 0.0;
+  double min_tag_size_px = 12.0;   // shortest tag edge in the image
+
+  double min_translation_m = 0.05;
+  double min_rotation_deg = 5.0;
+  double max_interval_s = 2.0;
+
+  double init_reject_px = 15.0;    // pre-graph consistency gate
+  double reject_px = 3.0;          // post-solve gate
+  double max_tilt_deg = 30.0;      // keyframe initialisation: hypotheses tilted beyond this vs IMU are dropped
+
+  bool use_depth_prior = true;
+  double depth_sigma_m = 0.01;
+  Eigen::Vector3d depth_sensor_in_rig_m = Eigen::Vector3d::Zero();
+  double depth_max_gap_s = 0.2;
+
+  bool use_gravity_prior = true;
+  double gravity_sigma_deg = 1.0;
+  double gravity_window_s = 0.1;       // IMU samples averaged either side of the keyframe stamp
+  double gravity_max_deviation_m_s2 = 0.3;  // skip windows where |f| departs from g by more (accelerating)
+  double gravity_m_s2 = 9.81;
+
+  bool optimize_extrinsics = false;    // cameras 1..N-1 only; camera 0 defines the rig
+  bool compute_covariance = true;
+  int max_iterations = 100;
+  int num_threads = 2;
+};
+
+MapBuilderParams parse_map_builder_params(const io::YamlNode& node);
+MapBuilderParams load_map_builder_params(const std::string& path);  // file with a top-level `map_builder:`
+
+struct TagReport {
+  int id = -1;
+  int observations_seen = 0;     // detections in the whole recording
+  int observations_used = 0;     // in the final graph (keyframes, after gates)
+  double reprojection_rms_px = 0.0;
+};
+
+struct MapBuildReport {
+  int frames = 0;
+  int epochs = 0;
+  int keyframes = 0;
+  int keyframes_initialized = 0;
+  int observations = 0;
+  int observations_invalid = 0;
+  int observations_rejected_init = 0;   // pre-graph consistency check
+  int observations_rejected_solve = 0;  // post-solve gate
+  int observations_used = 0;
+  int depth_priors = 0;
+  int gravity_priors = 0;
+  int tags_unreached = 0;               // seen but never connected to the anchor
+  double reprojection_rms_px = 0.0;
+  int solver_iterations = 0;
+  double final_cost = 0.0;
+  std::vector<TagReport> tags;          // by id
+  std::vector<Pose3> camera_extrinsics; // final T_rig_camera per camera
+  std::vector<std::pair<Time, Pose3>> keyframe_poses;  // T_map_rig at each keyframe
+  std::string summary;                  // Ceres' brief report
+};
+
+class MapBuilder {
+ public:
+  explicit MapBuilder(MapBuilderParams params);
+  // Throws std::runtime_error when the recording cannot give a map (no cameras, no usable
+  // observations, the reference tag never seen, the solver failing).
+  TagMap build(const SurveyRecording& rec, MapBuildReport* report = nullptr) const;
+  const MapBuilderParams& params() const { return params_; }
+
+ private:
+  MapBuilderParams params_;
+};
+
+}  // namespace netpen::mapping

@@ -1,0 +1,396 @@
+#include "netpen/mapping/recording.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "netpen/io/atomic_file.hpp"
+#include "netpen/io/yaml_node.hpp"
+
+namespace netpen::mapping {
+namespace {
+
+const char* const kFormatName = "netpen-survey-recording";
+
+// Shortest text that reads back to the same double.
+void append_double(std::string& out, double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  out.append(buf, r.ptr);
+}
+
+void append_int(std::string& out, long long v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  out.append(buf, r.ptr);
+}
+
+std::string join_header(const std::vector<std::string>& cols) {
+  std::string s;
+  for (std::size_t i = 0; i < cols.size(); ++i) s += (i ? "," : "") + cols[i];
+  return s + "\n";
+}
+
+std::vector<std::string> frames_header() { return {"frame", "capture_ns", "delivery_ns", "camera", "tags", "image"}; }
+
+std::vector<std::string> detections_header() {
+  std::vector<std::string> h{"frame", "id", "margin", "hamming"};
+  for (const char* p : {"c", "u"}) {
+    for (int i = 0; i < 4; ++i) {
+      h.push_back(std::string(p) + std::to_string(i) + "x");
+      h.push_back(std::string(p) + std::to_string(i) + "y");
+    }
+  }
+  return h;
+}
+
+std::vector<std::string> imu_header() { return {"stamp_ns", "gx", "gy", "gz", "ax", "ay", "az"}; }
+std::vector<std::string> depth_header() { return {"stamp_ns", "depth_m"}; }
+
+// A strict reader for one recording CSV: exact header, exact column count, every cell parsed in full.
+class CsvReader {
+ public:
+  CsvReader(const std::filesystem::path& path, const std::vector<std::string>& header) : path_(path) {
+    in_.open(path);
+    if (!in_) throw std::runtime_error(path.string() + ": cannot open (missing stream file?)");
+    std::string line;
+    if (!std::getline(in_, line)) throw std::runtime_error(path.string() + ":1: empty file, expected a header line");
+    line_no_ = 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string expected = join_header(header);
+    if (line + "\n" != expected) {
+      throw std::runtime_error(path.string() + ":1: header mismatch: expected '" +
+                               expected.substr(0, expected.size() - 1) + "'");
+    }
+    columns_ = header.size();
+    header_ = header;
+  }
+
+  // Reads the next row into cells_; false at a clean end of file.
+  bool next() {
+    std::string line;
+    if (!std::getline(in_, line)) return false;
+    ++line_no_;
+    if (in_.eof()) fail("truncated: last line has no newline (file cut mid-record?)");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    cells_.clear();
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', start);
+      cells_.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (cells_.size() != columns_) {
+      fail("expected " + std::to_string(columns_) + " columns, found " + std::to_string(cells_.size()));
+    }
+    return true;
+  }
+
+  long long get_int(std::size_t c) const {
+    long long v = 0;
+    const std::string& s = cells_[c];
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) bad(c, "not an integer");
+    return v;
+  }
+
+  double get_double(std::size_t c) const {
+    double v = 0;
+    const std::string& s = cells_[c];
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) bad(c, "not a number");
+    if (!std::isfinite(v)) bad(c, "not finite");
+    return v;
+  }
+
+  const std::string& get_string(std::size_t c) const { return cells_[c]; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(path_.string() + ":" + std::to_string(line_no_) + ": " + what);
+  }
+  [[noreturn]] void bad(std::size_t c, const std::string& what) const {
+    fail("column '" + header_[c] + "': " + what + ": '" + cells_[c] + "'");
+  }
+  int line_no() const { return line_no_; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::ifstream in_;
+  std::vector<std::string> header_;
+  std::vector<std::string> cells_;
+  std::size_t columns_ = 0;
+  int line_no_ = 0;
+};
+
+void check_count(const std::filesystem::path& path, std::size_t found, std::size_t expected, const char* what) {
+  if (found != expected) {
+    throw std::runtime_error(path.string() + ": truncated or corrupt: recording.yaml declares " +
+                             std::to_string(expected) + " " + what + ", the file holds " + std::to_string(found));
+  }
+}
+
+std::string camera_file_name(std::size_t i) { return "cameras/cam" + std::to_string(i) + ".yaml"; }
+
+void append_matrix(std::ostringstream& os, const char* key, int rows, int cols, const std::vector<double>& data) {
+  os << key << ":\n  rows: " << rows << "\n  cols: " << cols << "\n  data: [";
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    std::string s;
+    append_double(s, data[i]);
+    os << (i ? ", " : "") << s;
+  }
+  os << "]\n";
+}
+
+}  // namespace
+
+std::string format_camera_yaml(const vision::CameraModel& camera, const std::string& name) {
+  const auto& k = camera.intrinsics();
+  std::ostringstream os;
+  os << "# ROS camera_info calibration (netpen survey recording); netpen_T_rig_camera: 4x4, rows.\n";
+  os << "image_width: " << k.width_px << "\nimage_height: " << k.height_px << "\ncamera_name: " << name << "\n";
+  append_matrix(os, "camera_matrix", 3, 3, {k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1});
+  std::string model = "none";
+  if (k.model == vision::DistortionModel::kPlumbBob) model = k.distortion.size() == 8 ? "rational_polynomial" : "plumb_bob";
+  if (k.model == vision::DistortionModel::kEquidistant) model = "equidistant";
+  os << "distortion_model: " << model << "\n";
+  append_matrix(os, "distortion_coefficients", 1, static_cast<int>(k.distortion.size()), k.distortion);
+  append_matrix(os, "rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  append_matrix(os, "projection_matrix", 3, 4, {k.fx, 0, k.cx, 0, 0, k.fy, k.cy, 0, 0, 0, 1, 0});
+  os << "netpen_T_rig_camera:\n";
+  for (int r = 0; r < 4; ++r) {
+    os << "  - [";
+    for (int c = 0; c < 4; ++c) {
+      std::string v;
+      append_double(v, camera.T_rig_camera().matrix()(r, c));
+      os << (c ? ", " : "") << v;
+    }
+    os << "]\n";
+  }
+  return os.str();
+}
+
+void write_recording(const std::filesystem::path& dir, const SurveyRecording& rec) {
+  if (!rec.image_paths.empty() && rec.image_paths.size() != rec.frames.size()) {
+    throw std::invalid_argument("write_recording: image_paths must be empty or one per frame");
+  }
+  std::size_t observations = 0;
+  for (const auto& f : rec.frames) {
+    if (f.camera_index < 0 || f.camera_index >= static_cast<int>(rec.cameras.size())) {
+      throw std::invalid_argument("write_recording: frame camera_index " + std::to_string(f.camera_index) +
+                                  " has no camera");
+    }
+    observations += f.tags.size();
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir / "cameras", ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create folder: " + ec.message());
+
+  for (std::size_t i = 0; i < rec.cameras.size(); ++i) {
+    io::write_file_atomic(dir / camera_file_name(i), format_camera_yaml(rec.cameras[i], "cam" + std::to_string(i)));
+  }
+
+  std::string frames = join_header(frames_header());
+  std::string dets = join_header(detections_header());
+  for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+    const DetectionFrame& f = rec.frames[i];
+    const std::string image = rec.image_paths.empty() ? "" : rec.image_paths[i];
+    if (image.find_first_of(",\n\r") != std::string::npos) {
+      throw std::invalid_argument("write_recording: image path with a comma or newline: " + image);
+    }
+    append_int(frames, static_cast<long long>(i));
+    for (long long v : {static_cast<long long>(f.capture_stamp), static_cast<long long>(f.delivery_stamp),
+                        static_cast<long long>(f.camera_index), static_cast<long long>(f.tags.size())}) {
+      frames += ',';
+      append_int(frames, v);
+    }
+    frames += ',' + image + '\n';
+    for (const TagObservation& t : f.tags) {
+      append_int(dets, static_cast<long long>(i));
+      dets += ',';
+      append_int(dets, t.id);
+      dets += ',';
+      append_double(dets, t.decision_margin);
+      dets += ',';
+      append_int(dets, t.hamming);
+      for (const auto* corners : {&t.corners_px, &t.corners_undistorted_px}) {
+        for (const auto& c : *corners) {
+          dets += ',';
+          append_double(dets, c.x());
+          dets += ',';
+          append_double(dets, c.y());
+        }
+      }
+      dets += '\n';
+    }
+  }
+  std::string imu = join_header(imu_header());
+  for (const ImuSample& s : rec.imu) {
+    append_int(imu, static_cast<long long>(s.stamp));
+    for (int k = 0; k < 3; ++k) {
+      imu += ',';
+      append_double(imu, s.gyro_rad_s[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      imu += ',';
+      append_double(imu, s.accel_m_s2[k]);
+    }
+    imu += '\n';
+  }
+  std::string depth = join_header(depth_header());
+  for (const DepthSample& s : rec.depth) {
+    append_int(depth, static_cast<long long>(s.stamp));
+    depth += ',';
+    append_double(depth, s.depth_m);
+    depth += '\n';
+  }
+  io::write_file_atomic(dir / "frames.csv", frames);
+  io::write_file_atomic(dir / "detections.csv", dets);
+  io::write_file_atomic(dir / "imu.csv", imu);
+  io::write_file_atomic(dir / "depth.csv", depth);
+
+  // The header goes last: a folder without it (an interrupted write) is never read as complete.
+  std::ostringstream hdr;
+  hdr << "# netpen survey recording; see docs/mapping.md \"Recording format\".\n"
+      << "format: " << kFormatName << "\n"
+      << "version: " << kRecordingFormatVersion << "\n"
+      << "cameras:" << (rec.cameras.empty() ? " []" : "") << "\n";
+  for (std::size_t i = 0; i < rec.cameras.size(); ++i) hdr << "  - " << camera_file_name(i) << "\n";
+  hdr << "counts:\n"
+      << "  frames: " << rec.frames.size() << "\n"
+      << "  detections: " << observations << "\n"
+      << "  imu: " << rec.imu.size() << "\n"
+      << "  depth: " << rec.depth.size() << "\n";
+  io::write_file_atomic(dir / "recording.yaml", hdr.str());
+}
+
+SurveyRecording read_recording(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": not a recording folder");
+  const io::YamlNode hdr = io::YamlNode::load_file(dir / "recording.yaml");
+  const std::string format = hdr.get_string("format");
+  if (format != kFormatName) hdr.fail("format", "expected '" + std::string(kFormatName) + "', found '" + format + "'");
+  SurveyRecording rec;
+  rec.format_version = hdr.get_int("version", io::Range::closed(1, 1e9));
+  if (rec.format_version != kRecordingFormatVersion) {
+    hdr.fail("version", "unsupported recording version " + std::to_string(rec.format_version) + " (this netpen reads " +
+                            std::to_string(kRecordingFormatVersion) + ")");
+  }
+  const io::YamlNode cams = hdr.at("cameras");
+  for (std::size_t i = 0; i < cams.size(); ++i) {
+    std::filesystem::path p = cams[i].as_string();
+    if (p.is_relative()) p = dir / p;
+    rec.cameras.push_back(vision::load_camera_file(p));
+  }
+  const io::YamlNode counts = hdr.at("counts");
+  const io::Range count_range = io::Range::closed(0, 2e9);
+  const auto n_frames = static_cast<std::size_t>(counts.get_int("frames", count_range));
+  const auto n_dets = static_cast<std::size_t>(counts.get_int("detections", count_range));
+  const auto n_imu = static_cast<std::size_t>(counts.get_int("imu", count_range));
+  const auto n_depth = static_cast<std::size_t>(counts.get_int("depth", count_range));
+  counts.expect_done();
+  hdr.expect_done();
+
+  std::vector<std::size_t> declared_tags;
+  bool any_image = false;
+  {
+    CsvReader r(dir / "frames.csv", frames_header());
+    while (r.next()) {
+      const long long idx = r.get_int(0);
+      if (idx != static_cast<long long>(rec.frames.size())) {
+        r.fail("frame index " + std::to_string(idx) + " out of sequence, expected " + std::to_string(rec.frames.size()));
+      }
+      DetectionFrame f;
+      f.capture_stamp = r.get_int(1);
+      f.delivery_stamp = r.get_int(2);
+      const long long cam = r.get_int(3);
+      if (cam < 0 || cam >= static_cast<long long>(rec.cameras.size())) {
+        r.fail("camera " + std::to_string(cam) + " is not declared in recording.yaml");
+      }
+      f.camera_index = static_cast<int>(cam);
+      if (!rec.frames.empty() && f.capture_stamp < rec.frames.back().capture_stamp) {
+        r.fail("capture_ns goes back in time");
+      }
+      const long long ntags = r.get_int(4);
+      if (ntags < 0 || ntags > 100000) r.bad(4, "implausible tag count");
+      declared_tags.push_back(static_cast<std::size_t>(ntags));
+      rec.image_paths.push_back(r.get_string(5));
+      any_image = any_image || !rec.image_paths.back().empty();
+      rec.frames.push_back(std::move(f));
+    }
+    check_count(r.path(), rec.frames.size(), n_frames, "frames");
+  }
+  if (!any_image) rec.image_paths.clear();
+  {
+    CsvReader r(dir / "detections.csv", detections_header());
+    std::size_t count = 0;
+    long long last_frame = 0;
+    while (r.next()) {
+      const long long fi = r.get_int(0);
+      if (fi < last_frame || fi >= static_cast<long long>(rec.frames.size())) {
+        r.fail("frame " + std::to_string(fi) + " is out of order or not in frames.csv");
+      }
+      last_frame = fi;
+      DetectionFrame& f = rec.frames[static_cast<std::size_t>(fi)];
+      if (f.tags.size() >= declared_tags[static_cast<std::size_t>(fi)]) {
+        r.fail("frame " + std::to_string(fi) + " has more detections than frames.csv declares");
+      }
+      TagObservation t;
+      const long long id = r.get_int(1);
+      if (id < 0 || id > 1'000'000) r.bad(1, "implausible tag id");
+      t.id = static_cast<int>(id);
+      t.decision_margin = r.get_double(2);
+      const long long ham = r.get_int(3);
+      if (ham < 0 || ham > 64) r.bad(3, "implausible hamming distance");
+      t.hamming = static_cast<int>(ham);
+      std::size_t c = 4;
+      for (auto* corners : {&t.corners_px, &t.corners_undistorted_px}) {
+        for (auto& v : *corners) {
+          v.x() = r.get_double(c++);
+          v.y() = r.get_double(c++);
+        }
+      }
+      f.tags.push_back(t);
+      ++count;
+    }
+    check_count(r.path(), count, n_dets, "detections");
+    for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+      if (rec.frames[i].tags.size() != declared_tags[i]) {
+        throw std::runtime_error((dir / "detections.csv").string() + ": frame " + std::to_string(i) + " (frames.csv:" +
+                                 std::to_string(i + 2) + ") declares " + std::to_string(declared_tags[i]) +
+                                 " detections, found " + std::to_string(rec.frames[i].tags.size()));
+      }
+    }
+  }
+  {
+    CsvReader r(dir / "imu.csv", imu_header());
+    while (r.next()) {
+      ImuSample s;
+      s.stamp = r.get_int(0);
+      for (int k = 0; k < 3; ++k) s.gyro_rad_s[k] = r.get_double(1 + k);
+      for (int k = 0; k < 3; ++k) s.accel_m_s2[k] = r.get_double(4 + k);
+      if (!rec.imu.empty() && s.stamp < rec.imu.back().stamp) r.fail("stamp_ns goes back in time");
+      rec.imu.push_back(s);
+    }
+    check_count(r.path(), rec.imu.size(), n_imu, "IMU samples");
+  }
+  {
+    CsvReader r(dir / "depth.csv", depth_header());
+    while (r.next()) {
+      DepthSample s;
+      s.stamp = r.get_int(0);
+      s.depth_m = r.get_double(1);
+      if (!rec.depth.empty() && s.stamp < rec.depth.back().stamp) r.fail("stamp_ns goes back in time");
+      rec.depth.push_back(s);
+    }
+    check_count(r.path(), rec.depth.size(), n_depth, "depth samples");
+  }
+  return rec;
+}
+
+}  // namespace netpen::mapping

@@ -1,0 +1,46 @@
+#pragma once
+// A survey recording: what the vehicle's sensors saw during a mapping survey, and nothing else
+// (no truth). `netpen survey` writes one from simulation; a real one is made from video plus a
+// calibration with `netpen detect`'s front end (docs/mapping.md, "Recording format").
+//
+// On disk a recording is a folder (format version 1):
+//   recording.yaml     header: format, version, counts of every stream, camera file names
+//   cameras/camN.yaml  camera N: ROS camera_info YAML + netpen_T_rig_camera (vision::load_camera_file)
+//   frames.csv         frame,capture_ns,delivery_ns,camera,tags,image      (image: relative path or empty)
+//   detections.csv     frame,id,margin,hamming,c0x,c0y..c3x,c3y,u0x,u0y..u3x,u3y
+//                      (c = distorted corners, u = ideal pinhole corners, netpen corner order)
+//   imu.csv            stamp_ns,gx,gy,gz,ax,ay,az   (rad/s, m/s^2, IMU = rig frame FRD)
+//   depth.csv          stamp_ns,depth_m
+// Stamps are integer nanoseconds; reals are written shortest-round-trip, so write -> read is exact.
+// Every file is written atomically. Reading checks the header counts against the streams, so a
+// truncated or corrupt file is a std::runtime_error naming the file and the line (or record).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "netpen/core/msgs.hpp"
+#include "netpen/vision/camera_model.hpp"
+
+namespace netpen::mapping {
+
+inline constexpr int kRecordingFormatVersion = 1;
+
+struct SurveyRecording {
+  int format_version = kRecordingFormatVersion;
+  std::vector<vision::CameraModel> cameras;  // index = DetectionFrame::camera_index
+  std::vector<DetectionFrame> frames;         // in capture order
+  std::vector<ImuSample> imu;                 // in stamp order
+  std::vector<DepthSample> depth;             // in stamp order
+  // Optional, one per frame (empty string: no image) or empty; paths relative to the folder.
+  std::vector<std::string> image_paths;
+};
+
+// Throws std::runtime_error naming the file on failure.
+void write_recording(const std::filesystem::path& dir, const SurveyRecording& rec);
+// Throws std::runtime_error "file:line: what" (or io::ConfigError for the YAML header / cameras).
+SurveyRecording read_recording(const std::filesystem::path& dir);
+
+// The ROS camera_info YAML (plus netpen_T_rig_camera) that vision::load_camera_file reads back.
+std::string format_camera_yaml(const vision::CameraModel& camera, const std::string& name);
+
+}  // namespace netpen::mapping

@@ -1,0 +1,205 @@
+#include "netpen/mapping/tag_map.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "netpen/core/frames.hpp"
+#include "netpen/io/atomic_file.hpp"
+#include "netpen/io/yaml_node.hpp"
+
+namespace netpen::mapping {
+
+const MapTag* TagMap::find(int id) const {
+  for (const auto& b : bodies) {
+    for (const auto& t : b.tags) {
+      if (t.id == id) return &t;
+    }
+  }
+  return nullptr;
+}
+
+std::size_t TagMap::tag_count() const {
+  std::size_t n = 0;
+  for (const auto& b : bodies) n += b.tags.size();
+  return n;
+}
+
+std::vector<MapTag> TagMap::all_tags() const {
+  std::vector<MapTag> out;
+  for (const auto& b : bodies) out.insert(out.end(), b.tags.begin(), b.tags.end());
+  return out;
+}
+
+void TagMap::validate() const {
+  std::map<int, std::string> seen;
+  for (const auto& b : bodies) {
+    for (const auto& t : b.tags) {
+      const std::string where = "body '" + b.name + "' tag " + std::to_string(t.id);
+      if (t.id < 0) throw std::invalid_argument(where + ": negative id");
+      if (!(t.size_m > 0.0) || !std::isfinite(t.size_m)) throw std::invalid_argument(where + ": size must be > 0");
+      if (!t.T_map_tag.matrix().allFinite()) throw std::invalid_argument(where + ": non-finite pose");
+      const auto [it, inserted] = seen.emplace(t.id, b.name);
+      if (!inserted) throw std::invalid_argument(where + ": duplicate id (also in body '" + it->second + "')");
+    }
+  }
+}
+
+namespace {
+
+// A rotation vector longer than pi (plus rounding slack) is not the canonical log of a rotation;
+// a file holding one was most likely written in another convention (degrees, a quaternion part).
+constexpr double kMaxRotationNorm = 3.14159265358979323846 + 1e-6;
+
+Eigen::Vector3d read_xyz(const io::YamlNode& n, const io::Range& range = io::Range::any()) {
+  if (!n.is_map()) n.fail("expected a map {x, y, z}");
+  const Eigen::Vector3d v(n.get_double("x", range), n.get_double("y", range), n.get_double("z", range));
+  n.expect_done();
+  return v;
+}
+
+// TagSLAM pose: {position, rotation[, position_noise, rotation_noise]}; returned in the file's frame.
+struct FilePose {
+  Pose3 T = Pose3::Identity();
+  std::optional<Eigen::Vector3d> position_noise, rotation_noise;
+};
+
+FilePose read_pose(const io::YamlNode& n) {
+  if (!n.is_map()) n.fail("expected a map {position, rotation}");
+  FilePose out;
+  const Eigen::Vector3d p = read_xyz(n.at("position"));
+  const io::YamlNode rn = n.at("rotation");
+  const Eigen::Vector3d r = read_xyz(rn);
+  if (r.norm() > kMaxRotationNorm) {
+    rn.fail("malformed rotation: a rotation vector (axis * angle in rad) has norm <= pi, found " +
+            std::to_string(r.norm()));
+  }
+  out.T = make_pose(so3_exp(r), p);
+  if (auto pn = n.find("position_noise")) out.position_noise = read_xyz(*pn, io::Range::non_negative());
+  if (auto rnn = n.find("rotation_noise")) out.rotation_noise = read_xyz(*rnn, io::Range::non_negative());
+  n.expect_done();
+  return out;
+}
+
+MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const Pose3& T_enu_body) {
+  if (!n.is_map()) n.fail("expected a tag map {id, size, pose}");
+  MapTag t;
+  t.id = n.get_int("id", io::Range::non_negative());
+  if (n.has("size")) {
+    t.size_m = n.get_double("size", io::Range::positive());
+  } else if (default_size) {
+    t.size_m = *default_size;
+  } else {
+    n.fail("size", "missing required key (and the body has no default_tag_size)");
+  }
+  const FilePose fp = read_pose(n.at("pose"));
+  const Pose3 T_enu_tag = T_enu_body * fp.T;
+  t.T_map_tag = object_pose_enu_to_ned(T_enu_tag);
+  if (fp.position_noise) t.position_sigma_m = (R_enu_ned() * *fp.position_noise).cwiseAbs();
+  if (fp.rotation_noise) t.rotation_sigma_rad = *fp.rotation_noise;  // tag frame: unchanged
+  if (auto q = n.find("quality")) {
+    if (!q->is_map()) q->fail("expected a map {observations, reprojection_rms_px}");
+    t.observations = q->get_int("observations", 0, io::Range::non_negative());
+    t.reprojection_rms_px = q->get_double("reprojection_rms_px", 0.0, io::Range::non_negative());
+    q->expect_done();
+  }
+  n.expect_done();
+  return t;
+}
+
+TagMap parse_root(const io::YamlNode& root) {
+  if (!root.is_map()) root.fail("expected a map with key 'bodies'");
+  TagMap map;
+  const io::YamlNode bodies = root.at("bodies");
+  if (!bodies.is_sequence()) bodies.fail("expected a list of bodies (- name: {...})");
+  std::map<int, int> id_line;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const io::YamlNode entry = bodies[i];
+    if (!entry.is_map() || entry.keys().size() != 1) entry.fail("expected a single-key map '- body_name: {...}'");
+    MapBody body;
+    body.name = entry.keys().front();
+    const io::YamlNode b = entry.at(body.name);
+    if (!b.is_map()) b.fail("expected a body map");
+    body.is_static = b.get_bool("is_static", true);
+    if (!body.is_static) b.fail("is_static", "netpen maps hold static bodies only");
+    const std::string type = b.get_enum("type", {"simple"}, "simple");
+    (void)type;
+    std::optional<double> default_size;
+    if (b.has("default_tag_size")) default_size = b.get_double("default_tag_size", io::Range::positive());
+    Pose3 T_enu_body = Pose3::Identity();
+    if (auto bp = b.find("pose")) T_enu_body = read_pose(*bp).T;
+    if (auto tags = b.find("tags")) {
+      if (!tags->is_sequence()) tags->fail("expected a list of tags");
+      for (std::size_t k = 0; k < tags->size(); ++k) {
+        const io::YamlNode tn = (*tags)[k];
+        MapTag t = read_tag(tn, default_size, T_enu_body);
+        const auto [it, inserted] = id_line.emplace(t.id, tn.line());
+        if (!inserted) {
+          tn.fail("id", "duplicate tag id " + std::to_string(t.id) + " (first defined at line " +
+                            std::to_string(it->second) + ")");
+        }
+        body.tags.push_back(t);
+      }
+    }
+    b.expect_done();
+    entry.expect_done();
+    map.bodies.push_back(std::move(body));
+  }
+  root.expect_done();
+  return map;
+}
+
+void write_xyz(std::ostringstream& os, const std::string& indent, const std::string& key, const Eigen::Vector3d& v) {
+  os << indent << key << ":\n"
+     << indent << "  x: " << v.x() << "\n"
+     << indent << "  y: " << v.y() << "\n"
+     << indent << "  z: " << v.z() << "\n";
+}
+
+}  // namespace
+
+TagMap load_tag_map(const std::filesystem::path& path) { return parse_root(io::YamlNode::load_file(path)); }
+
+TagMap parse_tag_map(const std::string& yaml_text, const std::string& source_name) {
+  return parse_root(io::YamlNode::parse_string(yaml_text, source_name));
+}
+
+std::string format_tag_map(const TagMap& map) {
+  map.validate();
+  std::ostringstream os;
+  os << std::setprecision(12);
+  os << "# netpen tag map (TagSLAM poses.yaml schema). Frame: ENU map (x east, y north, z up);\n"
+        "# rotation = rotation vector (rad) of R_map_tag; *_noise = 1-sigma (m, rad).\n"
+        "# quality = netpen extension: observations used and corner reprojection RMS (px).\n";
+  os << "bodies:\n";
+  for (const auto& b : map.bodies) {
+    os << "  - " << b.name << ":\n";
+    os << "      is_static: " << (b.is_static ? "true" : "false") << "\n";
+    os << "      type: simple\n";
+    os << "      tags:\n";
+    for (const auto& t : b.tags) {
+      const Pose3 T_enu = object_pose_ned_to_enu(t.T_map_tag);
+      const std::string ind = "            ";
+      os << "        - id: " << t.id << "\n";
+      os << "          size: " << t.size_m << "\n";
+      os << "          pose:\n";
+      write_xyz(os, ind, "position", T_enu.translation());
+      write_xyz(os, ind, "rotation", so3_log(T_enu.linear()));
+      write_xyz(os, ind, "position_noise", (R_enu_ned() * t.position_sigma_m).cwiseAbs());
+      write_xyz(os, ind, "rotation_noise", t.rotation_sigma_rad);
+      os << "          quality:\n";
+      os << "            observations: " << t.observations << "\n";
+      os << "            reprojection_rms_px: " << t.reprojection_rms_px << "\n";
+    }
+  }
+  return os.str();
+}
+
+void save_tag_map(const TagMap& map, const std::filesystem::path& path) {
+  io::write_file_atomic(path, format_tag_map(map));
+}
+
+}  // namespace netpen::mapping

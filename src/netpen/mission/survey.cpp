@@ -1,0 +1,142 @@
+#include "netpen/mission/survey.hpp"
+
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "netpen/control/load.hpp"
+#include "netpen/core/angles.hpp"
+#include "netpen/io/progress.hpp"
+#include "netpen/mission/sil_runner.hpp"
+#include "netpen/model/thruster_allocation.hpp"
+#include "netpen/planning/trajectory.hpp"
+#include "netpen/sim/disturbances.hpp"
+#include "netpen/sim/ocean_current.hpp"
+#include "netpen/sim/plant.hpp"
+#include "netpen/sim/sensors/camera_renderer.hpp"
+#include "netpen/sim/sensors/nav_sensors.hpp"
+#include "netpen/vision/tag_detector.hpp"
+
+namespace netpen::mission {
+
+SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
+  const std::uint64_t seed = opt.seed.value_or(sc.seed) + 1000;  // independent of the runs' streams
+  SurveyResult result;
+  mapping::SurveyRecording& rec = result.recording;
+  rec.cameras = sc.cameras;
+
+  // ---- the pilot's plan: the planner's loop at each stand-off, chained ----
+  const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);
+  std::vector<planning::Trajectory> legs;
+  Vector4d eta_launch(sc.initial.p_W_m.x(), sc.initial.p_W_m.y(), sc.initial.p_W_m.z(), sc.initial.yaw_rad);
+  double t_cursor_s = 0.0;
+  for (std::size_t i = 0; i < sc.survey.standoffs_m.size(); ++i) {
+    planning::MissionParams p = sc.mission;
+    p.mode = planning::MissionMode::kLoop;
+    p.standoff_m = sc.survey.standoffs_m[i];
+    p.depths_m = sc.survey.depths_m;
+    p.speed_m_s = sc.survey.speed_m_s;
+    p.laps_per_layer = 1;
+    p.return_to_launch = i + 1 == sc.survey.standoffs_m.size();
+    p.geofence.min_net_distance_m = std::min(p.geofence.min_net_distance_m, 0.5 * p.standoff_m);
+    const planning::OffsetPath path = planning::offset_inward(net, p.standoff_m);
+    legs.push_back(planning::plan_inspection(net, path, p, eta_launch, from_seconds(t_cursor_s)));
+    t_cursor_s += legs.back().duration_s();
+    eta_launch = legs.back().end_eta();
+  }
+  const double duration_s = t_cursor_s;
+
+  // ---- simulator ----
+  sim::TruthState initial;
+  initial.p_WB_m = sc.initial.p_W_m;
+  initial.q_WB = quaternion_from_rpy(0.0, 0.0, sc.initial.yaw_rad);
+  sim::Plant plant(sc.vehicle, sc.plant, initial);
+  sim::OceanCurrent current(sc.current, derive_seed(seed, 1));
+  sim::Disturbances disturbances(sc.disturbances, derive_seed(seed, 2));
+  sim::ImuSim imu_sim(sc.sensors.imu, derive_seed(seed, 3));
+  sim::DepthSim depth_sim(sc.sensors.depth, derive_seed(seed, 4));
+  sim::CameraSimParams camera_params = sc.camera_sim;
+  camera_params.seed = static_cast<int>(derive_seed(seed, 6) & 0x3fffffff);
+  const vision::CameraModel& camera = sc.cameras.front();
+  sim::CameraRenderer renderer(sc.world, camera, camera_params);
+  sim::RateGate camera_gate(camera_params.rate_hz);
+  vision::TagDetector detector(sc.detector);
+
+  // ---- the pilot: PID on truth ----
+  const model::ThrustAllocator allocator(sc.vehicle.geometry, sc.vehicle.t200, sc.vehicle.allocation);
+  auto pilot = control::load_controller(control::resolve_controller("pid"),
+                                        control::WrenchLimiter::from_allocator(allocator));
+  sim::RateGate control_gate(sc.rates.control_hz);
+  const double control_dt_s = 1.0 / sc.rates.control_hz;
+  const double sweep_amp = deg_to_rad(sc.survey.yaw_sweep_deg);
+  const double sweep_w = 2.0 * kPi / sc.survey.yaw_sweep_period_s;
+
+  std::unique_ptr<io::ProgressBar> progress;
+  if (opt.show_progress) progress = std::make_unique<io::ProgressBar>("netpen survey " + sc.name, duration_s);
+  if (!opt.image_dir.empty() && sc.survey.record_images) std::filesystem::create_directories(opt.image_dir);
+
+  ThrusterCommands commands{};
+  const Time dt = from_seconds(plant.dt_s());
+  const Time t_end = from_seconds(duration_s);
+  std::size_t leg = 0;
+  long frame_index = 0;
+  Time t = 0;
+  for (; t < t_end; t += dt) {
+    if (opt.stop_requested && opt.stop_requested->load()) {
+      result.interrupted = true;
+      break;
+    }
+    const sim::TruthState& truth = plant.state();
+    if (auto m = imu_sim.poll(truth)) rec.imu.push_back(*m);
+    if (auto m = depth_sim.poll(truth)) rec.depth.push_back(*m);
+    if (camera_gate.due(t)) {
+      const Pose3 T_W_C = truth.T_W_B() * camera.T_rig_camera();
+      const Eigen::Matrix3d R_CB = camera.T_rig_camera().linear().transpose();
+      const Eigen::Vector3d v_C = R_CB * (truth.v_B_m_s + truth.w_B_rad_s.cross(camera.T_rig_camera().translation()));
+      const ImageU8 image =
+          renderer.render(T_W_C, v_C, R_CB * truth.w_B_rad_s, camera_params.frame_seed(static_cast<std::uint64_t>(frame_index)));
+      DetectionFrame f;
+      f.capture_stamp = t;
+      f.delivery_stamp = t + camera_params.delivery_delay();
+      f.tags = detector.detect(image, &camera);
+      if (!f.tags.empty()) ++result.frames_with_detections;
+      if (!opt.image_dir.empty() && sc.survey.record_images) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%06ld.png", frame_index);
+        cv::imwrite((opt.image_dir / name).string(), sim::to_mat(image));
+        rec.image_paths.push_back((opt.image_dir.filename() / name).string());
+      }
+      rec.frames.push_back(std::move(f));
+      ++frame_index;
+    }
+    if (control_gate.due(t)) {
+      while (leg + 1 < legs.size() && t >= legs[leg].end_time()) ++leg;
+      Reference ref = legs[leg].sample(t);
+      const double ts = to_seconds(t);
+      const planning::SegmentInfo info = legs[leg].info(t);
+      if (info.kind == planning::SegmentKind::kStraight || info.kind == planning::SegmentKind::kArc) {
+        ref.eta_d(3) += sweep_amp * std::sin(sweep_w * ts);
+        ref.eta_dot_d(3) += sweep_amp * sweep_w * std::cos(sweep_w * ts);
+        ref.eta_ddot_d(3) -= sweep_amp * sweep_w * sweep_w * std::sin(sweep_w * ts);
+      }
+      NavState nav;
+      nav.stamp = t;
+      nav.valid = true;
+      nav.p_WB_m = truth.p_WB_m;
+      nav.q_WB = truth.q_WB;
+      nav.v_B_m_s = truth.v_B_m_s;
+      nav.w_B_rad_s = truth.w_B_rad_s;
+      commands = allocator.allocate(pilot->compute(nav, ref, control_dt_s).tau_B);
+    }
+    disturbances.step(plant.dt_s());
+    const Eigen::Vector3d v_c = current.step(plant.dt_s()) + disturbances.slosh_current_W_m_s();
+    plant.step(commands, v_c, disturbances.tether_wrench_B(plant.state().q_WB.toRotationMatrix()), plant.dt_s());
+    if (progress && (t % from_seconds(0.5)) == 0) progress->update(to_seconds(t));
+  }
+  if (progress) progress->finish();
+  if (!rec.image_paths.empty() && rec.image_paths.size() != rec.frames.size()) rec.image_paths.clear();
+  result.sim_time_s = to_seconds(t);
+  return result;
+}
+
+}  // namespace netpen::mission

@@ -1,0 +1,33 @@
+#pragma once
+// The scripted mapping survey (`netpen survey`), standing in for a pilot flying the vehicle around
+// the net by hand. For each configured stand-off it plans the planner's own loop inspection at the
+// survey depths and speed, adds a sinusoidal yaw sweep so that tags are seen from several angles,
+// and flies it with the PID on the TRUE state (a person watching the vehicle steers from what they
+// see). What it records is only what the vehicle's sensors saw: detections, IMU, depth and the
+// camera calibration.
+#include <atomic>
+#include <filesystem>
+#include <optional>
+
+#include "netpen/mapping/recording.hpp"
+#include "netpen/mission/scenario.hpp"
+
+namespace netpen::mission {
+
+struct SurveyOptions {
+  std::optional<std::uint64_t> seed;
+  std::filesystem::path image_dir;  // non-empty and survey.record_images: PNGs written here
+  bool show_progress = true;
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+struct SurveyResult {
+  mapping::SurveyRecording recording;
+  double sim_time_s = 0.0;
+  long frames_with_detections = 0;
+  bool interrupted = false;
+};
+
+SurveyResult run_survey(const Scenario& scenario, const SurveyOptions& options);
+
+}  // namespace netpen::mission

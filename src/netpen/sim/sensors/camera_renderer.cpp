@@ -1,0 +1,911 @@
+#include "netpen/sim/sensors/camera_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/core/tag_geometry.hpp"
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/common/image_u8.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagCircle21h7.h>
+#include <apriltag/tagCircle49h12.h>
+#include <apriltag/tagCustom48h12.h>
+#include <apriltag/tagStandard41h12.h>
+#include <apriltag/tagStandard52h13.h>
+}
+
+namespace netpen::sim {
+namespace {
+
+constexpr float kFarRange = std::numeric_limits<float>::infinity();
+constexpr double kNearPlaneM = 0.01;  // primitives are clipped to z >= this in the camera frame
+constexpr int kCoarse = 4;             // background grid step (px)
+constexpr double kTextureTexelM = 0.02;
+constexpr int kTextureSize = 256;  // tile of kTextureSize^2 texels, wraps
+constexpr std::size_t kNoiseTableSize = std::size_t{1} << 19;
+constexpr double kLutMaxRangeM = 80.0;
+constexpr int kLutSize = 1 << 15;
+
+struct Family {
+  apriltag_family_t* (*create)();
+  void (*destroy)(apriltag_family_t*);
+};
+
+Family family_functions(const std::string& name) {
+  if (name == "tag36h11") return {tag36h11_create, tag36h11_destroy};
+  if (name == "tag25h9") return {tag25h9_create, tag25h9_destroy};
+  if (name == "tag16h5") return {tag16h5_create, tag16h5_destroy};
+  if (name == "tagStandard41h12") return {tagStandard41h12_create, tagStandard41h12_destroy};
+  if (name == "tagStandard52h13") return {tagStandard52h13_create, tagStandard52h13_destroy};
+  if (name == "tagCircle21h7") return {tagCircle21h7_create, tagCircle21h7_destroy};
+  if (name == "tagCircle49h12") return {tagCircle49h12_create, tagCircle49h12_destroy};
+  if (name == "tagCustom48h12") return {tagCustom48h12_create, tagCustom48h12_destroy};
+  throw std::invalid_argument("camera_sim.tag_family: unknown family '" + name + "'");
+}
+
+// A planar primitive: a net panel (s along the panel, t down) or a tag (s = tag x, t = tag y).
+struct Primitive {
+  bool is_tag = false;
+  int tag = -1;  // index into Impl::tag_cells
+  Eigen::Vector3d O_W, es_W, et_W, n_W;
+  double s0 = 0, s1 = 0, t0 = 0, t1 = 0;  // extent in (s, t)
+  std::array<Eigen::Vector3d, 4> corners_W;
+};
+
+// Per-frame view of a primitive: the homography rows taking a normalised ray d = (x, y, 1) to plane
+// coordinates, u = hu.d / hn.d, v = hv.d / hn.d, with depth z = k / hn.d.
+struct View {
+  const Primitive* prim = nullptr;
+  float hu[3], hv[3], hn[3];
+  float k = 0;
+  bool front = true;  // the camera sees the face the plane normal points out of
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // pixel bounding box, inclusive
+  std::vector<Eigen::Vector3d> poly_C;    // clipped polygon in C
+  double distance = 0;
+};
+
+// floor() without a libm call (x86-64's baseline has no SSE4.1 round); |x| < 2^31 here.
+inline float fast_floor(float x) {
+  const float t = static_cast<float>(static_cast<int>(x));
+  return t > x ? t - 1.0f : t;
+}
+
+// Fraction of [a, b] covered by twine bands [0, w) repeating every p (inv_p = 1 / p): the box filter
+// of the mesh over a pixel footprint, in closed form. Shifting a into [0, p) first keeps it exact in
+// float far from the panel origin.
+inline float twine_coverage(float a, float b, float p, float inv_p, float w) {
+  const float n = fast_floor(a * inv_p);
+  a -= n * p;
+  b -= n * p;
+  const float fa = std::min(a, w);
+  if (b - a < 1e-6f * p) return (a < w) ? 1.0f : 0.0f;
+  const float m = fast_floor(b * inv_p);
+  const float fb = m * w + std::min(b - m * p, w);
+  return (fb - fa) / (b - a);
+}
+
+inline float clamp_extent(float lo, float hi, float a, float b) {
+  // Fraction of [a, b] inside [lo, hi].
+  if (b - a < 1e-9f) return (a >= lo && a <= hi) ? 1.0f : 0.0f;
+  const float c = std::min(b, hi) - std::max(a, lo);
+  return c > 0 ? c / (b - a) : 0.0f;
+}
+
+}  // namespace
+
+struct CameraRenderer::Impl {
+  int W = 0, H = 0;
+  // Normalised rays (x, y) with z = 1: at pixel centres, and at pixel corners ((W+1) x (H+1); corner
+  // (i, j) is at pixel coordinate (i - 0.5, j - 0.5)).
+  std::vector<float> cx, cy, cnorm, lamp_ang;
+  std::vector<float> kx, ky;
+  double xn_min = 0, xn_max = 0, yn_min = 0, yn_max = 0;
+  cv::Mat gain;  // CV_32F: white level x vignetting
+  // Coarse background grid.
+  int cw = 0, ch = 0;
+  std::vector<float> bx, by, blamp;
+  // Range lookup tables.
+  float lut_scale = 0;  // bins per metre
+  std::vector<float> g_amb, g_lamp, backscatter, scatter_w;
+  float far_backscatter = 0, far_scatter_w = 0;
+  bool forward_scatter = false;
+  // Tags.
+  apriltag_family_t* family = nullptr;
+  void (*family_destroy)(apriltag_family_t*) = nullptr;
+  int tag_total = 0;                          // cells across the tag image, white border included
+  std::vector<std::vector<float>> tag_cells;  // per tag: albedo of each cell, row-major from the top
+  std::vector<Primitive> prims;
+  // Antialiasing sample offsets in the unit pixel square (rank-1 lattice), as bilinear weights of the
+  // four corner rays.
+  std::vector<std::array<float, 4>> aa_weights;
+  // Background.
+  std::optional<TankSpec> tank;
+  double seabed_depth_m = 0;
+  cv::Mat texture;  // CV_32F kTextureSize^2 tile, zero mean, about unit amplitude
+  // Net appearance.
+  float mesh_m = 0, twine_m = 0, net_albedo = 0;
+  // Sensor.
+  std::vector<float> noise;
+  std::array<float, 256> sigma_dn{};
+  bool noisy = false;
+
+  ~Impl() {
+    if (family) family_destroy(family);
+  }
+
+  float tex(double u_m, double v_m) const {
+    const double fu = u_m / kTextureTexelM, fv = v_m / kTextureTexelM;
+    const double iu = std::floor(fu), iv = std::floor(fv);
+    const float au = static_cast<float>(fu - iu), av = static_cast<float>(fv - iv);
+    const int m = kTextureSize - 1;
+    const int u0 = static_cast<int>(static_cast<long long>(iu) & m), v0 = static_cast<int>(static_cast<long long>(iv) & m);
+    const int u1 = (u0 + 1) & m, v1 = (v0 + 1) & m;
+    const float* r0 = texture.ptr<float>(v0);
+    const float* r1 = texture.ptr<float>(v1);
+    return (1 - av) * ((1 - au) * r0[u0] + au * r0[u1]) + av * ((1 - au) * r1[u0] + au * r1[u1]);
+  }
+
+  int lut_index(float r) const {
+    const float f = r * lut_scale;
+    return f >= static_cast<float>(kLutSize - 1) ? kLutSize - 1 : static_cast<int>(f);
+  }
+
+  // Radiance and scatter weight of a surface of the given albedo at range r (inf = open water).
+  void shade(float albedo, float r, float lamp, float* rad, float* w) const {
+    if (!(r < kFarRange)) {
+      *rad = far_backscatter;
+      *w = far_scatter_w;
+      return;
+    }
+    const int i = lut_index(r);
+    *rad = albedo * (g_amb[i] + g_lamp[i] * lamp) + backscatter[i];
+    *w = scatter_w[i];
+  }
+
+  // Nearest background hit along world ray (c, d); returns range (inf if none) and albedo.
+  float cast_background(const CameraSimParams& p, const Eigen::Vector3d& c, const Eigen::Vector3d& d,
+                        float* albedo) const {
+    double best = std::numeric_limits<double>::infinity();
+    *albedo = 0;
+    const double dn = d.norm();
+    if (tank) {
+      const double size[3] = {tank->length_m, tank->width_m, tank->depth_m};
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(d[a]) < 1e-12) continue;
+        for (int side = 0; side < 2; ++side) {
+          const double t = ((side ? size[a] : 0.0) - c[a]) / d[a];
+          if (t <= 1e-9 || t >= best) continue;
+          const Eigen::Vector3d q = c + t * d;
+          const int b = (a + 1) % 3, e = (a + 2) % 3;
+          const double tol = 1e-9;
+          if (q[b] < -tol || q[b] > size[b] + tol || q[e] < -tol || q[e] > size[e] + tol) continue;
+          best = t;
+          if (a == 2 && side == 0) {
+            *albedo = static_cast<float>(p.surface);
+          } else if (a == 2) {
+            *albedo = static_cast<float>(p.floor * (1.0 + p.texture_contrast * tex(q.x(), q.y())));
+          } else {
+            const double along = (a == 0) ? q.y() : q.x() + 7.31;  // decorrelate walls
+            *albedo = static_cast<float>(p.wall * (1.0 + p.texture_contrast * tex(along + 3.0 * side, q.z() + 1.7 * a)));
+          }
+        }
+      }
+    } else {
+      if (seabed_depth_m > 0 && d.z() > 1e-12 && c.z() < seabed_depth_m) {
+        const double t = (seabed_depth_m - c.z()) / d.z();
+        const Eigen::Vector3d q = c + t * d;
+        best = t;
+        *albedo = static_cast<float>(p.seabed * (1.0 + p.texture_contrast * tex(q.x(), q.y())));
+      } else if (d.z() < -1e-12 && c.z() > 0) {
+        best = -c.z() / d.z();
+        *albedo = static_cast<float>(p.surface);
+      }
+    }
+    return std::isfinite(best) ? static_cast<float>(best * dn) : kFarRange;
+  }
+};
+
+namespace {
+
+// Sutherland-Hodgman clip of a polygon (camera frame) to z >= kNearPlaneM.
+std::vector<Eigen::Vector3d> clip_near(const std::vector<Eigen::Vector3d>& poly) {
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector3d& a = poly[i];
+    const Eigen::Vector3d& b = poly[(i + 1) % poly.size()];
+    const bool ina = a.z() >= kNearPlaneM, inb = b.z() >= kNearPlaneM;
+    if (ina) out.push_back(a);
+    if (ina != inb) {
+      const double t = (kNearPlaneM - a.z()) / (b.z() - a.z());
+      out.push_back(a + t * (b - a));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camera, CameraSimParams params)
+    : camera_(std::move(camera)), params_(std::move(params)), impl_(std::make_unique<Impl>()) {
+  validate(params_);
+  Impl& m = *impl_;
+  const auto& K = camera_.intrinsics();
+  m.W = K.width_px;
+  m.H = K.height_px;
+  const int W = m.W, H = m.H;
+
+  // Rays at pixel centres and corners, from one batch undistortion each.
+  {
+    std::vector<Eigen::Vector2d> px;
+    px.reserve(static_cast<std::size_t>(W + 1) * (H + 1));
+    for (int j = 0; j <= H; ++j)
+      for (int i = 0; i <= W; ++i) px.emplace_back(i - 0.5, j - 0.5);
+    const auto ideal = camera_.undistort_px(px);
+    m.kx.resize(ideal.size());
+    m.ky.resize(ideal.size());
+    m.xn_min = m.yn_min = std::numeric_limits<double>::infinity();
+    m.xn_max = m.yn_max = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < ideal.size(); ++i) {
+      const double x = (ideal[i].x() - K.cx) / K.fx, y = (ideal[i].y() - K.cy) / K.fy;
+      if (!std::isfinite(x) || !std::isfinite(y)) throw std::invalid_argument("camera model: undistortion failed");
+      m.kx[i] = static_cast<float>(x);
+      m.ky[i] = static_cast<float>(y);
+      m.xn_min = std::min(m.xn_min, x);
+      m.xn_max = std::max(m.xn_max, x);
+      m.yn_min = std::min(m.yn_min, y);
+      m.yn_max = std::max(m.yn_max, y);
+    }
+    px.clear();
+    for (int j = 0; j < H; ++j)
+      for (int i = 0; i < W; ++i) px.emplace_back(i, j);
+    const auto centre = camera_.undistort_px(px);
+    const std::size_t n = centre.size();
+    m.cx.resize(n);
+    m.cy.resize(n);
+    m.cnorm.resize(n);
+    m.lamp_ang.resize(n);
+    m.gain.create(H, W, CV_32F);
+    const double sig = deg_to_rad(params_.lamp_beam_sigma_deg);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = (centre[i].x() - K.cx) / K.fx, y = (centre[i].y() - K.cy) / K.fy;
+      m.cx[i] = static_cast<float>(x);
+      m.cy[i] = static_cast<float>(y);
+      const double norm = std::sqrt(1 + x * x + y * y);
+      m.cnorm[i] = static_cast<float>(norm);
+      const double theta = std::acos(1.0 / norm);
+      m.lamp_ang[i] = static_cast<float>(std::exp(-0.5 * theta * theta / (sig * sig)));
+      m.gain.ptr<float>()[i] =
+          static_cast<float>(params_.white_level_dn * std::pow(1.0 / norm, params_.vignetting_exponent));
+    }
+    // Coarse grid at the positions cv::resize(INTER_LINEAR) maps its source samples to.
+    m.cw = (W + kCoarse - 1) / kCoarse;
+    m.ch = (H + kCoarse - 1) / kCoarse;
+    px.clear();
+    for (int j = 0; j < m.ch; ++j)
+      for (int i = 0; i < m.cw; ++i)
+        px.emplace_back((i + 0.5) * W / m.cw - 0.5, (j + 0.5) * H / m.ch - 0.5);
+    const auto coarse = camera_.undistort_px(px);
+    m.bx.resize(coarse.size());
+    m.by.resize(coarse.size());
+    m.blamp.resize(coarse.size());
+    for (std::size_t i = 0; i < coarse.size(); ++i) {
+      const double x = (coarse[i].x() - K.cx) / K.fx, y = (coarse[i].y() - K.cy) / K.fy;
+      m.bx[i] = static_cast<float>(x);
+      m.by[i] = static_cast<float>(y);
+      const double theta = std::atan(std::sqrt(x * x + y * y));
+      m.blamp[i] = static_cast<float>(std::exp(-0.5 * theta * theta / (sig * sig)));
+    }
+  }
+
+  // Optics lookup tables over range.
+  {
+    const double c = params_.attenuation_per_m;
+    m.lut_scale = static_cast<float>(kLutSize / kLutMaxRangeM);
+    m.g_amb.resize(kLutSize);
+    m.g_lamp.resize(kLutSize);
+    m.backscatter.resize(kLutSize);
+    m.scatter_w.resize(kLutSize);
+    for (int i = 0; i < kLutSize; ++i) {
+      const double r = (i + 0.5) / m.lut_scale;
+      const double T = std::exp(-c * r);
+      const double rr = std::max(r, params_.lamp_min_range_m);
+      m.g_amb[i] = static_cast<float>(params_.ambient * T);
+      m.g_lamp[i] = static_cast<float>(params_.lamp_power * T * T / (rr * rr));
+      m.backscatter[i] = static_cast<float>(params_.backscatter * (1.0 - T));
+      m.scatter_w[i] = static_cast<float>(1.0 - std::exp(-params_.forward_scatter_per_m * r));
+    }
+    m.far_backscatter = c > 0 ? static_cast<float>(params_.backscatter) : 0.0f;
+    m.far_scatter_w = params_.forward_scatter_per_m > 0 ? 1.0f : 0.0f;
+    m.forward_scatter = params_.forward_scatter_sigma_px > 0 && params_.forward_scatter_per_m > 0;
+  }
+
+  // Anti-aliasing samples: a rank-1 lattice (x = (k + 0.5) / n, y = frac((k g + 0.5) / n)); every
+  // sample has its own column and row, so even axis-aligned edges resolve to 1/n of a pixel.
+  {
+    const int n = params_.antialias_samples;
+    int g = std::max(1, static_cast<int>(std::lround(n / 1.6180339887)));
+    while (std::gcd(g, n) != 1) ++g;
+    for (int k = 0; k < n; ++k) {
+      const float ox = (k + 0.5f) / n;
+      const float oy = n == 1 ? 0.5f : ((k * g) % n + 0.5f) / n;
+      m.aa_weights.push_back({(1 - ox) * (1 - oy), ox * (1 - oy), (1 - ox) * oy, ox * oy});
+    }
+  }
+
+  // Tags: the family's images, cell by cell.
+  {
+    const Family f = family_functions(params_.tag_family);
+    m.family = f.create();
+    m.family_destroy = f.destroy;
+    m.tag_total = m.family->total_width;
+    const double cells_per_size = static_cast<double>(m.family->total_width) / m.family->width_at_border;
+    for (const auto& t : world.tags) {
+      if (t.id < 0 || static_cast<std::uint32_t>(t.id) >= m.family->ncodes) {
+        throw std::invalid_argument("world tag id " + std::to_string(t.id) + " is not in " + params_.tag_family);
+      }
+      if (!(t.size_m > 0) || !std::isfinite(t.size_m)) throw std::invalid_argument("world tag size must be positive");
+      image_u8_t* img = apriltag_to_image(m.family, t.id);
+      std::vector<float> cells(static_cast<std::size_t>(m.tag_total) * m.tag_total);
+      for (int r = 0; r < m.tag_total; ++r)
+        for (int c = 0; c < m.tag_total; ++c)
+          cells[r * m.tag_total + c] =
+              static_cast<float>(img->buf[r * img->stride + c] > 127 ? params_.tag_white : params_.tag_black);
+      image_u8_destroy(img);
+      m.tag_cells.push_back(std::move(cells));
+      Primitive p;
+      p.is_tag = true;
+      p.tag = static_cast<int>(m.tag_cells.size()) - 1;
+      p.O_W = t.T_W_tag.translation();
+      p.es_W = t.T_W_tag.linear().col(0);
+      p.et_W = t.T_W_tag.linear().col(1);
+      p.n_W = t.T_W_tag.linear().col(2);
+      const double h = 0.5 * t.size_m * cells_per_size;
+      p.s0 = -h;
+      p.s1 = h;
+      p.t0 = -h;
+      p.t1 = h;
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d c = tag_corner_in_tag(i, 2 * h);
+        p.corners_W[i] = t.T_W_tag * c;
+      }
+      m.prims.push_back(p);
+    }
+  }
+
+  // Net panels: one per polygon edge, s along the edge, t down from the top depth.
+  const auto& net = world.net;
+  if (net.polygon_W_m.size() >= 2 && net.bottom_depth_m > net.top_depth_m) {
+    const std::size_t n = net.polygon_W_m.size();
+    const std::size_t edges = n == 2 ? 1 : n;
+    for (std::size_t i = 0; i < edges; ++i) {
+      const Eigen::Vector2d a = net.polygon_W_m[i], b = net.polygon_W_m[(i + 1) % n];
+      const double len = (b - a).norm();
+      if (len < 1e-9) continue;
+      Primitive p;
+      p.O_W = Eigen::Vector3d(a.x(), a.y(), net.top_depth_m);
+      p.es_W = Eigen::Vector3d((b - a).x() / len, (b - a).y() / len, 0);
+      p.et_W = Eigen::Vector3d::UnitZ();
+      p.n_W = p.es_W.cross(p.et_W);
+      p.s1 = len;
+      p.t1 = net.bottom_depth_m - net.top_depth_m;
+      p.corners_W = {p.O_W, p.O_W + len * p.es_W, p.O_W + len * p.es_W + p.t1 * p.et_W, p.O_W + p.t1 * p.et_W};
+      m.prims.push_back(p);
+    }
+  }
+  m.mesh_m = static_cast<float>(world.net_appearance.mesh_size_m);
+  m.twine_m = static_cast<float>(std::min(world.net_appearance.twine_diameter_m, world.net_appearance.mesh_size_m));
+  m.net_albedo = static_cast<float>(world.net_appearance.reflectance);
+  if (!(m.mesh_m > 0) || !(m.twine_m >= 0) || !(m.net_albedo >= 0)) {
+    throw std::invalid_argument("world net appearance: mesh size must be positive, twine and reflectance >= 0");
+  }
+
+  m.tank = world.tank;
+  m.seabed_depth_m = world.seabed_depth_m;
+
+  // Wall/floor texture: two octaves of blurred noise on a wrapping tile, fixed by the scenario seed.
+  {
+    cv::RNG rng(static_cast<std::uint64_t>(params_.seed) * 7919u + 17u);
+    cv::Mat acc = cv::Mat::zeros(kTextureSize, kTextureSize, CV_32F);
+    for (const double sigma : {1.5, 6.0}) {
+      cv::Mat white(kTextureSize, kTextureSize, CV_32F);
+      rng.fill(white, cv::RNG::NORMAL, 0.0, 1.0);
+      const int pad = static_cast<int>(std::ceil(4 * sigma));
+      cv::Mat padded, blurred;
+      cv::copyMakeBorder(white, padded, pad, pad, pad, pad, cv::BORDER_WRAP);
+      cv::GaussianBlur(padded, blurred, cv::Size(), sigma);
+      cv::Mat core = blurred(cv::Rect(pad, pad, kTextureSize, kTextureSize));
+      cv::Scalar mean, sd;
+      cv::meanStdDev(core, mean, sd);
+      acc += (core - mean[0]) / std::max(sd[0], 1e-12);
+    }
+    // Scale to about unit amplitude and keep reflectances in range.
+    acc *= 0.35;
+    cv::min(acc, 1.0, acc);
+    cv::max(acc, -1.0, acc);
+    m.texture = acc;
+  }
+
+  // Sensor noise.
+  m.noisy = params_.gain_e_per_dn > 0 || params_.read_noise_dn > 0;
+  if (m.noisy) {
+    std::mt19937_64 gen(static_cast<std::uint64_t>(params_.seed) ^ 0xA5A5A5A5ULL);
+    std::normal_distribution<float> nd(0.0f, 1.0f);
+    m.noise.resize(kNoiseTableSize);
+    for (auto& v : m.noise) v = nd(gen);
+    for (int dn = 0; dn < 256; ++dn) {
+      const double shot = params_.gain_e_per_dn > 0 ? dn / params_.gain_e_per_dn : 0.0;
+      m.sigma_dn[dn] = static_cast<float>(std::sqrt(shot + params_.read_noise_dn * params_.read_noise_dn));
+    }
+  }
+}
+
+CameraRenderer::~CameraRenderer() = default;
+CameraRenderer::CameraRenderer(CameraRenderer&&) noexcept = default;
+CameraRenderer& CameraRenderer::operator=(CameraRenderer&&) noexcept = default;
+
+namespace {
+
+// Compositing of one primitive's pixel: premultiplied albedo a_prem, coverage alpha.
+struct Target {
+  float* rad;
+  float* wgt;  // may be null
+};
+
+}  // namespace
+
+void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
+  if (!T_W_C.matrix().allFinite()) throw std::invalid_argument("CameraRenderer: non-finite camera pose");
+  const Impl& m = *impl_;
+  const int W = m.W, H = m.H;
+  const auto& p = params_;
+  const Pose3 T_C_W = T_W_C.inverse();
+  const Eigen::Matrix3d R_WC = T_W_C.linear();
+  const Eigen::Vector3d c_W = T_W_C.translation();
+
+  out->primitives_drawn = 0;
+  // --- background on the coarse grid, upsampled ---
+  {
+    cv::Mat crad(m.ch, m.cw, CV_32F), cwgt(m.ch, m.cw, CV_32F);
+    float* cr = crad.ptr<float>();
+    float* cg = cwgt.ptr<float>();
+    for (std::size_t i = 0; i < m.bx.size(); ++i) {
+      const Eigen::Vector3d d = R_WC * Eigen::Vector3d(m.bx[i], m.by[i], 1.0);
+      float albedo = 0;
+      const float r = m.cast_background(p, c_W, d, &albedo);
+      m.shade(albedo, r, m.blamp[i], &cr[i], &cg[i]);
+    }
+    cv::resize(crad, out->radiance, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+    if (m.forward_scatter) {
+      cv::resize(cwgt, out->scatter_weight, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+    } else {
+      out->scatter_weight.release();
+    }
+    const std::size_t ci = static_cast<std::size_t>(H / 2) * W + W / 2;
+    float albedo = 0;
+    out->centre_range_m = m.cast_background(p, c_W, R_WC * Eigen::Vector3d(m.cx[ci], m.cy[ci], 1.0), &albedo);
+  }
+  float* rad = out->radiance.ptr<float>();
+  float* wgt = m.forward_scatter ? out->scatter_weight.ptr<float>() : nullptr;
+
+  // --- per-frame views of the primitives ---
+  std::vector<View> views;
+  std::vector<Eigen::Vector3d> bound_pts;
+  std::vector<std::pair<std::size_t, std::size_t>> bound_ranges;  // into bound_pts, per view
+  const bool distorted = camera_.intrinsics().model != vision::DistortionModel::kNone &&
+                         std::any_of(camera_.intrinsics().distortion.begin(), camera_.intrinsics().distortion.end(),
+                                     [](double v) { return v != 0.0; });
+  const auto& K = camera_.intrinsics();
+  for (const auto& prim : m.prims) {
+    View v;
+    v.prim = &prim;
+    const Eigen::Vector3d O = T_C_W * prim.O_W;
+    const Eigen::Vector3d a = T_C_W.linear() * prim.es_W;
+    const Eigen::Vector3d b = T_C_W.linear() * prim.et_W;
+    const Eigen::Vector3d n = T_C_W.linear() * prim.n_W;
+    const double k = n.dot(O);
+    if (std::abs(k) < 1e-9) continue;  // edge-on
+    v.front = k < 0;
+    std::vector<Eigen::Vector3d> poly;
+    for (const auto& c : prim.corners_W) poly.push_back(T_C_W * c);
+    v.poly_C = clip_near(poly);
+    if (v.poly_C.size() < 3) continue;
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& q : v.poly_C) {
+      xmin = std::min(xmin, q.x() / q.z());
+      xmax = std::max(xmax, q.x() / q.z());
+      ymin = std::min(ymin, q.y() / q.z());
+      ymax = std::max(ymax, q.y() / q.z());
+      centroid += q;
+    }
+    v.distance = (centroid / static_cast<double>(v.poly_C.size())).norm();
+    const double mx = 0.02 * (m.xn_max - m.xn_min), my = 0.02 * (m.yn_max - m.yn_min);
+    xmin = std::max(xmin, m.xn_min - mx);
+    xmax = std::min(xmax, m.xn_max + mx);
+    ymin = std::max(ymin, m.yn_min - my);
+    ymax = std::min(ymax, m.yn_max + my);
+    if (xmin > xmax || ymin > ymax) continue;
+    // Homography rows: s = (k a - (a.O) n).d / n.d, likewise t; tags are expressed in cells from the
+    // top-left of the tag image, nets in metres.
+    Eigen::Vector3d hs = k * a - a.dot(O) * n;
+    Eigen::Vector3d ht = k * b - b.dot(O) * n;
+    Eigen::Vector3d hu = hs, hv = ht;
+    if (prim.is_tag) {
+      const double cell = (prim.s1 - prim.s0) / m.tag_total;
+      hu = (hs - prim.s0 * n) / cell;  // (s - s0) / cell
+      hv = (prim.t1 * n - ht) / cell;  // (t1 - t) / cell
+    }
+    for (int i = 0; i < 3; ++i) {
+      v.hu[i] = static_cast<float>(hu[i]);
+      v.hv[i] = static_cast<float>(hv[i]);
+      v.hn[i] = static_cast<float>(n[i]);
+    }
+    v.k = static_cast<float>(k);
+    if (!distorted) {
+      v.x0 = static_cast<int>(std::floor(K.fx * xmin + K.cx)) - 1;
+      v.x1 = static_cast<int>(std::ceil(K.fx * xmax + K.cx)) + 1;
+      v.y0 = static_cast<int>(std::floor(K.fy * ymin + K.cy)) - 1;
+      v.y1 = static_cast<int>(std::ceil(K.fy * ymax + K.cy)) + 1;
+    } else {
+      const std::size_t start = bound_pts.size();
+      constexpr int kPerSide = 12;
+      for (int i = 0; i <= kPerSide; ++i) {
+        const double f = static_cast<double>(i) / kPerSide;
+        const double x = xmin + f * (xmax - xmin), y = ymin + f * (ymax - ymin);
+        bound_pts.emplace_back(x, ymin, 1.0);
+        bound_pts.emplace_back(x, ymax, 1.0);
+        bound_pts.emplace_back(xmin, y, 1.0);
+        bound_pts.emplace_back(xmax, y, 1.0);
+      }
+      bound_ranges.emplace_back(start, bound_pts.size());
+    }
+    views.push_back(std::move(v));
+  }
+  if (distorted && !views.empty()) {
+    std::vector<Eigen::Vector2d> px;
+    camera_.project(bound_pts, &px);
+    for (std::size_t vi = 0; vi < views.size(); ++vi) {
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+      bool any_bad = false;
+      for (std::size_t i = bound_ranges[vi].first; i < bound_ranges[vi].second; ++i) {
+        if (!px[i].allFinite()) {
+          any_bad = true;
+          continue;
+        }
+        x0 = std::min(x0, px[i].x());
+        x1 = std::max(x1, px[i].x());
+        y0 = std::min(y0, px[i].y());
+        y1 = std::max(y1, px[i].y());
+      }
+      View& v = views[vi];
+      if (any_bad) {
+        v.x0 = 0, v.y0 = 0, v.x1 = W - 1, v.y1 = H - 1;
+      } else {
+        v.x0 = static_cast<int>(std::floor(x0)) - 2;
+        v.x1 = static_cast<int>(std::ceil(x1)) + 2;
+        v.y0 = static_cast<int>(std::floor(y0)) - 2;
+        v.y1 = static_cast<int>(std::ceil(y1)) + 2;
+      }
+    }
+  }
+  for (auto& v : views) {
+    v.x0 = std::max(v.x0, 0);
+    v.y0 = std::max(v.y0, 0);
+    v.x1 = std::min(v.x1, W - 1);
+    v.y1 = std::min(v.y1, H - 1);
+  }
+  std::erase_if(views, [](const View& v) { return v.x0 > v.x1 || v.y0 > v.y1; });
+
+  // --- painter's order: A before B when A lies entirely behind B's plane as the camera sees it ---
+  const std::size_t nv = views.size();
+  auto behind = [&](const View& a, const View& b) {
+    // b's plane in C: n.x = k; the camera (origin) is on the side sign(-k).
+    const Eigen::Vector3d n(b.hn[0], b.hn[1], b.hn[2]);
+    const double cam_side = -b.k;
+    for (const auto& q : a.poly_C) {
+      const double s = (n.dot(q) - b.k) * (cam_side > 0 ? 1.0 : -1.0);
+      if (s > 1e-6) return false;  // a vertex on the camera's side of b
+    }
+    return true;
+  };
+  std::vector<std::vector<std::size_t>> before(nv);  // before[j]: views that must be drawn before j
+  std::vector<int> indeg(nv, 0);
+  std::vector<std::vector<std::size_t>> after(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    for (std::size_t j = i + 1; j < nv; ++j) {
+      const View &a = views[i], &b = views[j];
+      // Only overlapping boxes can conflict.
+      if (a.x1 < b.x0 || b.x1 < a.x0 || a.y1 < b.y0 || b.y1 < a.y0) continue;
+      const bool ab = behind(a, b), ba = behind(b, a);
+      std::size_t first = nv, second = nv;
+      if (ab && !ba) {
+        first = i, second = j;
+      } else if (ba && !ab) {
+        first = j, second = i;
+      } else if (ab && ba) {  // coplanar: tags over the net they are mounted on
+        if (a.prim->is_tag != b.prim->is_tag) {
+          first = a.prim->is_tag ? j : i;
+          second = a.prim->is_tag ? i : j;
+        }
+      }
+      if (first != nv) {
+        after[first].push_back(second);
+        ++indeg[second];
+      }
+    }
+  }
+  std::vector<std::size_t> order;
+  std::vector<bool> done(nv, false);
+  while (order.size() < nv) {
+    // Among the views free to draw, the farthest first; on a cycle, the farthest left.
+    std::size_t pick = nv;
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (done[i] || indeg[i] > 0) continue;
+      if (pick == nv || views[i].distance > views[pick].distance) pick = i;
+    }
+    if (pick == nv) {
+      for (std::size_t i = 0; i < nv; ++i)
+        if (!done[i] && (pick == nv || views[i].distance > views[pick].distance)) pick = i;
+    }
+    done[pick] = true;
+    order.push_back(pick);
+    for (std::size_t j : after[pick]) --indeg[j];
+  }
+
+  // --- draw ---
+  const int centre_x = W / 2, centre_y = H / 2;
+  std::vector<float> gu, gv;
+  std::vector<unsigned char> gok;
+  for (std::size_t oi : order) {
+    const View& v = views[oi];
+    const int bw = v.x1 - v.x0 + 1, bh = v.y1 - v.y0 + 1;
+    const int gw = bw + 1;
+    gu.resize(static_cast<std::size_t>(gw) * (bh + 1));
+    gv.resize(gu.size());
+    gok.resize(gu.size());
+    const float k = v.k;
+    // Plane coordinates at the pixel corners of the box.
+    for (int j = 0; j <= bh; ++j) {
+      const float* kxr = &m.kx[static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0];
+      const float* kyr = &m.ky[static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0];
+      float* ur = &gu[static_cast<std::size_t>(j) * gw];
+      float* vr = &gv[static_cast<std::size_t>(j) * gw];
+      unsigned char* okr = &gok[static_cast<std::size_t>(j) * gw];
+      for (int i = 0; i < gw; ++i) {
+        const float x = kxr[i], y = kyr[i];
+        const float den = v.hn[0] * x + v.hn[1] * y + v.hn[2];
+        const float inv = 1.0f / den;
+        ur[i] = (v.hu[0] * x + v.hu[1] * y + v.hu[2]) * inv;
+        vr[i] = (v.hv[0] * x + v.hv[1] * y + v.hv[2]) * inv;
+        okr[i] = (den * k > 0) ? 1 : 0;
+      }
+    }
+    bool touched = false;
+    const auto composite = [&](int x, int y, float a_prem, float alpha) {
+      const std::size_t pi = static_cast<std::size_t>(y) * W + x;
+      const float den = v.hn[0] * m.cx[pi] + v.hn[1] * m.cy[pi] + v.hn[2];
+      const float z = k / den;
+      if (!(z > 0)) return;
+      const float r = z * m.cnorm[pi];
+      const int li = m.lut_index(r);
+      const float G = m.g_amb[li] + m.g_lamp[li] * m.lamp_ang[pi];
+      rad[pi] = a_prem * G + alpha * m.backscatter[li] + (1 - alpha) * rad[pi];
+      if (wgt) wgt[pi] = alpha * m.scatter_w[li] + (1 - alpha) * wgt[pi];
+      if (x == centre_x && y == centre_y && alpha > 0.5f) out->centre_range_m = r;
+      touched = true;
+    };
+
+    if (v.prim->is_tag) {
+      const float total = static_cast<float>(m.tag_total);
+      const int nt = m.tag_total;
+      const std::vector<float>& cells = m.tag_cells[v.prim->tag];
+      const float back = static_cast<float>(p.tag_back);
+      const auto cell_albedo = [&](float u, float w, bool* covered) {
+        if (u >= 0 && u < total && w >= 0 && w < total) {
+          *covered = true;
+          return v.front ? cells[static_cast<int>(w) * nt + static_cast<int>(u)] : back;
+        }
+        *covered = false;
+        return 0.0f;
+      };
+      for (int j = 0; j < bh; ++j) {
+        for (int i = 0; i < bw; ++i) {
+          const std::size_t c00 = static_cast<std::size_t>(j) * gw + i, c10 = c00 + 1, c01 = c00 + gw, c11 = c01 + 1;
+          const bool all_ok = gok[c00] && gok[c10] && gok[c01] && gok[c11];
+          if (all_ok) {
+            const float umin = std::min(std::min(gu[c00], gu[c10]), std::min(gu[c01], gu[c11]));
+            const float umax = std::max(std::max(gu[c00], gu[c10]), std::max(gu[c01], gu[c11]));
+            const float vmin = std::min(std::min(gv[c00], gv[c10]), std::min(gv[c01], gv[c11]));
+            const float vmax = std::max(std::max(gv[c00], gv[c10]), std::max(gv[c01], gv[c11]));
+            if (umax < 0 || vmax < 0 || umin >= total || vmin >= total) continue;  // outside the tag
+            if (umin >= 0 && vmin >= 0 && umax < total && vmax < total &&
+                fast_floor(umin) == fast_floor(umax) && fast_floor(vmin) == fast_floor(vmax)) {
+              bool cov = false;
+              const float a = cell_albedo(umin, vmin, &cov);
+              composite(v.x0 + i, v.y0 + j, a, 1.0f);
+              continue;
+            }
+          } else if (!(gok[c00] || gok[c10] || gok[c01] || gok[c11])) {
+            continue;
+          }
+          // An edge crosses this pixel: supersample its rays.
+          const std::size_t k00 = static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0 + i;
+          const std::size_t k10 = k00 + 1, k01 = k00 + W + 1, k11 = k01 + 1;
+          float sum = 0;
+          int hits = 0;
+          for (const auto& wt : m.aa_weights) {
+            const float x = wt[0] * m.kx[k00] + wt[1] * m.kx[k10] + wt[2] * m.kx[k01] + wt[3] * m.kx[k11];
+            const float y = wt[0] * m.ky[k00] + wt[1] * m.ky[k10] + wt[2] * m.ky[k01] + wt[3] * m.ky[k11];
+            const float den = v.hn[0] * x + v.hn[1] * y + v.hn[2];
+            if (!(den * k > 0)) continue;
+            const float u = (v.hu[0] * x + v.hu[1] * y + v.hu[2]) / den;
+            const float w = (v.hv[0] * x + v.hv[1] * y + v.hv[2]) / den;
+            bool cov = false;
+            const float a = cell_albedo(u, w, &cov);
+            if (cov) {
+              sum += a;
+              ++hits;
+            }
+          }
+          if (hits == 0) continue;
+          const float inv_n = 1.0f / static_cast<float>(m.aa_weights.size());
+          composite(v.x0 + i, v.y0 + j, sum * inv_n, hits * inv_n);
+        }
+      }
+    } else {
+      const float s1 = static_cast<float>(v.prim->s1), t1 = static_cast<float>(v.prim->t1);
+      const float pm = m.mesh_m, inv_pm = 1.0f / m.mesh_m, tw = m.twine_m, alb = m.net_albedo;
+      for (int j = 0; j < bh; ++j) {
+        for (int i = 0; i < bw; ++i) {
+          const std::size_t c00 = static_cast<std::size_t>(j) * gw + i, c10 = c00 + 1, c01 = c00 + gw, c11 = c01 + 1;
+          if (!(gok[c00] && gok[c10] && gok[c01] && gok[c11])) continue;
+          const float smin = std::min(std::min(gu[c00], gu[c10]), std::min(gu[c01], gu[c11]));
+          const float smax = std::max(std::max(gu[c00], gu[c10]), std::max(gu[c01], gu[c11]));
+          if (smax <= 0 || smin >= s1) continue;
+          const float tmin = std::min(std::min(gv[c00], gv[c10]), std::min(gv[c01], gv[c11]));
+          const float tmax = std::max(std::max(gv[c00], gv[c10]), std::max(gv[c01], gv[c11]));
+          if (tmax <= 0 || tmin >= t1) continue;
+          // Inside the panel (the common case) the outline needs no filtering.
+          const float ext = (smin >= 0 && smax <= s1 && tmin >= 0 && tmax <= t1)
+                                ? 1.0f
+                                : clamp_extent(0, s1, smin, smax) * clamp_extent(0, t1, tmin, tmax);
+          if (ext <= 0) continue;
+          const float cs = twine_coverage(smin, smax, pm, inv_pm, tw);
+          const float ct = twine_coverage(tmin, tmax, pm, inv_pm, tw);
+          const float alpha = ext * (1 - (1 - cs) * (1 - ct));
+          if (alpha <= 0) continue;
+          composite(v.x0 + i, v.y0 + j, alpha * alb, alpha);
+        }
+      }
+    }
+    if (touched) ++out->primitives_drawn;
+  }
+}
+
+double CameraRenderer::motion_blur_px(const Eigen::Vector3d& v_C, const Eigen::Vector3d& w_C, double range_m) const {
+  if (!(params_.exposure_s > 0)) return 0.0;
+  const auto& K = camera_.intrinsics();
+  const Impl& m = *impl_;
+  const std::size_t ci = static_cast<std::size_t>(m.H / 2) * m.W + m.W / 2;
+  const double r = std::isfinite(range_m) ? range_m : 1e6;
+  const Eigen::Vector3d P = Eigen::Vector3d(m.cx[ci], m.cy[ci], 1.0).normalized() * r;
+  // A static point seen from a moving camera: dP/dt = -v - w x P.
+  const Eigen::Vector3d Pd = -v_C - w_C.cross(P);
+  const double ud = K.fx * (Pd.x() * P.z() - P.x() * Pd.z()) / (P.z() * P.z());
+  const double vd = K.fy * (Pd.y() * P.z() - P.y() * Pd.z()) / (P.z() * P.z());
+  return std::hypot(ud, vd) * params_.exposure_s;
+}
+
+ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/, const Eigen::Vector3d& v_C,
+                                     const Eigen::Vector3d& w_C, std::uint64_t frame_seed) const {
+  const Impl& m = *impl_;
+  const int W = m.W, H = m.H;
+  cv::Mat& rad = scene.radiance;
+  if (m.forward_scatter && !scene.scatter_weight.empty()) {
+    cv::Mat blurred;
+    cv::GaussianBlur(rad, blurred, cv::Size(), params_.forward_scatter_sigma_px, 0, cv::BORDER_REPLICATE);
+    float* r = rad.ptr<float>();
+    const float* b = blurred.ptr<float>();
+    const float* w = scene.scatter_weight.ptr<float>();
+    const std::size_t n = static_cast<std::size_t>(W) * H;
+    for (std::size_t i = 0; i < n; ++i) r[i] += w[i] * (b[i] - r[i]);
+  }
+  if (params_.defocus_sigma_px > 0) {
+    cv::GaussianBlur(rad, rad, cv::Size(), params_.defocus_sigma_px, 0, cv::BORDER_REPLICATE);
+  }
+  const double blur_len = motion_blur_px(v_C, w_C, scene.centre_range_m);
+  if (blur_len >= 0.5) {
+    const auto& K = camera_.intrinsics();
+    const std::size_t ci = static_cast<std::size_t>(H / 2) * W + W / 2;
+    const double r = std::isfinite(scene.centre_range_m) ? scene.centre_range_m : 1e6;
+    const Eigen::Vector3d P = Eigen::Vector3d(m.cx[ci], m.cy[ci], 1.0).normalized() * r;
+    const Eigen::Vector3d Pd = -v_C - w_C.cross(P);
+    Eigen::Vector2d dir(K.fx * (Pd.x() * P.z() - P.x() * Pd.z()), K.fy * (Pd.y() * P.z() - P.y() * Pd.z()));
+    dir.normalize();
+    const int half = static_cast<int>(std::ceil(blur_len / 2)) + 1;
+    cv::Mat kernel = cv::Mat::zeros(2 * half + 1, 2 * half + 1, CV_32F);
+    const int steps = static_cast<int>(std::ceil(4 * blur_len)) + 1;
+    for (int s = 0; s < steps; ++s) {  // the exposure's path, splatted bilinearly
+      const double f = (s + 0.5) / steps - 0.5;
+      const double x = half + f * blur_len * dir.x(), y = half + f * blur_len * dir.y();
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
+      kernel.at<float>(y0, x0) += (1 - ax) * (1 - ay);
+      kernel.at<float>(y0, x0 + 1) += ax * (1 - ay);
+      kernel.at<float>(y0 + 1, x0) += (1 - ax) * ay;
+      kernel.at<float>(y0 + 1, x0 + 1) += ax * ay;
+    }
+    kernel /= cv::sum(kernel)[0];
+    cv::filter2D(rad, rad, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  }
+  ImageU8 img;
+  img.width = W;
+  img.height = H;
+  img.pixels.resize(static_cast<std::size_t>(W) * H);
+  const float* r = rad.ptr<float>();
+  const float* g = m.gain.ptr<float>();
+  std::uint8_t* o = img.pixels.data();
+  const std::size_t n = img.pixels.size();
+  if (!m.noisy) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float v = r[i] * g[i] + 0.5f;
+      o[i] = static_cast<std::uint8_t>(v <= 0 ? 0.0f : (v >= 255.0f ? 255.0f : v));
+    }
+  } else {
+    const std::size_t mask = kNoiseTableSize - 1;
+    const std::size_t offset = static_cast<std::size_t>(frame_seed % kNoiseTableSize);
+    // An odd stride from the seed too, so that frames are not shifted copies of one another.
+    const std::size_t stride = static_cast<std::size_t>((frame_seed >> 20) % 64) * 2 + 1;
+    std::size_t idx = offset;
+    for (std::size_t i = 0; i < n; ++i) {
+      float v = r[i] * g[i];
+      const int q = v <= 0 ? 0 : (v >= 255.0f ? 255 : static_cast<int>(v));
+      v += m.sigma_dn[q] * m.noise[idx] + 0.5f;
+      idx = (idx + stride) & mask;
+      o[i] = static_cast<std::uint8_t>(v <= 0 ? 0.0f : (v >= 255.0f ? 255.0f : v));
+    }
+  }
+  return img;
+}
+
+ImageU8 CameraRenderer::render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
+                               std::uint64_t frame_seed) const {
+  if (!v_C_m_s.allFinite() || !w_C_rad_s.allFinite()) {
+    throw std::invalid_argument("CameraRenderer: non-finite camera velocity");
+  }
+  SceneBuffers scene;
+  render_scene(T_W_C, &scene);
+  return apply_sensor(scene, T_W_C, v_C_m_s, w_C_rad_s, frame_seed);
+}
+
+cv::Mat to_mat(const ImageU8& image) {
+  cv::Mat m(image.height, image.width, CV_8U);
+  if (!image.pixels.empty()) std::memcpy(m.data, image.pixels.data(), image.pixels.size());
+  return m;
+}
+
+ImageU8 to_image(const cv::Mat& gray_u8) {
+  if (gray_u8.type() != CV_8U) throw std::invalid_argument("to_image: expected an 8-bit single-channel image");
+  ImageU8 img;
+  img.width = gray_u8.cols;
+  img.height = gray_u8.rows;
+  img.pixels.resize(static_cast<std::size_t>(img.width) * img.height);
+  for (int y = 0; y < img.height; ++y) std::memcpy(&img.pixels[static_cast<std::size_t>(y) * img.width], gray_u8.ptr(y), img.width);
+  return img;
+}
+
+}  // namespace netpen::sim

@@ -1,0 +1,87 @@
+// End-to-end: survey -> map -> closed-loop tank-line with the whole onboard stack (rendered camera,
+// AprilTag detection, map-based localization, EKF, mission FSM, NFC, allocation) on the 6-DoF
+// plant. Short and seeded so that it runs in CI; the bounds are fixed, not tuned per run.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "netpen/control/load.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/mission/scenario.hpp"
+#include "netpen/mission/sil_runner.hpp"
+#include "netpen/mission/survey.hpp"
+
+namespace netpen::mission {
+namespace {
+
+class TankLine : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = new Scenario(load_scenario(std::string(NETPEN_CONFIG_DIR) + "/scenarios/tank-line.yaml"));
+    // A short survey: one lap at one stand-off and two depths.
+    Scenario survey_sc = *scenario_;
+    survey_sc.survey.standoffs_m = {0.5};
+    survey_sc.survey.speed_m_s = 0.2;
+    SurveyOptions so;
+    so.show_progress = false;
+    const SurveyResult r = run_survey(survey_sc, so);
+    map_ = new mapping::TagMap(mapping::MapBuilder(scenario_->map_builder).build(r.recording));
+  }
+  static void TearDownTestSuite() {
+    delete scenario_;
+    delete map_;
+  }
+  static RunResult run(const std::string& controller, std::uint64_t seed) {
+    RunOptions o;
+    o.controller_path = control::resolve_controller(controller);
+    o.seed = seed;
+    o.duration_s = 22.0;
+    o.show_progress = false;
+    return run_mission(*scenario_, *map_, o);
+  }
+  static Scenario* scenario_;
+  static mapping::TagMap* map_;
+};
+Scenario* TankLine::scenario_ = nullptr;
+mapping::TagMap* TankLine::map_ = nullptr;
+
+TEST_F(TankLine, MapIsAccurateAgainstTheWorld) {
+  int mapped = 0;
+  double sum_sq = 0.0;
+  for (const auto& t : scenario_->world.tags) {
+    if (const auto* m = map_->find(t.id)) {
+      sum_sq += (m->T_map_tag.translation() - t.T_W_tag.translation()).squaredNorm();
+      ++mapped;
+    }
+  }
+  ASSERT_GT(mapped, 10);
+  EXPECT_LT(std::sqrt(sum_sq / mapped), 0.01);
+}
+
+TEST_F(TankLine, NfcClosedLoopTracksTheNet) {
+  const RunResult r = run("nfc", 1);
+  const auto& s = r.summary;
+  ASSERT_GT(s["errors"]["samples"].get<long>(), 200) << s.dump(2);
+  EXPECT_LT(s["mae_x_m"].get<double>(), 0.03) << s.dump(2);
+  EXPECT_LT(s["mae_z_m"].get<double>(), 0.03) << s.dump(2);
+  EXPECT_LT(s["mae_yaw_rad"].get<double>(), 0.1) << s.dump(2);
+  EXPECT_LT(s["localization_rmse_m"].get<double>(), 0.03) << s.dump(2);
+  EXPECT_GT(s["min_net_distance_m"].get<double>(), 0.3);
+  EXPECT_GT(s["frames_with_detections"].get<long>(), s["frames"].get<long>() / 2);
+  EXPECT_EQ(s["contacts"]["steps"].get<long>(), 0);
+  EXPECT_EQ(s["state_source"], "estimate");
+}
+
+TEST_F(TankLine, SameSeedGivesIdenticalSummaryApartFromTiming) {
+  RunResult a = run("pid", 3);
+  RunResult b = run("pid", 3);
+  a.summary.erase("timing");
+  b.summary.erase("timing");
+  EXPECT_EQ(a.summary.dump(), b.summary.dump());
+  RunResult c = run("pid", 4);
+  c.summary.erase("timing");
+  EXPECT_NE(a.summary.dump(), c.summary.dump());
+}
+
+}  // namespace
+}  // namespace netpen::mission

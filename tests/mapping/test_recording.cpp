@@ -1,0 +1,136 @@
+// Survey recordings: exact round trip, and clear errors for truncated or corrupt streams.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "netpen/io/atomic_file.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/recording.hpp"
+#include "synthetic.hpp"
+
+namespace netpen::mapping {
+namespace {
+
+using ::testing::HasSubstr;
+
+class RecordingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("netpen_test_recording_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::remove_all(dir_);
+    const TagMap map = testing::ring_of_tags(24, 1.5, 0.1, 1.15, 1.45);
+    survey_ = testing::make_survey(map, 60, 20.0, 0.3, 7).rec;
+    survey_.image_paths.assign(survey_.frames.size(), "");
+    survey_.image_paths[3] = "images/000003.png";
+    write_recording(dir_, survey_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string error_reading() {
+    try {
+      read_recording(dir_);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "read_recording did not fail";
+    return "";
+  }
+  void replace_line(const std::string& file, int line_no, const std::string& text) {
+    std::ifstream in(dir_ / file);
+    std::ostringstream out;
+    std::string line;
+    for (int i = 1; std::getline(in, line); ++i) out << (i == line_no ? text : line) << "\n";
+    io::write_file_atomic(dir_ / file, out.str());
+  }
+
+  std::filesystem::path dir_;
+  SurveyRecording survey_;
+};
+
+TEST_F(RecordingTest, RoundTripIsExact) {
+  const SurveyRecording r = read_recording(dir_);
+  EXPECT_EQ(r.format_version, kRecordingFormatVersion);
+  ASSERT_EQ(r.cameras.size(), 1u);
+  const auto& a = survey_.cameras[0].intrinsics();
+  const auto& b = r.cameras[0].intrinsics();
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.cy, b.cy);
+  EXPECT_EQ(a.distortion, b.distortion);
+  EXPECT_EQ(a.model, b.model);
+  EXPECT_NEAR((survey_.cameras[0].T_rig_camera().matrix() - r.cameras[0].T_rig_camera().matrix()).norm(), 0, 1e-12);
+  ASSERT_EQ(r.frames.size(), survey_.frames.size());
+  std::size_t tags = 0;
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    EXPECT_EQ(r.frames[i].capture_stamp, survey_.frames[i].capture_stamp);
+    EXPECT_EQ(r.frames[i].delivery_stamp, survey_.frames[i].delivery_stamp);
+    ASSERT_EQ(r.frames[i].tags.size(), survey_.frames[i].tags.size());
+    for (std::size_t k = 0; k < r.frames[i].tags.size(); ++k) {
+      const auto& x = r.frames[i].tags[k];
+      const auto& y = survey_.frames[i].tags[k];
+      EXPECT_EQ(x.id, y.id);
+      for (int c = 0; c < 4; ++c) {
+        EXPECT_EQ(x.corners_px[c], y.corners_px[c]);  // bit-exact: shortest round-trip text
+        EXPECT_EQ(x.corners_undistorted_px[c], y.corners_undistorted_px[c]);
+      }
+      ++tags;
+    }
+  }
+  EXPECT_GT(tags, 30u);  // the synthetic survey really sees tags
+  ASSERT_EQ(r.imu.size(), survey_.imu.size());
+  EXPECT_EQ(r.imu[17].accel_m_s2, survey_.imu[17].accel_m_s2);
+  ASSERT_EQ(r.depth.size(), survey_.depth.size());
+  EXPECT_EQ(r.depth[5].depth_m, survey_.depth[5].depth_m);
+  ASSERT_EQ(r.image_paths.size(), r.frames.size());
+  EXPECT_EQ(r.image_paths[3], "images/000003.png");
+}
+
+TEST_F(RecordingTest, TruncatedMidRecordNamesFileAndLine) {
+  const std::string text = io::read_file(dir_ / "detections.csv");
+  const std::size_t cut = text.size() / 2;
+  io::write_file_atomic(dir_ / "detections.csv", text.substr(0, cut));
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(cut), '\n')) + 1;
+  const std::string e = error_reading();
+  EXPECT_THAT(e, HasSubstr("detections.csv:" + std::to_string(line) + ":"));
+}
+
+TEST_F(RecordingTest, TruncatedAtARecordBoundaryIsCaughtByTheHeaderCounts) {
+  const std::string text = io::read_file(dir_ / "imu.csv");
+  io::write_file_atomic(dir_ / "imu.csv", text.substr(0, text.rfind('\n', text.size() - 2) + 1));
+  EXPECT_THAT(error_reading(), HasSubstr("imu.csv: truncated or corrupt: recording.yaml declares"));
+}
+
+TEST_F(RecordingTest, CorruptValueNamesFileLineAndColumn) {
+  replace_line("depth.csv", 4, "3,abc");
+  const std::string e = error_reading();
+  EXPECT_THAT(e, HasSubstr("depth.csv:4: column 'depth_m': not a number: 'abc'"));
+  replace_line("depth.csv", 4, "3,nan");
+  EXPECT_THAT(error_reading(), HasSubstr("depth.csv:4:"));
+}
+
+TEST_F(RecordingTest, DetectionForAMissingFrameIsAnError) {
+  const std::string text = io::read_file(dir_ / "detections.csv");
+  std::istringstream in(text);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  replace_line("detections.csv", 2, "9999" + first.substr(first.find(',')));
+  EXPECT_THAT(error_reading(), HasSubstr("detections.csv:2: frame 9999"));
+}
+
+TEST_F(RecordingTest, MissingStreamAndBadHeader) {
+  std::filesystem::remove(dir_ / "frames.csv");
+  EXPECT_THAT(error_reading(), HasSubstr("frames.csv: cannot open"));
+  write_recording(dir_, survey_);
+  replace_line("recording.yaml", 3, "version: 7");
+  EXPECT_THAT(error_reading(), HasSubstr("recording.yaml:3: version: unsupported recording version 7"));
+  write_recording(dir_, survey_);
+  replace_line("imu.csv", 1, "stamp_ns,gx,gy,gz,ax,ay");
+  EXPECT_THAT(error_reading(), HasSubstr("imu.csv:1: header mismatch"));
+}
+
+}  // namespace
+}  // namespace netpen::mapping

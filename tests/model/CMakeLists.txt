@@ -1,0 +1,5 @@
+netpen_add_test(test_model_rov4dof SOURCES test_rov4dof.cpp DEPS netpen::model)
+netpen_add_test(test_model_rigid_body SOURCES test_rigid_body6dof.cpp DEPS netpen::model)
+netpen_add_test(test_model_t200 SOURCES test_t200.cpp DEPS netpen::model)
+netpen_add_test(test_model_allocation SOURCES test_thruster_allocation.cpp DEPS netpen::model)
+netpen_add_test(test_model_vehicle_params SOURCES test_vehicle_params.cpp DEPS netpen::model)

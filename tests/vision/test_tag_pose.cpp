@@ -1,0 +1,170 @@
+// estimate_tag_pose against poses constructed by hand: exact corners must give the construction
+// back; the rejection rules against configurations built to violate each one; and a seeded
+// Monte-Carlo check that the ambiguity rule removes flipped poses.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/vision/tag_detector.hpp"
+#include "netpen/vision/tag_pose.hpp"
+#include "synthetic_tag.hpp"
+
+namespace netpen::vision {
+namespace {
+
+TagObservation observe(const CameraModel& cam, const Pose3& T_camera_tag, double size_m) {
+  TagObservation obs;
+  obs.id = 1;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(cam.project(T_camera_tag * tag_corner_in_tag(i, size_m), &obs.corners_px[i]));
+  }
+  obs.corners_undistorted_px = obs.corners_px;
+  for (int i = 0; i < 4; ++i) obs.corners_undistorted_px[i] = cam.undistort_px(obs.corners_px[i]);
+  return obs;
+}
+
+double rotation_error_deg(const Pose3& a, const Pose3& b) {
+  return rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle());
+}
+
+TEST(TagPose, ExactCornersGiveTheConstructedPose) {
+  const CameraModel cam = testing::pinhole_640x480();
+  for (double tilt : {0.0, 25.0, 50.0}) {
+    const Pose3 truth = testing::facing_pose(0.1, -0.05, 1.2, 30.0, tilt);
+    const TagPoseResult r = estimate_tag_pose(observe(cam, truth, 0.16), 0.16, cam);
+    ASSERT_TRUE(r.accepted) << r.reason;
+    EXPECT_EQ(r.status, TagPoseStatus::kAccepted);
+    EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6);
+    EXPECT_LT(rotation_error_deg(r.T_camera_tag(), truth), 1e-5);
+    EXPECT_LT(r.solutions[0].reprojection_rms_px, 1e-6);
+    // View angle by construction: the tag normal is the camera's -z tilted by `tilt` about the tag's y
+    // axis, and the line of sight runs from the tag centre to the camera.
+    const Eigen::Vector3d n = truth.linear().col(2);
+    const Eigen::Vector3d los = -truth.translation().normalized();
+    EXPECT_NEAR(r.view_angle_rad, std::acos(n.dot(los)), 1e-6);
+    EXPECT_NEAR(r.distance_m, truth.translation().norm(), 1e-6);
+    // The other solution mirrors the normal about the line of sight: twice the view angle away.
+    ASSERT_EQ(r.num_solutions, 2);
+    EXPECT_NEAR(r.flip_angle_rad, 2.0 * r.view_angle_rad, deg_to_rad(0.5));
+    EXPECT_GE(r.ambiguity_ratio, 0.0);
+    EXPECT_LE(r.ambiguity_ratio, 1.0);
+  }
+}
+
+TEST(TagPose, DistortedCameraUsesUndistortedCorners) {
+  CameraIntrinsics in = testing::pinhole_640x480().intrinsics();
+  in.model = DistortionModel::kPlumbBob;
+  in.distortion = {-0.2, 0.05, 0.001, -0.001, 0.0};
+  const CameraModel cam(in);
+  const Pose3 truth = testing::facing_pose(0.35, 0.2, 1.0, -15.0, 30.0);
+  TagObservation obs = observe(cam, truth, 0.16);
+  const TagPoseResult r = estimate_tag_pose(obs, 0.16, cam);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6);
+  // Feeding the distorted corners as if undistorted gives a visibly worse pose: the check is real.
+  obs.corners_undistorted_px = obs.corners_px;
+  const TagPoseResult wrong = estimate_tag_pose(obs, 0.16, cam);
+  EXPECT_GT((wrong.T_camera_tag().translation() - truth.translation()).norm(), 1e-3);
+}
+
+TEST(TagPose, SecondSolutionIsTheMirrorOfTheFirst) {
+  const CameraModel cam = testing::pinhole_640x480();
+  const Pose3 truth = testing::facing_pose(0.0, 0.0, 1.0, 0.0, 30.0);
+  const TagPoseResult r = estimate_tag_pose(observe(cam, truth, 0.16), 0.16, cam);
+  ASSERT_EQ(r.num_solutions, 2);
+  // The flipped pose mirrors the tilt about the line of sight: about 2 x 30 deg between normals.
+  EXPECT_NEAR(rad_to_deg(r.flip_angle_rad), 60.0, 5.0);
+  EXPECT_GT(r.solutions[1].reprojection_rms_px, r.solutions[0].reprojection_rms_px);
+}
+
+TEST(TagPose, RejectionRules) {
+  const CameraModel cam = testing::pinhole_640x480();
+  // 0.05 m tag at 3 m: about 8 px.
+  EXPECT_EQ(estimate_tag_pose(observe(cam, testing::facing_pose(0, 0, 3.0, 0, 10), 0.05), 0.05, cam).status,
+            TagPoseStatus::kTooSmall);
+  // Seen 80 deg off its normal.
+  const TagPoseResult edge_on =
+      estimate_tag_pose(observe(cam, testing::facing_pose(0.05, 0, 0.5, 0, 80), 0.16), 0.16, cam);
+  EXPECT_EQ(edge_on.status, TagPoseStatus::kShallowView) << edge_on.reason;
+  EXPECT_NE(edge_on.reason.find("view angle"), std::string::npos);
+  // Corners that no square explains: one corner dragged by 20 px.
+  TagObservation bent = observe(cam, testing::facing_pose(0, 0, 1.0, 0, 10), 0.16);
+  bent.corners_undistorted_px[2] += Eigen::Vector2d(20, 0);
+  EXPECT_EQ(estimate_tag_pose(bent, 0.16, cam).status, TagPoseStatus::kBadFit);
+  TagObservation nan = observe(cam, testing::facing_pose(0, 0, 1.0, 0, 10), 0.16);
+  nan.corners_undistorted_px[1].x() = std::nan("");
+  EXPECT_EQ(estimate_tag_pose(nan, 0.16, cam).status, TagPoseStatus::kInvalidInput);
+  EXPECT_EQ(estimate_tag_pose(observe(cam, testing::facing_pose(0, 0, 1.0, 0, 10), 0.16), 0.0, cam).status,
+            TagPoseStatus::kInvalidInput);
+}
+
+// Small and mid-size tags under 0.2 px corner noise: some best solutions are the flipped pose. The
+// default rules (size, then ambiguity) must remove most of them while keeping a useful share.
+TEST(TagPose, DefaultRulesRemoveMostFlips) {
+  const CameraModel cam = testing::pinhole_640x480();
+  std::mt19937 rng(1234);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  int trials = 0, flips_all = 0, flips_accepted = 0, accepted = 0, ambiguous = 0, small = 0;
+  for (double size : {0.1, 0.15, 0.2}) {      // 20, 30, 40 px at 2.5 m
+    for (double tilt : {10.0, 20.0, 40.0}) {
+      for (int k = 0; k < 100; ++k, ++trials) {
+        const Pose3 truth = testing::facing_pose(0.0, 0.0, 2.5, 0.0, tilt);
+        TagObservation obs = observe(cam, truth, size);
+        for (auto& c : obs.corners_undistorted_px) c += Eigen::Vector2d(noise(rng), noise(rng));
+        const TagPoseResult r = estimate_tag_pose(obs, size, cam);
+        const bool flipped = rotation_error_deg(r.T_camera_tag(), truth) > 15.0;
+        flips_all += flipped;
+        if (r.accepted) {
+          ++accepted;
+          flips_accepted += flipped;
+        }
+        ambiguous += r.status == TagPoseStatus::kAmbiguous;
+        small += r.status == TagPoseStatus::kTooSmall;
+      }
+    }
+  }
+  const double rate_all = static_cast<double>(flips_all) / trials;
+  const double rate_accepted = static_cast<double>(flips_accepted) / std::max(accepted, 1);
+  std::printf("flips: %d/%d overall, %d/%d accepted; rejected %d too small, %d ambiguous\n", flips_all, trials,
+              flips_accepted, accepted, small, ambiguous);
+  EXPECT_GT(flips_all, trials / 20);  // the situation is genuinely ambiguous
+  EXPECT_GT(ambiguous, 0);
+  EXPECT_GT(small, 0);
+  EXPECT_GT(accepted, trials / 4);
+  EXPECT_LT(rate_accepted, 0.25 * rate_all);
+}
+
+TEST(TagPose, DetectedSyntheticTagGivesPoseWithinMillimetres) {
+  const CameraModel cam = testing::pinhole_640x480();
+  const testing::SceneTag tag{17, 0.16, testing::facing_pose(0.1, 0.05, 1.0, 25.0, 30.0)};
+  TagDetectorParams dp;
+  dp.decimate = 1.0;
+  const auto obs = TagDetector(dp).detect(testing::render_tags(cam, {tag}), &cam);
+  ASSERT_EQ(obs.size(), 1u);
+  const TagPoseResult r = estimate_tag_pose(obs[0], tag.size_m, cam);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_LT((r.T_camera_tag().translation() - tag.T_camera_tag.translation()).norm(), 0.005);
+  EXPECT_LT(rotation_error_deg(r.T_camera_tag(), tag.T_camera_tag), 1.5);
+}
+
+TEST(TagPoseParams, ParsesAndRejects) {
+  const TagPoseParams p = parse_tag_pose_params(io::YamlNode::parse_string(
+      "max_view_angle_deg: 60\nmin_side_px: 20\nmax_ambiguity_ratio: 0.3\nmax_flip_angle_deg: 5\n"
+      "max_reprojection_rms_px: 1\n",
+      "p.yaml"));
+  EXPECT_DOUBLE_EQ(p.max_view_angle_deg, 60.0);
+  EXPECT_DOUBLE_EQ(p.min_side_px, 20.0);
+  EXPECT_DOUBLE_EQ(p.max_ambiguity_ratio, 0.3);
+  EXPECT_DOUBLE_EQ(p.max_flip_angle_deg, 5.0);
+  EXPECT_DOUBLE_EQ(p.max_reprojection_rms_px, 1.0);
+  EXPECT_THROW(parse_tag_pose_params(io::YamlNode::parse_string("max_ambiguity_ratio: 2\n", "p.yaml")), io::ConfigError);
+  EXPECT_THROW(parse_tag_pose_params(io::YamlNode::parse_string("max_view_angle: 2\n", "p.yaml")), io::ConfigError);
+  EXPECT_NO_THROW(validate(TagPoseParams{}));
+}
+
+}  // namespace
+}  // namespace netpen::vision

@@ -18,7 +18,7 @@ controller: ../controllers/nfc-paper.yaml
 estimator: ../estimators/ekf.yaml
 localizer: ../mapping/localizer.yaml
 map_builder: ../mapping/map-builder.yaml
-map_reference_tag: {id: 0}
+map_reference_tag: {id: 4}   # the tag the pass faces head-on at its middle: the best-observed gauge
 
 world:
   tank: {length_m: 2.59, width_m: 1.70, depth_m: 0.61}
@@ -76,6 +76,9 @@ mission:
   corner_mode: stop_rotate
   return_to_launch: true
   geofence: {min_net_distance_m: 0.3, min_wall_distance_m: 0.25}
+  # The paper's stiff NFC saturates the thrusters on estimate noise much of the time
+  # (docs/control.md); the experiment measures that rather than aborting it after 10 s.
+  saturation: {threshold_fraction: 0.5, abort_after_s: 120.0}
 
 # The paper's NFC depth gains are unstable when sampled at 50 Hz (k2 * dt = -6; docs/control.md),
 # so the tank runs mission and control at the EKF's 200 Hz output rate.

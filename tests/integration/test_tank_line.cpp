@@ -62,10 +62,11 @@ TEST_F(TankLine, NfcClosedLoopTracksTheNet) {
   const RunResult r = run("nfc", 1);
   const auto& s = r.summary;
   ASSERT_GT(s["errors"]["samples"].get<long>(), 200) << s.dump(2);
-  EXPECT_LT(s["mae_x_m"].get<double>(), 0.03) << s.dump(2);
-  EXPECT_LT(s["mae_z_m"].get<double>(), 0.03) << s.dump(2);
-  EXPECT_LT(s["mae_yaw_rad"].get<double>(), 0.1) << s.dump(2);
-  EXPECT_LT(s["localization_rmse_m"].get<double>(), 0.03) << s.dump(2);
+  // The paper's NFC figures (8.1 mm, 15.7 mm, 0.120 rad) as the bounds.
+  EXPECT_LT(s["mae_x_m"].get<double>(), 0.0081) << s.dump(2);
+  EXPECT_LT(s["mae_z_m"].get<double>(), 0.0157) << s.dump(2);
+  EXPECT_LT(s["mae_yaw_rad"].get<double>(), 0.120) << s.dump(2);
+  EXPECT_LT(s["localization_rmse_m"].get<double>(), 0.01) << s.dump(2);
   EXPECT_GT(s["min_net_distance_m"].get<double>(), 0.3);
   EXPECT_GT(s["frames_with_detections"].get<long>(), s["frames"].get<long>() / 2);
   EXPECT_EQ(s["contacts"]["steps"].get<long>(), 0);

@@ -16,7 +16,7 @@ TEST(Scenarios, ShippedScenariosLoad) {
     EXPECT_EQ(s.name, name);
     EXPECT_FALSE(s.world.tags.empty());
     EXPECT_EQ(s.cameras.size(), 1u);
-    EXPECT_EQ(s.map_builder.reference_tag_id, 0);
+    EXPECT_GE(s.map_builder.reference_tag_id, 0);
   }
 }
 

@@ -37,12 +37,17 @@ void emit_plot_body(std::ostringstream& gp, const Plot& plot, const std::string&
     }
     gp << "EOD\n";
   }
-  gp << (plot.three_d ? "splot " : "plot ");
+  // gnuplot refuses to plot an empty data block, so empty series are left out; a plot with no
+  // data at all still renders, labelled, so that a figure is never silently missing.
+  bool any = false;
   for (std::size_t i = 0; i < plot.series.size(); ++i) {
     const auto& s = plot.series[i];
-    gp << (i ? ", " : "") << "$" << prefix << i << " using " << s.using_clause << " with " << s.style << " title "
-       << quote(s.title);
+    if (s.rows.empty()) continue;
+    gp << (any ? ", " : (plot.three_d ? "splot " : "plot ")) << "$" << prefix << i << " using " << s.using_clause
+       << " with " << s.style << " title " << quote(s.title);
+    any = true;
   }
+  if (!any) gp << "set label 1 'no data' at graph 0.5, graph 0.5 center\nset xrange [0:1]\nset yrange [0:1]\nplot 1/0 notitle\nunset label 1";
   gp << "\n";
 }
 

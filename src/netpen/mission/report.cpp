@@ -79,7 +79,7 @@ void write_run_plots(const std::filesystem::path& dir, const RunPlotInputs& in) 
   io::PlotSeries r3{"reference", "lines dt 2 lc rgb '#1f77b4'", {}, "1:2:3"};
   for (const auto& s : smp) {
     t3.rows.push_back({s.eta_true(0), s.eta_true(1), s.eta_true(2)});
-    r3.rows.push_back({s.eta_ref(0), s.eta_ref(1), s.eta_ref(2)});
+    if (std::isfinite(s.err_x_m)) r3.rows.push_back({s.eta_ref(0), s.eta_ref(1), s.eta_ref(2)});
   }
   p3.series = {r3, t3};
   render_or_warn(p3, dir / "trajectory_3d.png");
@@ -93,6 +93,7 @@ void write_run_plots(const std::filesystem::path& dir, const RunPlotInputs& in) 
     io::PlotSeries meas{"measured (FollowNet)", "points pt 7 ps 0.3 lc rgb '#d62728'", {}, "1:2"};
     for (const auto& s : smp) {
       const double e = k == 0 ? s.err_x_m : (k == 1 ? s.err_z_m : s.err_yaw_rad);
+      if (!std::isfinite(e)) continue;  // no reference yet
       all.rows.push_back({s.t_s, e});
       if (s.measured) meas.rows.push_back({s.t_s, e});
     }
@@ -147,7 +148,7 @@ void write_comparison_plots(const std::filesystem::path& dir, const Scenario& sc
     for (const auto& s : smp) {
       h.rows.push_back({s.eta_true(0), s.eta_true(1)});
       t3.rows.push_back({s.eta_true(0), s.eta_true(1), s.eta_true(2)});
-      if (!ref_done) ref.rows.push_back({s.eta_ref(0), s.eta_ref(1), s.eta_ref(2)});
+      if (!ref_done && std::isfinite(s.err_x_m)) ref.rows.push_back({s.eta_ref(0), s.eta_ref(1), s.eta_ref(2)});
       if (s.measured) {
         e[0].rows.push_back({s.t_s, s.err_x_m});
         e[1].rows.push_back({s.t_s, s.err_z_m});

@@ -321,7 +321,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       const Vector4d eta_true = truth.eta();
       const Vector4d eta_est = nav.valid ? nav.eta() : Vector4d::Constant(std::nan(""));
       const Vector4d eta_ref = mission_out.reference.eta_d;
-      const PathFrameError pe = path_frame_error(eta_true, eta_ref);
+      PathFrameError pe = path_frame_error(eta_true, eta_ref);
+      if (!mission_out.reference_valid) pe = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
       const planning::MissionState st = mission_out.state;
       const bool measured = mission_out.reference_valid &&
                             (st == planning::MissionState::kFollowNet ||

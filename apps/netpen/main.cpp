@@ -10,6 +10,8 @@
 #endif
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a pipe or file, so long experiments report as they go.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   CLI::App app{"netpen: navigation stack and simulator for ROV net-cage inspection"};
   app.set_version_flag("--version", std::string("netpen ") + NETPEN_VERSION);
   app.require_subcommand(1);

@@ -26,7 +26,7 @@ TEST(Scenarios, UnknownNameListsTheAvailableOnes) {
     FAIL() << "expected an error";
   } catch (const io::ConfigError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("unknown scenarios name 'tank-lnie'"), std::string::npos) << m;
+    EXPECT_NE(m.find("unknown scenario name 'tank-lnie'"), std::string::npos) << m;
     EXPECT_NE(m.find("tank-line"), std::string::npos) << m;
   }
 }

@@ -35,9 +35,10 @@ std::filesystem::path resolve_config(const std::string& name_or_path, const std:
     const std::filesystem::path p = config_dir() / kind / (name_or_path + ".yaml");
     if (std::filesystem::is_regular_file(p, ec)) return p;
   }
+  const std::string singular = (!kind.empty() && kind.back() == 's') ? kind.substr(0, kind.size() - 1) : kind;
   std::string list;
   for (const auto& n : available_configs(kind)) list += (list.empty() ? "" : ", ") + n;
-  throw ConfigError((looks_like_path ? name_or_path + ": file not found" : "unknown " + kind + " name '" + name_or_path + "'") +
+  throw ConfigError((looks_like_path ? name_or_path + ": file not found" : "unknown " + singular + " name '" + name_or_path + "'") +
                     "; available " + kind + ": " + (list.empty() ? "(none found in " + (config_dir() / kind).string() + ")" : list));
 }
 

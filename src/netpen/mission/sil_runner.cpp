@@ -18,6 +18,7 @@
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mission/metrics.hpp"
 #include "netpen/mission/report.hpp"
+#include "netpen/mission/sim_environment.hpp"
 #include "netpen/model/thruster_allocation.hpp"
 #include "netpen/planning/mission.hpp"
 #include "netpen/sim/disturbances.hpp"
@@ -28,13 +29,6 @@
 #include "netpen/vision/tag_detector.hpp"
 
 namespace netpen::mission {
-
-std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
-  std::uint64_t z = run_seed * 0x9E3779B97F4A7C15ull + (stream + 1) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 void write_summary(const std::filesystem::path& path, const nlohmann::json& summary) {
   io::write_file_atomic(path, summary.dump(2) + "\n");
@@ -131,21 +125,11 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   const auto wall_start = Clock::now();
 
   // ---------------- simulator (truth) ----------------
-  sim::TruthState initial;
-  initial.p_WB_m = sc.initial.p_W_m;
-  initial.q_WB = quaternion_from_rpy(0.0, 0.0, sc.initial.yaw_rad);
-  sim::Plant plant(sc.vehicle, sc.plant, initial);
-  sim::OceanCurrent current(sc.current, derive_seed(seed, 1));
-  sim::Disturbances disturbances(sc.disturbances, derive_seed(seed, 2));
-  sim::ImuSim imu_sim(sc.sensors.imu, derive_seed(seed, 3));
-  sim::DepthSim depth_sim(sc.sensors.depth, derive_seed(seed, 4));
-  sim::DvlSim dvl_sim(sc.sensors.dvl, sc.world, derive_seed(seed, 5));
-  sim::CameraSimParams camera_params = sc.camera_sim;
-  camera_params.seed = static_cast<int>(derive_seed(seed, 6) & 0x3fffffff);
-  const vision::CameraModel& camera = sc.cameras.front();
-  sim::CameraRenderer renderer(sc.world, camera, camera_params);
-  sim::RateGate camera_gate(camera_params.rate_hz);
-  std::mt19937_64 truth_noise_rng(derive_seed(seed, 7));
+  SimEnvironment env(sc, seed);
+  sim::Plant& plant = env.plant;
+  const vision::CameraModel& camera = env.camera;
+  const sim::CameraSimParams& camera_params = env.camera_params;
+  std::mt19937_64 truth_noise_rng(derive_seed(seed, SeedStream::kTruthNoise));
 
   // ---------------- onboard stack ----------------
   vision::TagDetector detector(sc.detector);
@@ -215,17 +199,17 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     // --- navigation sensors -> EKF ---
     {
       ComponentTimer::Scope s(timer, "sensors");
-      if (auto m = imu_sim.poll(truth)) {
+      if (auto m = env.imu.poll(truth)) {
         ComponentTimer::Scope e(timer, "ekf");
         ekf.add_imu(*m);
         localizer.set_gravity_hint(m->accel_m_s2);
       }
-      if (auto m = depth_sim.poll(truth)) {
+      if (auto m = env.depth.poll(truth)) {
         ComponentTimer::Scope e(timer, "ekf");
         ekf.add_depth(*m);
       }
       if (sc.sensors.dvl.enabled) {
-        if (auto m = dvl_sim.poll(truth)) {
+        if (auto m = env.dvl.poll(truth)) {
           ComponentTimer::Scope e(timer, "ekf");
           ekf.add_dvl(*m);
         }
@@ -233,16 +217,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     }
 
     // --- camera: render and detect at capture, deliver later ---
-    if (camera_gate.due(t)) {
+    if (env.camera_gate.due(t)) {
       const Pose3 T_W_B = truth.T_W_B();
-      const Pose3 T_W_C = T_W_B * camera.T_rig_camera();
-      const Eigen::Matrix3d R_CB = camera.T_rig_camera().linear().transpose();
-      const Eigen::Vector3d v_C = R_CB * (truth.v_B_m_s + truth.w_B_rad_s.cross(camera.T_rig_camera().translation()));
-      const Eigen::Vector3d w_C = R_CB * truth.w_B_rad_s;
       ImageU8 image;
       {
         ComponentTimer::Scope s(timer, "render");
-        image = renderer.render(T_W_C, v_C, w_C, camera_params.frame_seed(static_cast<std::uint64_t>(frames)));
+        image = env.render(static_cast<std::uint64_t>(frames));
       }
       PendingFrame p;
       p.frame.capture_stamp = t;
@@ -371,7 +351,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       result.samples.push_back(ls);
 
       if (write) {
-        const Eigen::Vector3d vc = current.velocity_W_m_s();
+        const Eigen::Vector3d vc = env.current.velocity_W_m_s();
         const double cov = nav.valid ? nav.covariance.block<3, 3>(0, 0).trace() : std::nan("");
         log->write_row({ls.t_s, static_cast<double>(ls.fsm_state), eta_true(0), eta_true(1), eta_true(2), eta_true(3),
                         eta_est(0), eta_est(1), eta_est(2), eta_est(3), eta_ref(0), eta_ref(1), eta_ref(2), eta_ref(3),
@@ -391,10 +371,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     // --- plant ---
     {
       ComponentTimer::Scope s(timer, "plant");
-      disturbances.step(plant.dt_s());
-      Eigen::Vector3d v_c = current.step(plant.dt_s()) + disturbances.slosh_current_W_m_s();
-      if (opt.extra_current_W_m_s) v_c += *opt.extra_current_W_m_s;
-      plant.step(commands, v_c, disturbances.tether_wrench_B(plant.state().q_WB.toRotationMatrix()), plant.dt_s());
+      env.step(commands, opt.extra_current_W_m_s.value_or(Eigen::Vector3d::Zero()));
     }
     if (progress && (t % from_seconds(0.5)) == 0) progress->update(to_seconds(t));
   }

@@ -65,10 +65,6 @@ struct RunResult {
 // Throws io::ConfigError / std::runtime_error for unusable inputs (before the loop starts).
 RunResult run_mission(const Scenario& scenario, const mapping::TagMap& map, const RunOptions& options);
 
-// Per-component seeds derived from a run seed (splitmix64), so that each random source is
-// independent and a change of one does not shift another.
-std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream);
-
 // Writes summary.json (atomically) with a stable key order and number format.
 void write_summary(const std::filesystem::path& path, const nlohmann::json& summary);
 

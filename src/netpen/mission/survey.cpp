@@ -7,7 +7,7 @@
 #include "netpen/control/load.hpp"
 #include "netpen/core/angles.hpp"
 #include "netpen/io/progress.hpp"
-#include "netpen/mission/sil_runner.hpp"
+#include "netpen/mission/sim_environment.hpp"
 #include "netpen/model/thruster_allocation.hpp"
 #include "netpen/planning/trajectory.hpp"
 #include "netpen/sim/disturbances.hpp"
@@ -47,19 +47,10 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   const double duration_s = t_cursor_s;
 
   // ---- simulator ----
-  sim::TruthState initial;
-  initial.p_WB_m = sc.initial.p_W_m;
-  initial.q_WB = quaternion_from_rpy(0.0, 0.0, sc.initial.yaw_rad);
-  sim::Plant plant(sc.vehicle, sc.plant, initial);
-  sim::OceanCurrent current(sc.current, derive_seed(seed, 1));
-  sim::Disturbances disturbances(sc.disturbances, derive_seed(seed, 2));
-  sim::ImuSim imu_sim(sc.sensors.imu, derive_seed(seed, 3));
-  sim::DepthSim depth_sim(sc.sensors.depth, derive_seed(seed, 4));
-  sim::CameraSimParams camera_params = sc.camera_sim;
-  camera_params.seed = static_cast<int>(derive_seed(seed, 6) & 0x3fffffff);
-  const vision::CameraModel& camera = sc.cameras.front();
-  sim::CameraRenderer renderer(sc.world, camera, camera_params);
-  sim::RateGate camera_gate(camera_params.rate_hz);
+  SimEnvironment env(sc, seed);
+  const sim::Plant& plant = env.plant;
+  const vision::CameraModel& camera = env.camera;
+  const sim::CameraSimParams& camera_params = env.camera_params;
   vision::TagDetector detector(sc.detector);
 
   // ---- the pilot: PID on truth ----
@@ -87,14 +78,10 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       break;
     }
     const sim::TruthState& truth = plant.state();
-    if (auto m = imu_sim.poll(truth)) rec.imu.push_back(*m);
-    if (auto m = depth_sim.poll(truth)) rec.depth.push_back(*m);
-    if (camera_gate.due(t)) {
-      const Pose3 T_W_C = truth.T_W_B() * camera.T_rig_camera();
-      const Eigen::Matrix3d R_CB = camera.T_rig_camera().linear().transpose();
-      const Eigen::Vector3d v_C = R_CB * (truth.v_B_m_s + truth.w_B_rad_s.cross(camera.T_rig_camera().translation()));
-      const ImageU8 image =
-          renderer.render(T_W_C, v_C, R_CB * truth.w_B_rad_s, camera_params.frame_seed(static_cast<std::uint64_t>(frame_index)));
+    if (auto m = env.imu.poll(truth)) rec.imu.push_back(*m);
+    if (auto m = env.depth.poll(truth)) rec.depth.push_back(*m);
+    if (env.camera_gate.due(t)) {
+      const ImageU8 image = env.render(static_cast<std::uint64_t>(frame_index));
       DetectionFrame f;
       f.capture_stamp = t;
       f.delivery_stamp = t + camera_params.delivery_delay();
@@ -128,9 +115,7 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       nav.w_B_rad_s = truth.w_B_rad_s;
       commands = allocator.allocate(pilot->compute(nav, ref, control_dt_s).tau_B);
     }
-    disturbances.step(plant.dt_s());
-    const Eigen::Vector3d v_c = current.step(plant.dt_s()) + disturbances.slosh_current_W_m_s();
-    plant.step(commands, v_c, disturbances.tether_wrench_B(plant.state().q_WB.toRotationMatrix()), plant.dt_s());
+    env.step(commands, Eigen::Vector3d::Zero());
     if (progress && (t % from_seconds(0.5)) == 0) progress->update(to_seconds(t));
   }
   if (progress) progress->finish();

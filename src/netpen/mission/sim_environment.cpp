@@ -1,0 +1,54 @@
+#include "netpen/mission/sim_environment.hpp"
+
+namespace netpen::mission {
+namespace {
+
+sim::TruthState initial_truth(const Scenario& sc) {
+  sim::TruthState s;
+  s.p_WB_m = sc.initial.p_W_m;
+  s.q_WB = quaternion_from_rpy(0.0, 0.0, sc.initial.yaw_rad);
+  return s;
+}
+
+sim::CameraSimParams seeded(sim::CameraSimParams p, std::uint64_t seed) {
+  p.seed = static_cast<int>(derive_seed(seed, SeedStream::kCamera) & 0x3fffffff);
+  return p;
+}
+
+}  // namespace
+
+std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
+  std::uint64_t z = run_seed * 0x9E3779B97F4A7C15ull + (stream + 1) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed)
+    : camera(sc.cameras.front()),
+      camera_params(seeded(sc.camera_sim, seed)),
+      plant(sc.vehicle, sc.plant, initial_truth(sc)),
+      current(sc.current, derive_seed(seed, SeedStream::kCurrent)),
+      disturbances(sc.disturbances, derive_seed(seed, SeedStream::kDisturbances)),
+      imu(sc.sensors.imu, derive_seed(seed, SeedStream::kImu)),
+      depth(sc.sensors.depth, derive_seed(seed, SeedStream::kDepth)),
+      dvl(sc.sensors.dvl, sc.world, derive_seed(seed, SeedStream::kDvl)),
+      renderer(sc.world, camera, camera_params),
+      camera_gate(camera_params.rate_hz) {}
+
+ImageU8 SimEnvironment::render(std::uint64_t frame_index) const {
+  const sim::TruthState& t = plant.state();
+  const Pose3& T_B_C = camera.T_rig_camera();
+  const Eigen::Matrix3d R_CB = T_B_C.linear().transpose();
+  const Eigen::Vector3d v_C = R_CB * (t.v_B_m_s + t.w_B_rad_s.cross(T_B_C.translation()));
+  return renderer.render(t.T_W_B() * T_B_C, v_C, R_CB * t.w_B_rad_s, camera_params.frame_seed(frame_index));
+}
+
+void SimEnvironment::step(const ThrusterCommands& commands, const Eigen::Vector3d& extra_current_W_m_s) {
+  const double dt = plant.dt_s();
+  disturbances.step(dt);
+  const Eigen::Vector3d v_c = current.step(dt) + disturbances.slosh_current_W_m_s() + extra_current_W_m_s;
+  plant.step(commands, v_c, disturbances.tether_wrench_B(plant.state().q_WB.toRotationMatrix()), dt);
+}
+
+}  // namespace netpen::mission

@@ -1,0 +1,49 @@
+#pragma once
+// The simulated side of a SIL run or a survey, built from a scenario and a seed: the truth plant,
+// the ocean current and tank disturbances, the navigation sensors and the camera renderer. Both
+// the closed-loop runner and the scripted survey drive the vehicle through this one object, so the
+// two see the same physics and the same seeding.
+#include <cstdint>
+
+#include "netpen/mission/scenario.hpp"
+#include "netpen/sim/disturbances.hpp"
+#include "netpen/sim/ocean_current.hpp"
+#include "netpen/sim/plant.hpp"
+#include "netpen/sim/sensors/camera_renderer.hpp"
+#include "netpen/sim/sensors/nav_sensors.hpp"
+
+namespace netpen::mission {
+
+// Seed streams of the simulated components (see derive_seed).
+enum class SeedStream : std::uint64_t { kCurrent = 1, kDisturbances, kImu, kDepth, kDvl, kCamera, kTruthNoise };
+
+class SimEnvironment {
+ public:
+  SimEnvironment(const Scenario& scenario, std::uint64_t seed);
+
+  const sim::TruthState& truth() const { return plant.state(); }
+  // Renders the camera image at the current truth, with motion blur from the true camera velocity.
+  ImageU8 render(std::uint64_t frame_index) const;
+  // Advances disturbances, current and plant by one plant step with the held commands.
+  void step(const ThrusterCommands& commands, const Eigen::Vector3d& extra_current_W_m_s);
+
+  const vision::CameraModel& camera;
+  sim::CameraSimParams camera_params;
+  sim::Plant plant;
+  sim::OceanCurrent current;
+  sim::Disturbances disturbances;
+  sim::ImuSim imu;
+  sim::DepthSim depth;
+  sim::DvlSim dvl;
+  sim::CameraRenderer renderer;
+  sim::RateGate camera_gate;
+};
+
+// Per-component seeds derived from a run seed (splitmix64), so that each random source is
+// independent and a change of one does not shift another.
+std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream);
+inline std::uint64_t derive_seed(std::uint64_t run_seed, SeedStream s) {
+  return derive_seed(run_seed, static_cast<std::uint64_t>(s));
+}
+
+}  // namespace netpen::mission

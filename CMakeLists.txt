@@ -77,14 +77,23 @@ if(NETPEN_BUILD_TESTS)
   include(GoogleTest)
   # netpen_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.
   function(netpen_add_test name)
-    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+    # FIXTURES_SETUP / FIXTURES_REQUIRED: ctest fixtures (a test that makes a file others read; ctest
+    # runs it first, also under -R).
+    cmake_parse_arguments(ARG "" "FIXTURES_SETUP;FIXTURES_REQUIRED" "SOURCES;DEPS;LABELS;DEFINITIONS" ${ARGN})
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main netpen_options)
     target_compile_definitions(${name} PRIVATE
       NETPEN_CONFIG_DIR="${NETPEN_CONFIG_DIR}"
       NETPEN_SHARED_DIR="${NETPEN_SOURCE_DIR}/../shared"
-      NETPEN_BINARY="$<TARGET_FILE:netpen>")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+      NETPEN_BINARY="$<TARGET_FILE:netpen>" ${ARG_DEFINITIONS})
+    set(fixture_props "")
+    if(ARG_FIXTURES_SETUP)
+      list(APPEND fixture_props FIXTURES_SETUP ${ARG_FIXTURES_SETUP})
+    endif()
+    if(ARG_FIXTURES_REQUIRED)
+      list(APPEND fixture_props FIXTURES_REQUIRED ${ARG_FIXTURES_REQUIRED})
+    endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}" ${fixture_props})
   endfunction()
   add_subdirectory(tests)
 endif()

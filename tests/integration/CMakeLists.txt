@@ -1,1 +1,6 @@
-netpen_add_test(test_integration_tank_line SOURCES test_tank_line.cpp DEPS netpen::mission LABELS integration)
+# The survey and the map are made once (the fixture) and shared by the closed-loop tests.
+set(NETPEN_INTEGRATION_MAP "${CMAKE_CURRENT_BINARY_DIR}/tank-line-survey-map.yaml")
+netpen_add_test(test_integration_survey_map SOURCES test_survey_map.cpp DEPS netpen::mission LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_SETUP tank_line_map)
+netpen_add_test(test_integration_tank_line SOURCES test_tank_line.cpp DEPS netpen::mission LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -1,15 +1,16 @@
-// End-to-end: survey -> map -> closed-loop tank-line with the whole onboard stack (rendered camera,
+// End-to-end, second half: closed-loop tank-line with the whole onboard stack (rendered camera,
 // AprilTag detection, map-based localization, EKF, mission FSM, NFC, allocation) on the 6-DoF
-// plant. Short and seeded so that it runs in CI; the bounds are fixed, not tuned per run.
+// plant, localizing on the map that test_survey_map built from its survey (the ctest fixture
+// `tank_line_map`). Short and seeded so that it runs in CI; the bounds are fixed, not tuned per run.
 #include <filesystem>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
 #include "netpen/control/load.hpp"
-#include "netpen/mapping/map_builder.hpp"
+#include "netpen/mapping/tag_map.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mission/sil_runner.hpp"
-#include "netpen/mission/survey.hpp"
 
 namespace netpen::mission {
 namespace {
@@ -18,20 +19,18 @@ class TankLine : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scenario_ = new Scenario(load_scenario(std::string(NETPEN_CONFIG_DIR) + "/scenarios/tank-line.yaml"));
-    // A short survey: one lap at one stand-off and two depths.
-    Scenario survey_sc = *scenario_;
-    survey_sc.survey.standoffs_m = {0.5};
-    survey_sc.survey.speed_m_s = 0.2;
-    SurveyOptions so;
-    so.show_progress = false;
-    const SurveyResult r = run_survey(survey_sc, so);
-    map_ = new mapping::TagMap(mapping::MapBuilder(scenario_->map_builder).build(r.recording));
+    if (!std::filesystem::exists(NETPEN_INTEGRATION_MAP)) {
+      GTEST_FAIL() << NETPEN_INTEGRATION_MAP << " is missing: it is made by test_integration_survey_map, which ctest "
+                   << "runs first (fixture tank_line_map); run that test, or run this one through ctest";
+    }
+    map_ = new mapping::TagMap(mapping::load_tag_map(NETPEN_INTEGRATION_MAP));
   }
   static void TearDownTestSuite() {
     delete scenario_;
     delete map_;
   }
   static RunResult run(const std::string& controller, std::uint64_t seed) {
+    if (!map_) throw std::runtime_error("no map (see the set-up failure)");
     RunOptions o;
     o.controller_path = control::resolve_controller(controller);
     o.seed = seed;
@@ -44,21 +43,6 @@ class TankLine : public ::testing::Test {
 };
 Scenario* TankLine::scenario_ = nullptr;
 mapping::TagMap* TankLine::map_ = nullptr;
-
-TEST_F(TankLine, MapIsAccurateAgainstTheWorld) {
-  int mapped = 0;
-  double sum_sq = 0.0;
-  for (const auto& t : scenario_->world.tags) {
-    if (const auto* m = map_->find(t.id)) {
-      sum_sq += (m->T_map_tag.translation() - t.T_W_tag.translation()).squaredNorm();
-      ++mapped;
-    }
-  }
-  ASSERT_GT(mapped, 10);
-  // Whole-map RMS from this short survey is ~18 mm (tags far from the gauge tag are rotated by
-  // ~1-2 deg; docs/mapping.md); the bound catches a broken builder, not the 3 mm target.
-  EXPECT_LT(std::sqrt(sum_sq / mapped), 0.03);
-}
 
 TEST_F(TankLine, NfcClosedLoopTracksTheNet) {
   const RunResult r = run("nfc", 1);

@@ -1,13 +1,25 @@
 // Per-frame cost of the simulated camera and of the AprilTag front end, 640x480, four visible tags,
 // one core (OpenCV's thread pool is set to one thread; the detector runs with threads = 1).
+// Run with --benchmark_repetitions=5 and read the _min rows on a loaded machine.
 //   render/clear      geometry only: clear water, no blur, no noise
 //   render/harbour    every effect on (harbour water, lamps, forward scatter, defocus, motion blur,
 //                     vignetting, shot + read noise)
 //   scene, sensor     the two stages of render/harbour
 //   scene/no_net, scene/no_tags   the scene stage with parts of the world removed (where time goes)
 //   detect/clear, detect/harbour  vision::TagDetector (defaults: decimate 2, refine_edges) on those frames
+//   render/tank_line, scene/tank_line, sensor/tank_line, detect/tank_line
+//                     the closed loop's view in config/scenarios/tank-line.yaml (issue #8): its world,
+//                     camera file and camera_sim effects, the vehicle on its pass 0.5 m off the net at
+//                     0.3 m depth, swaying at 0.1 m/s, between two tag columns (4 tags in view)
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/io/yaml_node.hpp"
 
 #include "netpen/sim/sensors/camera_renderer.hpp"
 #include "netpen/sim/sensors/camera_test_scene.hpp"
@@ -19,6 +31,10 @@ using namespace netpen;
 using namespace netpen::sim;
 
 const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
+
+// With --benchmark_repetitions: the fastest repetition, the least disturbed by other load on a
+// shared machine.
+double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 CameraSimParams harbour() {
   CameraSimParams p;
@@ -105,15 +121,101 @@ void BM_Detect(benchmark::State& state, CameraSimParams params) {
   state.counters["tags"] = static_cast<double>(found);
 }
 
-BENCHMARK_CAPTURE(BM_Render, clear, CameraSimParams::clear_water(), true, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, harbour, harbour(), true, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Scene, all, harbour(), true, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Scene, no_net, harbour(), false, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Scene, no_tags, harbour(), true, false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Scene, background_only, harbour(), false, false)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Sensor)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Detect, clear, CameraSimParams::clear_water())->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Detect, harbour, harbour())->Unit(benchmark::kMillisecond);
+// The tank-line scenario's view, loaded through the same parsers the SIL uses (no mission module).
+struct TankLine {
+  WorldSpec world;
+  vision::CameraModel camera;
+  CameraSimParams params;
+  Pose3 T_W_C;
+  Eigen::Vector3d v_C, w_C;
+};
+
+const TankLine& tank_line() {
+  static const TankLine tl = [] {
+    const std::filesystem::path dir = std::filesystem::path(NETPEN_CONFIG_DIR) / "scenarios";
+    const io::YamlNode root = io::YamlNode::load_file(dir / "tank-line.yaml");
+    TankLine t{parse_world_spec(root.at("world")),
+               vision::load_camera_file(dir / root.get_string("camera")),
+               parse_camera_sim_params(root.at("camera_sim")),
+               Pose3::Identity(),
+               Eigen::Vector3d::Zero(),
+               Eigen::Vector3d::Zero()};
+    // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at x = 1.445: halfway
+    // between the tag columns at x = 1.295 and 1.595, so the two columns (4 tags) are in view.
+    Pose3 T_W_B = Pose3::Identity();
+    T_W_B.linear() = Eigen::AngleAxisd(deg_to_rad(-90.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T_W_B.translation() = Eigen::Vector3d(1.445, 0.55, 0.30);
+    t.T_W_C = T_W_B * t.camera.T_rig_camera();
+    const Eigen::Matrix3d R_CB = t.camera.T_rig_camera().linear().transpose();
+    t.v_C = R_CB * Eigen::Vector3d(0.0, 0.1, 0.0);  // sway at the mission's 0.1 m/s
+    return t;
+  }();
+  return tl;
+}
+
+void BM_RenderTankLine(benchmark::State& state) {
+  const TankLine& tl = tank_line();
+  const CameraRenderer r(tl.world, tl.camera, tl.params);
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    ImageU8 img = r.render(tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
+    benchmark::DoNotOptimize(img.pixels.data());
+  }
+}
+
+void BM_SceneTankLine(benchmark::State& state) {
+  const TankLine& tl = tank_line();
+  const CameraRenderer r(tl.world, tl.camera, tl.params);
+  SceneBuffers scene;
+  for (auto _ : state) {
+    r.render_scene(tl.T_W_C, &scene);
+    benchmark::DoNotOptimize(scene.radiance.data);
+  }
+  state.counters["primitives"] = scene.primitives_drawn;
+}
+
+void BM_SensorTankLine(benchmark::State& state) {
+  const TankLine& tl = tank_line();
+  const CameraRenderer r(tl.world, tl.camera, tl.params);
+  SceneBuffers scene;
+  r.render_scene(tl.T_W_C, &scene);
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    SceneBuffers copy{scene.radiance.clone(), scene.scatter_weight.clone(), scene.centre_range_m, 0};
+    state.ResumeTiming();
+    ImageU8 img = r.apply_sensor(copy, tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
+    benchmark::DoNotOptimize(img.pixels.data());
+  }
+}
+
+void BM_DetectTankLine(benchmark::State& state) {
+  const TankLine& tl = tank_line();
+  const CameraRenderer r(tl.world, tl.camera, tl.params);
+  const ImageU8 img = r.render(tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(1));
+  const vision::TagDetector det;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto obs = det.detect(img, &tl.camera);
+    found = obs.size();
+    benchmark::DoNotOptimize(obs.data());
+  }
+  state.counters["tags"] = static_cast<double>(found);
+}
+
+BENCHMARK(BM_RenderTankLine)->Name("BM_Render/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_SceneTankLine)->Name("BM_Scene/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_SensorTankLine)->Name("BM_Sensor/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_DetectTankLine)->Name("BM_Detect/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Render, clear, CameraSimParams::clear_water(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Render, harbour, harbour(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Scene, all, harbour(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Scene, no_net, harbour(), false, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Scene, no_tags, harbour(), true, false)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Scene, background_only, harbour(), false, false)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_Sensor)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Detect, clear, CameraSimParams::clear_water())->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK_CAPTURE(BM_Detect, harbour, harbour())->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 
 }  // namespace
 

@@ -66,7 +66,9 @@ class Runner {
          vision::TagPoseParams pose_params)
       : o_(o), detector_(std::move(detector)), camera_(std::move(camera)), pose_params_(pose_params) {}
 
-  // Detects (and, when asked, estimates poses) in one frame and prints the result.
+  // Detects (and, when asked, estimates poses) in one frame and prints the result. Video frames go
+  // through TagDetector::track (region-of-interest tracking when the config enables it); single
+  // images and folders, whose images need not be consecutive, through detect().
   void frame(const cv::Mat& image, const std::string& source, std::optional<double> video_ms) {
     if (camera_ && !image.empty()) {
       try {
@@ -76,7 +78,8 @@ class Runner {
       }
     }
     vision::DetectionStats st;
-    const auto tags = detector_.detect(image, camera_ ? &*camera_ : nullptr, &st);
+    const auto tags = video_ms ? detector_.track(image, camera_ ? &*camera_ : nullptr, &st)
+                               : detector_.detect(image, camera_ ? &*camera_ : nullptr, &st);
     ++frames_;
     detections_ += static_cast<long>(tags.size());
     if (!tags.empty()) ++frames_with_detections_;
@@ -93,7 +96,8 @@ class Runner {
       j["filter"] = {{"decoded", st.decoded},
                      {"rejected_area", st.rejected_area},
                      {"rejected_hamming", st.rejected_hamming},
-                     {"rejected_margin", st.rejected_margin}};
+                     {"rejected_margin", st.rejected_margin},
+                     {"full_frame", st.full_frame}};
       json arr = json::array();
       for (std::size_t i = 0; i < tags.size(); ++i) {
         const auto& t = tags[i];

@@ -228,6 +228,16 @@ TEST(TagDetectorParams, ParsesEveryKeyAndRejectsBadOnes) {
   EXPECT_THROW(TagDetector{bad}, std::invalid_argument);
 }
 
+// The speed profile must parse and differ from the defaults only where it says it does.
+TEST(TagDetectorParams, FastFileParses) {
+  const auto root = io::YamlNode::load_file(std::filesystem::path(NETPEN_CONFIG_DIR) / "detectors" / "fast.yaml");
+  const TagDetectorParams d = parse_tag_detector_params(root.at("detector"));
+  root.expect_done();
+  EXPECT_TRUE(d.roi.enabled);
+  EXPECT_GT(d.quad.min_white_black_diff, TagDetectorParams{}.quad.min_white_black_diff);
+  EXPECT_NO_THROW(TagDetector{d});
+}
+
 // The documented defaults file must parse and agree with the built-in defaults it documents.
 TEST(TagDetectorParams, DefaultsFileMatchesBuiltInDefaults) {
   const auto root = io::YamlNode::load_file(std::filesystem::path(NETPEN_CONFIG_DIR) / "detectors" / "default.yaml");
@@ -244,6 +254,19 @@ TEST(TagDetectorParams, DefaultsFileMatchesBuiltInDefaults) {
   EXPECT_EQ(d.min_area_px, bd.min_area_px);
   EXPECT_EQ(d.max_hamming, bd.max_hamming);
   EXPECT_EQ(d.min_margin, bd.min_margin);
+  EXPECT_EQ(d.subpixel_refine, bd.subpixel_refine);
+  EXPECT_EQ(d.subpixel_window_px, bd.subpixel_window_px);
+  EXPECT_EQ(d.quad.min_cluster_pixels, bd.quad.min_cluster_pixels);
+  EXPECT_EQ(d.quad.max_nmaxima, bd.quad.max_nmaxima);
+  EXPECT_EQ(d.quad.critical_angle_deg, bd.quad.critical_angle_deg);
+  EXPECT_EQ(d.quad.max_line_fit_mse, bd.quad.max_line_fit_mse);
+  EXPECT_EQ(d.quad.min_white_black_diff, bd.quad.min_white_black_diff);
+  EXPECT_EQ(d.quad.deglitch, bd.quad.deglitch);
+  EXPECT_EQ(d.roi.enabled, bd.roi.enabled);
+  EXPECT_EQ(d.roi.full_frame_every, bd.roi.full_frame_every);
+  EXPECT_EQ(d.roi.margin_px, bd.roi.margin_px);
+  EXPECT_EQ(d.roi.margin_tag_fraction, bd.roi.margin_tag_fraction);
+  EXPECT_EQ(d.roi.max_motion_px, bd.roi.max_motion_px);
   const TagPoseParams bp;
   EXPECT_EQ(p.max_view_angle_deg, bp.max_view_angle_deg);
   EXPECT_EQ(p.min_side_px, bp.min_side_px);

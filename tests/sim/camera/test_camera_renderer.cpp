@@ -57,16 +57,24 @@ CornerErrors corner_errors(const WorldSpec& world, const vision::CameraModel& ca
 
 const Eigen::Vector3d kTagBlockCentre(4.0, 1.5, 1.0);
 
-// Two detector set-ups, both on an image with a lens PSF (defocus sigma 1 px). kReference is
+// Three detector set-ups, all on an image with a lens PSF (defocus sigma 1 px). kReference is
 // libapriltag at full resolution (decimate 1), kDefault netpen's default detector (decimate 2); both
-// with refine_edges. libapriltag's refine_edges samples gradients at nearest pixels in 0.25 px steps;
-// on these 40 px tags it scatters corners by about 0.1 px whatever the renderer does (see
-// EdgesAreSubPixelExact for the renderer's own edge error, which is far smaller). The issue's 0.1 px
-// mean is therefore not reachable through libapriltag here; the limit below is the measured figure
-// plus margin, and the max limit is the issue's.
+// with refine_edges. libapriltag 3.3's refine_edges steps 0.25 px through truncated pixel indices and
+// on these sharp 40 px tags reports corners about -0.12 px off in x and y whatever the renderer does
+// (see EdgesAreSubPixelExact for the renderer's own edge error, which is far smaller); for those two
+// the mean limit is the measured figure plus margin. kSubpixel adds TagDetector's subpixel_refine,
+// which removes that bias: there the issue's limits hold (head-on 0.01-0.03 px mean), which also
+// shows that the renderer, CameraModel::project and the detector agree on the pixel-centre convention
+// (a half-pixel disagreement would show as 0.5 px).
 constexpr double kMeanLimitPx = 0.15;
+constexpr double kIssueMeanLimitPx = 0.1;
 constexpr double kMaxLimitPx = 0.3;
-enum class Setup { kReference, kDefault };
+enum class Setup { kReference, kDefault, kSubpixel };
+double mean_limit(Setup s) { return s == Setup::kSubpixel ? kIssueMeanLimitPx : kMeanLimitPx; }
+
+const char* setup_name(Setup s) {
+  return s == Setup::kReference ? "decimate 1" : (s == Setup::kDefault ? "decimate 2" : "decimate 2 + subpixel_refine");
+}
 
 CornerErrors render_and_measure(Setup setup, bool distorted, const Pose3& T_W_C) {
   const WorldSpec world = example_world(0.1, false);
@@ -75,6 +83,7 @@ CornerErrors render_and_measure(Setup setup, bool distorted, const Pose3& T_W_C)
   vision::TagDetectorParams dp;
   params.defocus_sigma_px = 1.0;
   if (setup == Setup::kReference) dp.decimate = 1.0;
+  if (setup == Setup::kSubpixel) dp.subpixel_refine = true;
   const CameraRenderer r(world, cam, params);
   const ImageU8 img = r.render(T_W_C, kZero, kZero, 1);
   return corner_errors(world, cam, img, T_W_C, dp);
@@ -87,10 +96,10 @@ TEST_P(RendererAgainstProjection, HeadOnAt1m) {
   const Pose3 T_W_C = look_at(kTagBlockCentre - Eigen::Vector3d(1.0, 0, 0), kTagBlockCentre);
   const CornerErrors e = render_and_measure(setup, distorted, T_W_C);
   EXPECT_EQ(e.tags, 4);
-  EXPECT_LT(e.mean_px, kMeanLimitPx);
+  EXPECT_LT(e.mean_px, mean_limit(setup));
   EXPECT_LT(e.max_px, kMaxLimitPx);
   std::printf("head-on 1 m (%s, distorted=%d): %d tags, mean %.4f px, max %.4f px\n",
-              setup == Setup::kReference ? "decimate 1" : "decimate 2", distorted, e.tags, e.mean_px, e.max_px);
+              setup_name(setup), distorted, e.tags, e.mean_px, e.max_px);
 }
 
 TEST_P(RendererAgainstProjection, At45DegreesAt1m) {
@@ -101,16 +110,16 @@ TEST_P(RendererAgainstProjection, At45DegreesAt1m) {
     const Eigen::Vector3d eye = kTagBlockCentre + Eigen::Vector3d(-std::cos(a), sign * std::sin(a), 0.0);
     const CornerErrors e = render_and_measure(setup, distorted, look_at(eye, kTagBlockCentre));
     EXPECT_EQ(e.tags, 4);
-    EXPECT_LT(e.mean_px, kMeanLimitPx);
+    EXPECT_LT(e.mean_px, mean_limit(setup));
     EXPECT_LT(e.max_px, kMaxLimitPx);
     std::printf("45 deg 1 m (%s, distorted=%d, side %+.0f): %d tags, mean %.4f px, max %.4f px\n",
-                setup == Setup::kReference ? "decimate 1" : "decimate 2", distorted, sign, e.tags, e.mean_px,
+                setup_name(setup), distorted, sign, e.tags, e.mean_px,
                 e.max_px);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Setups, RendererAgainstProjection,
-                         ::testing::Combine(::testing::Values(Setup::kReference, Setup::kDefault),
+                         ::testing::Combine(::testing::Values(Setup::kReference, Setup::kDefault, Setup::kSubpixel),
                                             ::testing::Bool()));
 
 TEST(CameraRenderer, EdgesAreSubPixelExact) {
@@ -303,6 +312,57 @@ TEST(CameraRenderer, NetCoverageMatchesMeshGeometry) {
     const int half = std::min(200, static_cast<int>(0.7 * 400.0 / (dist + 0.3)));
     const double mean = cv::mean(scene.radiance(cv::Rect(320 - half, 240 - half, 2 * half, 2 * half)))[0];
     EXPECT_NEAR(mean, expected, 0.01) << "distance " << dist;
+  }
+}
+
+TEST(CameraRenderer, NetPixelsMatchSupersampledMesh) {
+  // Per pixel, not just on average: seen head-on through a pinhole, a pixel's footprint on the net is
+  // an axis-aligned rectangle in (s, t), so the analytic box filter 1 - (1 - c_s)(1 - c_t) is exact
+  // there. Reference: a 48 x 48 grid of rays per pixel (from the pinhole formula, not the renderer's
+  // ray table) intersected with the panel in double, each a point test against the twine bands.
+  // Along each axis the grid's count is within one row of samples of the exact coverage, so the two
+  // differ by less than 2/48 per pixel, and by much less on average (an off-by-half-pixel footprint
+  // or a wrong filter shows as errors of 0.1 and more on every pixel a twine edge crosses).
+  WorldSpec world = example_world(0.1, true);
+  world.tags.clear();
+  auto params = CameraSimParams::clear_water();
+  params.texture_contrast = 0.0;
+  params.wall = params.floor = params.surface = params.seabed = 0.0;  // radiance = net coverage
+  world.net_appearance.reflectance = 1.0;
+  const auto cam = example_camera(false);
+  const auto& K = cam.intrinsics();
+  const CameraRenderer r(world, cam, params);
+  const double pitch = world.net_appearance.mesh_size_m, w = world.net_appearance.twine_diameter_m;
+  for (double dist : {0.45, 1.0, 4.0}) {  // mesh period 24, 11 and 2.7 px
+    const Eigen::Vector3d eye(2.0, 0.3 + dist, 1.0);
+    const Pose3 T_W_C = look_at(eye, Eigen::Vector3d(2.0, 0.0, 1.0));
+    SceneBuffers scene;
+    r.render_scene(T_W_C, &scene);
+    constexpr int kN = 48;
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int y = 210; y < 270; ++y) {
+      for (int x = 290; x < 350; ++x) {
+        int hits = 0;
+        for (int b = 0; b < kN; ++b) {
+          for (int a = 0; a < kN; ++a) {
+            const double u = x - 0.5 + (a + 0.5) / kN, v = y - 0.5 + (b + 0.5) / kN;
+            const Eigen::Vector3d d = T_W_C.linear() * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+            const Eigen::Vector3d q = eye + ((0.3 - eye.y()) / d.y()) * d;  // the net plane y = 0.3
+            const double s = q.x() - 0.3, t = q.z() - 0.1;                  // panel coordinates
+            const bool on = std::fmod(s, pitch) < w || std::fmod(t, pitch) < w;
+            hits += on ? 1 : 0;
+          }
+        }
+        const double err = std::abs(scene.radiance.at<float>(y, x) - hits / double(kN * kN));
+        sum += err;
+        worst = std::max(worst, err);
+        ++n;
+      }
+    }
+    EXPECT_LT(worst, 2.0 / kN) << "distance " << dist;
+    EXPECT_LT(sum / n, 0.5 / kN) << "distance " << dist;
+    std::printf("net vs supersampled, %.2f m: mean %.5f, max %.5f\n", dist, sum / n, worst);
   }
 }
 

@@ -84,27 +84,6 @@ inline float fast_floor(float x) {
   return t > x ? t - 1.0f : t;
 }
 
-// Fraction of [a, b] covered by twine bands [0, w) repeating every p (inv_p = 1 / p): the box filter
-// of the mesh over a pixel footprint, in closed form. Shifting a into [0, p) first keeps it exact in
-// float far from the panel origin.
-inline float twine_coverage(float a, float b, float p, float inv_p, float w) {
-  const float n = fast_floor(a * inv_p);
-  a -= n * p;
-  b -= n * p;
-  const float fa = std::min(a, w);
-  if (b - a < 1e-6f * p) return (a < w) ? 1.0f : 0.0f;
-  const float m = fast_floor(b * inv_p);
-  const float fb = m * w + std::min(b - m * p, w);
-  return (fb - fa) / (b - a);
-}
-
-inline float clamp_extent(float lo, float hi, float a, float b) {
-  // Fraction of [a, b] inside [lo, hi].
-  if (b - a < 1e-9f) return (a >= lo && a <= hi) ? 1.0f : 0.0f;
-  const float c = std::min(b, hi) - std::max(a, lo);
-  return c > 0 ? c / (b - a) : 0.0f;
-}
-
 }  // namespace
 
 struct CameraRenderer::Impl {
@@ -120,7 +99,11 @@ struct CameraRenderer::Impl {
   std::vector<float> bx, by, blamp;
   // Range lookup tables.
   float lut_scale = 0;  // bins per metre
-  std::vector<float> g_amb, g_lamp, backscatter, scatter_w;
+  // One entry per range bin, interleaved so a pixel's lookup touches one cache line.
+  struct LutEntry {
+    float amb, lamp, backscatter, scatter_w;  // ambient and lamp gains, veiling light, scatter weight
+  };
+  std::vector<LutEntry> lut;
   float far_backscatter = 0, far_scatter_w = 0;
   bool forward_scatter = false;
   // Tags.
@@ -142,6 +125,10 @@ struct CameraRenderer::Impl {
   std::vector<float> noise;
   std::array<float, 256> sigma_dn{};
   bool noisy = false;
+  // Frame buffers kept between frames so that render() does not fault in fresh pages every frame (this
+  // makes render() non-reentrant on one renderer; the SIL renders from one thread).
+  SceneBuffers scene_scratch;
+  cv::Mat blur_scratch;
 
   ~Impl() {
     if (family) family_destroy(family);
@@ -172,8 +159,9 @@ struct CameraRenderer::Impl {
       return;
     }
     const int i = lut_index(r);
-    *rad = albedo * (g_amb[i] + g_lamp[i] * lamp) + backscatter[i];
-    *w = scatter_w[i];
+    const LutEntry& e = lut[i];
+    *rad = albedo * (e.amb + e.lamp * lamp) + e.backscatter;
+    *w = e.scatter_w;
   }
 
   // Nearest background hit along world ray (c, d); returns range (inf if none) and albedo.
@@ -315,18 +303,14 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
   {
     const double c = params_.attenuation_per_m;
     m.lut_scale = static_cast<float>(kLutSize / kLutMaxRangeM);
-    m.g_amb.resize(kLutSize);
-    m.g_lamp.resize(kLutSize);
-    m.backscatter.resize(kLutSize);
-    m.scatter_w.resize(kLutSize);
+    m.lut.resize(kLutSize);
     for (int i = 0; i < kLutSize; ++i) {
       const double r = (i + 0.5) / m.lut_scale;
       const double T = std::exp(-c * r);
       const double rr = std::max(r, params_.lamp_min_range_m);
-      m.g_amb[i] = static_cast<float>(params_.ambient * T);
-      m.g_lamp[i] = static_cast<float>(params_.lamp_power * T * T / (rr * rr));
-      m.backscatter[i] = static_cast<float>(params_.backscatter * (1.0 - T));
-      m.scatter_w[i] = static_cast<float>(1.0 - std::exp(-params_.forward_scatter_per_m * r));
+      m.lut[i] = {static_cast<float>(params_.ambient * T), static_cast<float>(params_.lamp_power * T * T / (rr * rr)),
+                  static_cast<float>(params_.backscatter * (1.0 - T)),
+                  static_cast<float>(1.0 - std::exp(-params_.forward_scatter_per_m * r))};
     }
     m.far_backscatter = c > 0 ? static_cast<float>(params_.backscatter) : 0.0f;
     m.far_scatter_w = params_.forward_scatter_per_m > 0 ? 1.0f : 0.0f;
@@ -459,11 +443,137 @@ CameraRenderer& CameraRenderer::operator=(CameraRenderer&&) noexcept = default;
 
 namespace {
 
-// Compositing of one primitive's pixel: premultiplied albedo a_prem, coverage alpha.
-struct Target {
-  float* rad;
-  float* wgt;  // may be null
+// The kernels below are written branch-free over plain float arrays so that the compiler vectorises
+// them (SSE2 is enough): the net covers the whole frame in the closed loop, so they run for every
+// pixel. On x86-64 GCC also builds an AVX2 clone of each, picked at load time; AVX2 without FMA does
+// the same IEEE operations on wider registers, so both give the same bytes.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define NETPEN_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define NETPEN_VECTOR_CLONES
+#endif
+
+// Plane coordinates at one row of n pixel-corner rays (x, y, 1): u = hu.d / hn.d, t = hv.d / hn.d,
+// and ok = 1 where the ray meets the plane in front of the camera (den * k > 0), else 0. Where it
+// does not, u = t = 0; elsewhere they are clamped to +-limit so later float-to-int conversions stay
+// defined (limit is far outside every primitive, so no drawn pixel changes).
+NETPEN_VECTOR_CLONES void plane_coords_row(const View& v, const float* __restrict kx, const float* __restrict ky, int n, float limit,
+                      float* __restrict u, float* __restrict t, float* __restrict ok) {
+  const float a0 = v.hu[0], a1 = v.hu[1], a2 = v.hu[2];
+  const float b0 = v.hv[0], b1 = v.hv[1], b2 = v.hv[2];
+  const float n0 = v.hn[0], n1 = v.hn[1], n2 = v.hn[2], k = v.k;
+  for (int i = 0; i < n; ++i) {
+    const float x = kx[i], y = ky[i];
+    const float den = n0 * x + n1 * y + n2;
+    const float inv = 1.0f / den;
+    const float uu = std::min(std::max((a0 * x + a1 * y + a2) * inv, -limit), limit);
+    const float tt = std::min(std::max((b0 * x + b1 * y + b2) * inv, -limit), limit);
+    const bool good = den * k > 0;
+    u[i] = good ? uu : 0.0f;
+    t[i] = good ? tt : 0.0f;
+    ok[i] = good ? 1.0f : 0.0f;
+  }
+}
+
+// Fraction of [a, b] inside [lo, hi]; inv_d = 1 / (b - a). A point when b - a is below 1e-9; exactly 1
+// when [a, b] lies inside.
+inline float clamp_extent(float lo, float hi, float a, float b, float inv_d) {
+  const float c = std::min(b, hi) - std::max(a, lo);
+  const float r = c > 0 ? c * inv_d : 0.0f;
+  const bool in_lo = a >= lo, in_hi = b <= hi;
+  const float point = (in_lo & (a <= hi)) ? 1.0f : 0.0f;  // & not &&: no branch
+  return b - a < 1e-9f ? point : ((in_lo & in_hi) ? 1.0f : r);
+}
+
+// Fraction of [a, b] covered by twine bands [0, w) repeating every p (inv_p = 1 / p; inv_d =
+// 1 / (b - a)): the box filter of the mesh over a pixel footprint, in closed form (the integral of the
+// band indicator, differenced). Shifting a into [0, p) first keeps it exact in float far from the
+// panel origin. A point sample when b - a is below 1e-6 p.
+inline float twine_coverage(float a, float b, float p, float inv_p, float w, float inv_d) {
+  const float d = b - a;
+  const float n = fast_floor(a * inv_p);
+  a -= n * p;
+  b -= n * p;
+  const float fa = std::min(a, w);
+  const float m = fast_floor(b * inv_p);
+  const float fb = m * w + std::min(b - m * p, w);
+  const float point = (a < w) ? 1.0f : 0.0f;
+  return d < 1e-6f * p ? point : (fb - fa) * inv_d;
+}
+
+// Range along each of n pixel-centre rays (x, y, 1) (norm = |(x, y, 1)|) to the view's plane and its
+// lookup-table bin (bins per metre `scale`, clamped to the last of `bins`), or bin -1 where the plane is
+// not in front of the camera.
+NETPEN_VECTOR_CLONES void range_row(const View& v, const float* __restrict x, const float* __restrict y, const float* __restrict norm,
+               int n, float scale, int bins, float* __restrict r, int* __restrict bin) {
+  const float n0 = v.hn[0], n1 = v.hn[1], n2 = v.hn[2], k = v.k, last = static_cast<float>(bins - 1);
+  for (int i = 0; i < n; ++i) {
+    const float den = n0 * x[i] + n1 * y[i] + n2;
+    const float z = k / den;
+    const float rr = z * norm[i];
+    const bool front = z > 0;
+    const float f = front ? std::min(rr * scale, last) : 0.0f;
+    r[i] = rr;
+    bin[i] = front ? static_cast<int>(f) : -1;
+  }
+}
+
+struct NetShape {
+  float s1, t1;       // panel extent (m)
+  float p, inv_p, w;  // mesh period and twine width (m)
 };
+
+// net_alpha_row for a row whose every corner lies strictly inside the panel and in front of the
+// camera (so s, t > 0 and the outline's coverage is exactly 1): the same values with less work.
+NETPEN_VECTOR_CLONES void net_alpha_row_interior(const float* __restrict u0, const float* __restrict t0, const float* __restrict u1,
+                            const float* __restrict t1, int n, const NetShape& q, float* __restrict alpha) {
+  const float p = q.p, inv_p = q.inv_p, w = q.w, eps = 1e-6f * q.p;
+  // twine_coverage with truncation for floor (valid for a, b >= 0).
+  const auto cover = [=](float a, float b) {
+    const float d = b - a;
+    const float inv_d = 1.0f / std::max(d, 1e-30f);
+    const float nn = static_cast<float>(static_cast<int>(a * inv_p));
+    a -= nn * p;
+    b -= nn * p;
+    const float fa = std::min(a, w);
+    const float m = static_cast<float>(static_cast<int>(b * inv_p));
+    const float fb = m * w + std::min(b - m * p, w);
+    const float point = (a < w) ? 1.0f : 0.0f;
+    return d < eps ? point : (fb - fa) * inv_d;
+  };
+  for (int i = 0; i < n; ++i) {
+    const float smin = std::min(std::min(u0[i], u0[i + 1]), std::min(u1[i], u1[i + 1]));
+    const float smax = std::max(std::max(u0[i], u0[i + 1]), std::max(u1[i], u1[i + 1]));
+    const float tmin = std::min(std::min(t0[i], t0[i + 1]), std::min(t1[i], t1[i + 1]));
+    const float tmax = std::max(std::max(t0[i], t0[i + 1]), std::max(t1[i], t1[i + 1]));
+    const float cs = cover(smin, smax);
+    const float ct = cover(tmin, tmax);
+    alpha[i] = 1 - (1 - cs) * (1 - ct);
+  }
+}
+
+// The net's coverage of the n pixels of one row, from the plane coordinates at the pixel corners of
+// the rows above (u0, t0, ok0) and below (u1, t1, ok1), n + 1 each: the mesh box-filtered over the
+// footprint's extent in s and t, times the outline's coverage; 0 where any corner misses the plane.
+NETPEN_VECTOR_CLONES void net_alpha_row(const float* __restrict u0, const float* __restrict t0, const float* __restrict ok0,
+                   const float* __restrict u1, const float* __restrict t1, const float* __restrict ok1, int n,
+                   const NetShape& q, float* __restrict alpha) {
+  for (int i = 0; i < n; ++i) {
+    const float smin = std::min(std::min(u0[i], u0[i + 1]), std::min(u1[i], u1[i + 1]));
+    const float smax = std::max(std::max(u0[i], u0[i + 1]), std::max(u1[i], u1[i + 1]));
+    const float tmin = std::min(std::min(t0[i], t0[i + 1]), std::min(t1[i], t1[i + 1]));
+    const float tmax = std::max(std::max(t0[i], t0[i + 1]), std::max(t1[i], t1[i + 1]));
+    const float ok = ok0[i] * ok0[i + 1] * ok1[i] * ok1[i + 1];
+    // One division per axis, shared by the outline and the mesh.
+    const float inv_ds = 1.0f / std::max(smax - smin, 1e-30f), inv_dt = 1.0f / std::max(tmax - tmin, 1e-30f);
+    const float ext = clamp_extent(0, q.s1, smin, smax, inv_ds) * clamp_extent(0, q.t1, tmin, tmax, inv_dt);
+    const float cs = twine_coverage(smin, smax, q.p, q.inv_p, q.w, inv_ds);
+    const float ct = twine_coverage(tmin, tmax, q.p, q.inv_p, q.w, inv_dt);
+    const float a = ext * (1 - (1 - cs) * (1 - ct));
+    const bool inside = (ok > 0.5f) & (smax > 0) & (smin < q.s1) & (tmax > 0) & (tmin < q.t1) & (ext > 0);
+    alpha[i] = inside ? a : 0.0f;
+  }
+}
 
 }  // namespace
 
@@ -667,33 +777,28 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
   }
 
   // --- draw ---
+  // Row by row: plane coordinates at the corner rows above and below the pixel row (rows of the
+  // (W+1) x (H+1) corner-ray grid), the top one carried over from the previous row.
   const int centre_x = W / 2, centre_y = H / 2;
-  std::vector<float> gu, gv;
-  std::vector<unsigned char> gok;
+  std::vector<float> corner_buf(static_cast<std::size_t>(6) * (W + 1));
+  std::vector<float> alpha_row(static_cast<std::size_t>(W)), range_buf(static_cast<std::size_t>(W));
+  std::vector<int> bin_buf(static_cast<std::size_t>(W));
   for (std::size_t oi : order) {
     const View& v = views[oi];
     const int bw = v.x1 - v.x0 + 1, bh = v.y1 - v.y0 + 1;
     const int gw = bw + 1;
-    gu.resize(static_cast<std::size_t>(gw) * (bh + 1));
-    gv.resize(gu.size());
-    gok.resize(gu.size());
+    float* ua = corner_buf.data();
+    float* ta = ua + (W + 1);
+    float* oka = ta + (W + 1);
+    float* ub = oka + (W + 1);
+    float* tb = ub + (W + 1);
+    float* okb = tb + (W + 1);
     const float k = v.k;
-    // Plane coordinates at the pixel corners of the box.
-    for (int j = 0; j <= bh; ++j) {
-      const float* kxr = &m.kx[static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0];
-      const float* kyr = &m.ky[static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0];
-      float* ur = &gu[static_cast<std::size_t>(j) * gw];
-      float* vr = &gv[static_cast<std::size_t>(j) * gw];
-      unsigned char* okr = &gok[static_cast<std::size_t>(j) * gw];
-      for (int i = 0; i < gw; ++i) {
-        const float x = kxr[i], y = kyr[i];
-        const float den = v.hn[0] * x + v.hn[1] * y + v.hn[2];
-        const float inv = 1.0f / den;
-        ur[i] = (v.hu[0] * x + v.hu[1] * y + v.hu[2]) * inv;
-        vr[i] = (v.hv[0] * x + v.hv[1] * y + v.hv[2]) * inv;
-        okr[i] = (den * k > 0) ? 1 : 0;
-      }
-    }
+    const float limit = v.prim->is_tag ? 1e6f : 1e8f * m.mesh_m;
+    const auto corner_row = [&](int row, float* u, float* t, float* ok) {
+      const std::size_t at = static_cast<std::size_t>(row) * (W + 1) + v.x0;
+      plane_coords_row(v, &m.kx[at], &m.ky[at], gw, limit, u, t, ok);
+    };
     bool touched = false;
     const auto composite = [&](int x, int y, float a_prem, float alpha) {
       const std::size_t pi = static_cast<std::size_t>(y) * W + x;
@@ -701,14 +806,15 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
       const float z = k / den;
       if (!(z > 0)) return;
       const float r = z * m.cnorm[pi];
-      const int li = m.lut_index(r);
-      const float G = m.g_amb[li] + m.g_lamp[li] * m.lamp_ang[pi];
-      rad[pi] = a_prem * G + alpha * m.backscatter[li] + (1 - alpha) * rad[pi];
-      if (wgt) wgt[pi] = alpha * m.scatter_w[li] + (1 - alpha) * wgt[pi];
+      const Impl::LutEntry& e = m.lut[m.lut_index(r)];
+      const float G = e.amb + e.lamp * m.lamp_ang[pi];
+      rad[pi] = a_prem * G + alpha * e.backscatter + (1 - alpha) * rad[pi];
+      if (wgt) wgt[pi] = alpha * e.scatter_w + (1 - alpha) * wgt[pi];
       if (x == centre_x && y == centre_y && alpha > 0.5f) out->centre_range_m = r;
       touched = true;
     };
 
+    corner_row(v.y0, ua, ta, oka);
     if (v.prim->is_tag) {
       const float total = static_cast<float>(m.tag_total);
       const int nt = m.tag_total;
@@ -723,23 +829,34 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
         return 0.0f;
       };
       for (int j = 0; j < bh; ++j) {
+        corner_row(v.y0 + j + 1, ub, tb, okb);
         for (int i = 0; i < bw; ++i) {
-          const std::size_t c00 = static_cast<std::size_t>(j) * gw + i, c10 = c00 + 1, c01 = c00 + gw, c11 = c01 + 1;
-          const bool all_ok = gok[c00] && gok[c10] && gok[c01] && gok[c11];
+          const bool all_ok = oka[i] > 0 && oka[i + 1] > 0 && okb[i] > 0 && okb[i + 1] > 0;
           if (all_ok) {
-            const float umin = std::min(std::min(gu[c00], gu[c10]), std::min(gu[c01], gu[c11]));
-            const float umax = std::max(std::max(gu[c00], gu[c10]), std::max(gu[c01], gu[c11]));
-            const float vmin = std::min(std::min(gv[c00], gv[c10]), std::min(gv[c01], gv[c11]));
-            const float vmax = std::max(std::max(gv[c00], gv[c10]), std::max(gv[c01], gv[c11]));
+            const float umin = std::min(std::min(ua[i], ua[i + 1]), std::min(ub[i], ub[i + 1]));
+            const float umax = std::max(std::max(ua[i], ua[i + 1]), std::max(ub[i], ub[i + 1]));
+            const float vmin = std::min(std::min(ta[i], ta[i + 1]), std::min(tb[i], tb[i + 1]));
+            const float vmax = std::max(std::max(ta[i], ta[i + 1]), std::max(tb[i], tb[i + 1]));
             if (umax < 0 || vmax < 0 || umin >= total || vmin >= total) continue;  // outside the tag
-            if (umin >= 0 && vmin >= 0 && umax < total && vmax < total &&
-                fast_floor(umin) == fast_floor(umax) && fast_floor(vmin) == fast_floor(vmax)) {
-              bool cov = false;
-              const float a = cell_albedo(umin, vmin, &cov);
-              composite(v.x0 + i, v.y0 + j, a, 1.0f);
+            if (umin >= 0 && vmin >= 0 && umax < total && vmax < total && v.front) {
+              // Inside the tag: a footprint over cells that all have one value needs no sampling (the
+              // cell edges it crosses separate equal bits).
+              const int cu0 = static_cast<int>(umin), cu1 = static_cast<int>(umax);
+              const int cv0 = static_cast<int>(vmin), cv1 = static_cast<int>(vmax);
+              const float a = cells[cv0 * nt + cu0];
+              bool uniform = true;
+              for (int cv = cv0; cv <= cv1 && uniform; ++cv)
+                for (int cu = cu0; cu <= cu1; ++cu) uniform = uniform && cells[cv * nt + cu] == a;
+              if (uniform) {
+                composite(v.x0 + i, v.y0 + j, a, 1.0f);
+                continue;
+              }
+            } else if (umin >= 0 && vmin >= 0 && umax < total && vmax < total &&
+                       fast_floor(umin) == fast_floor(umax) && fast_floor(vmin) == fast_floor(vmax)) {
+              composite(v.x0 + i, v.y0 + j, back, 1.0f);  // the back plate
               continue;
             }
-          } else if (!(gok[c00] || gok[c10] || gok[c01] || gok[c11])) {
+          } else if (!(oka[i] > 0 || oka[i + 1] > 0 || okb[i] > 0 || okb[i + 1] > 0)) {
             continue;
           }
           // An edge crosses this pixel: supersample its rays.
@@ -765,31 +882,51 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
           const float inv_n = 1.0f / static_cast<float>(m.aa_weights.size());
           composite(v.x0 + i, v.y0 + j, sum * inv_n, hits * inv_n);
         }
+        std::swap(ua, ub);
+        std::swap(ta, tb);
+        std::swap(oka, okb);
       }
     } else {
-      const float s1 = static_cast<float>(v.prim->s1), t1 = static_cast<float>(v.prim->t1);
-      const float pm = m.mesh_m, inv_pm = 1.0f / m.mesh_m, tw = m.twine_m, alb = m.net_albedo;
+      const NetShape shape{static_cast<float>(v.prim->s1), static_cast<float>(v.prim->t1), m.mesh_m,
+                           1.0f / m.mesh_m, m.twine_m};
+      const float alb = m.net_albedo;
+      float* alpha = alpha_row.data();
       for (int j = 0; j < bh; ++j) {
-        for (int i = 0; i < bw; ++i) {
-          const std::size_t c00 = static_cast<std::size_t>(j) * gw + i, c10 = c00 + 1, c01 = c00 + gw, c11 = c01 + 1;
-          if (!(gok[c00] && gok[c10] && gok[c01] && gok[c11])) continue;
-          const float smin = std::min(std::min(gu[c00], gu[c10]), std::min(gu[c01], gu[c11]));
-          const float smax = std::max(std::max(gu[c00], gu[c10]), std::max(gu[c01], gu[c11]));
-          if (smax <= 0 || smin >= s1) continue;
-          const float tmin = std::min(std::min(gv[c00], gv[c10]), std::min(gv[c01], gv[c11]));
-          const float tmax = std::max(std::max(gv[c00], gv[c10]), std::max(gv[c01], gv[c11]));
-          if (tmax <= 0 || tmin >= t1) continue;
-          // Inside the panel (the common case) the outline needs no filtering.
-          const float ext = (smin >= 0 && smax <= s1 && tmin >= 0 && tmax <= t1)
-                                ? 1.0f
-                                : clamp_extent(0, s1, smin, smax) * clamp_extent(0, t1, tmin, tmax);
-          if (ext <= 0) continue;
-          const float cs = twine_coverage(smin, smax, pm, inv_pm, tw);
-          const float ct = twine_coverage(tmin, tmax, pm, inv_pm, tw);
-          const float alpha = ext * (1 - (1 - cs) * (1 - ct));
-          if (alpha <= 0) continue;
-          composite(v.x0 + i, v.y0 + j, alpha * alb, alpha);
+        corner_row(v.y0 + j + 1, ub, tb, okb);
+        // Rows that the panel's outline and the horizon do not cross take the short kernel.
+        int outside = 0;  // an integer sum so that the test vectorises
+        for (int i = 0; i < gw; ++i) {
+          const bool in = (oka[i] > 0) & (okb[i] > 0) & (ua[i] > 0) & (ub[i] > 0) & (ta[i] > 0) & (tb[i] > 0) &
+                          (ua[i] < shape.s1) & (ub[i] < shape.s1) & (ta[i] < shape.t1) & (tb[i] < shape.t1);
+          outside += in ? 0 : 1;
         }
+        const bool interior = outside == 0;
+        if (interior) {
+          net_alpha_row_interior(ua, ta, ub, tb, bw, shape, alpha);
+        } else {
+          net_alpha_row(ua, ta, oka, ub, tb, okb, bw, shape, alpha);
+        }
+        // Most of a net is open water between the twines (alpha = 0): only covered pixels composite
+        // (the same arithmetic as `composite`, with the ranges computed for the row at once).
+        const int y = v.y0 + j;
+        const std::size_t row0 = static_cast<std::size_t>(y) * W + v.x0;
+        range_row(v, &m.cx[row0], &m.cy[row0], &m.cnorm[row0], bw, m.lut_scale, kLutSize, range_buf.data(),
+                  bin_buf.data());
+        for (int i = 0; i < bw; ++i) {
+          const float a = alpha[i];
+          const int bin = bin_buf[i];
+          if (!(a > 0) || bin < 0) continue;
+          const std::size_t pi = row0 + i;
+          const Impl::LutEntry& e = m.lut[bin];
+          const float G = e.amb + e.lamp * m.lamp_ang[pi];
+          rad[pi] = a * alb * G + a * e.backscatter + (1 - a) * rad[pi];
+          if (wgt) wgt[pi] = a * e.scatter_w + (1 - a) * wgt[pi];
+          if (v.x0 + i == centre_x && y == centre_y && a > 0.5f) out->centre_range_m = range_buf[i];
+          touched = true;
+        }
+        std::swap(ua, ub);
+        std::swap(ta, tb);
+        std::swap(oka, okb);
       }
     }
     if (touched) ++out->primitives_drawn;
@@ -812,11 +949,11 @@ double CameraRenderer::motion_blur_px(const Eigen::Vector3d& v_C, const Eigen::V
 
 ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/, const Eigen::Vector3d& v_C,
                                      const Eigen::Vector3d& w_C, std::uint64_t frame_seed) const {
-  const Impl& m = *impl_;
+  Impl& m = *impl_;
   const int W = m.W, H = m.H;
   cv::Mat& rad = scene.radiance;
   if (m.forward_scatter && !scene.scatter_weight.empty()) {
-    cv::Mat blurred;
+    cv::Mat& blurred = m.blur_scratch;
     cv::GaussianBlur(rad, blurred, cv::Size(), params_.forward_scatter_sigma_px, 0, cv::BORDER_REPLICATE);
     float* r = rad.ptr<float>();
     const float* b = blurred.ptr<float>();
@@ -850,7 +987,11 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
       kernel.at<float>(y0 + 1, x0 + 1) += ax * ay;
     }
     kernel /= cv::sum(kernel)[0];
-    cv::filter2D(rad, rad, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    // Short paths leave most of the square kernel zero: filter with its non-zero box only (same sums).
+    cv::Mat nz;
+    cv::findNonZero(kernel != 0, nz);
+    const cv::Rect box = cv::boundingRect(nz);
+    cv::filter2D(rad, rad, -1, kernel(box), cv::Point(half - box.x, half - box.y), 0, cv::BORDER_REPLICATE);
   }
   ImageU8 img;
   img.width = W;
@@ -887,7 +1028,7 @@ ImageU8 CameraRenderer::render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_
   if (!v_C_m_s.allFinite() || !w_C_rad_s.allFinite()) {
     throw std::invalid_argument("CameraRenderer: non-finite camera velocity");
   }
-  SceneBuffers scene;
+  SceneBuffers& scene = impl_->scene_scratch;
   render_scene(T_W_C, &scene);
   return apply_sensor(scene, T_W_C, v_C_m_s, w_C_rad_s, frame_seed);
 }

@@ -59,7 +59,8 @@ class CameraRenderer {
 
   // One frame from the true camera pose in world NED (camera frame: OpenCV x right, y down, z forward)
   // and the camera's velocity (m/s) and angular rate (rad/s) in the camera frame, for motion blur.
-  // Throws std::invalid_argument for a non-finite input.
+  // Throws std::invalid_argument for a non-finite input. Reuses frame buffers held by the renderer, so
+  // one renderer must not render from two threads at once.
   ImageU8 render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
                  std::uint64_t frame_seed) const;
 

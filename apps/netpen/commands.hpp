@@ -27,5 +27,6 @@ void register_map(CLI::App& app);         // build the tag map from a recording
 void register_plan(CLI::App& app);        // inspection path and reference
 void register_run(CLI::App& app);         // one closed-loop mission
 void register_experiment(CLI::App& app);  // paper reproduction experiments
+void register_ekf_study(CLI::App& app);   // EKF closed-loop acceptance study
 
 }  // namespace netpen::app

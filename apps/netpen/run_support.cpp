@@ -59,8 +59,10 @@ void print_run_summary(const nlohmann::json& s) {
               e["rms_thrust_n"].get<double>(), e["energy_wh"].get<double>(), e["chatter_per_s"].get<double>(),
               100.0 * e["thruster_saturation_fraction"].get<double>(), s["frames"].get<long long>(),
               s["frames_with_detections"].get<long long>());
-  std::printf("  wall %.1f s, real-time factor %.1f\n", s["timing"]["wall_time_s"].get<double>(),
-              s["timing"]["realtime_factor"].get<double>());
+  const auto& tm = s["timing"];
+  std::printf("  wall %.1f s, real-time factor %.1f (CPU %.1f s, %.1f x real time per CPU second)\n",
+              tm["wall_time_s"].get<double>(), tm["realtime_factor"].get<double>(), tm.value("cpu_time_s", 0.0),
+              tm.value("realtime_factor_cpu", 0.0));
 }
 
 }  // namespace netpen::app

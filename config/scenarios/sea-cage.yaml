@@ -60,7 +60,15 @@ camera_sim:
   blur: {defocus_sigma_px: 0.5, forward_scatter_sigma_px: 2.0, forward_scatter_per_m: 0.1, exposure_s: 0.01}
   sensor: {vignetting_exponent: 2.0, gain_e_per_dn: 4.0, read_noise_dn: 2.0}
 
-detector: {family: tag36h11, decimate: 2.0, sigma: 0.0, refine_edges: true, threads: 1}
+# AprilTag front end (docs/vision-frontend.md). A camera stream, so region-of-interest tracking:
+# search around last frame's tags, the whole frame every 10 frames or as soon as a tag is lost.
+detector:
+  family: tag36h11
+  decimate: 2.0
+  sigma: 0.0
+  refine_edges: true
+  threads: 1
+  roi_tracking: {enabled: true, full_frame_every: 10, margin_px: 4.0, margin_tag_fraction: 0.05, max_motion_px: 8.0}
 
 mission:
   mode: loop

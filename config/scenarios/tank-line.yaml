@@ -62,7 +62,19 @@ camera_sim:
   blur: {defocus_sigma_px: 0.4, exposure_s: 0.01}
   sensor: {vignetting_exponent: 2.0, gain_e_per_dn: 4.0, read_noise_dn: 1.5}
 
-detector: {family: tag36h11, decimate: 2.0, sigma: 0.0, refine_edges: true, threads: 1}
+# AprilTag front end (docs/vision-frontend.md). A camera stream, so region-of-interest tracking:
+# search around last frame's tags, the whole frame every 10 frames or as soon as a tag is lost.
+detector:
+  family: tag36h11
+  decimate: 2.0
+  sigma: 0.0
+  refine_edges: true
+  threads: 1
+  roi_tracking: {enabled: true, full_frame_every: 10, margin_px: 4.0, margin_tag_fraction: 0.05, max_motion_px: 8.0}
+  # Clear tank water: the net mesh's local contrast is ~36 grey levels, the tags' ~180, so regions
+  # below 60 are left out of the quad search (config/detectors/fast.yaml). On tank-line this halves
+  # the detector's time with the same detections; in turbid water lower it (harbour: 30-40).
+  quad: {min_white_black_diff: 60}
 
 mission:
   mode: line

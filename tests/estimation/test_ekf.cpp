@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "netpen/core/angles.hpp"
+#include "netpen/estimation/consistency.hpp"
 #include "netpen/estimation/ekf.hpp"
+#include "optimal_bound.hpp"
 #include "synthetic.hpp"
 
 namespace netpen::estimation {
@@ -70,6 +72,7 @@ struct RunResult {
   std::vector<double> t, pos_err, vel_err, yaw_err, nees_pos;
   double pos_rmse = 0, vel_rmse = 0, yaw_rmse = 0;
   double meas_pos_rmse = 0;  // of the body positions implied by the raw rig poses
+  double horiz_pos_rmse = 0, horiz_vel_rmse = 0;  // per horizontal axis (x, y), world frame
   EkfStats stats;
   Eigen::Vector3d gyro_bias_est = Eigen::Vector3d::Zero(), gyro_bias_true = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_bias_est = Eigen::Vector3d::Zero();
@@ -82,7 +85,7 @@ RunResult run(const Trajectory& traj, const SensorNoise& n, const Extrinsics& e,
   const std::vector<Delivery> msgs = test::make_messages(traj, n, e, sc, &bg_truth);
   Ekf ekf(params);
   RunResult out;
-  double se_p = 0, se_v = 0, se_y = 0, se_m = 0;
+  double se_p = 0, se_v = 0, se_y = 0, se_m = 0, se_hp = 0, se_hv = 0;
   int cnt = 0, cnt_m = 0;
   for (const Delivery& d : msgs) {
     feed(ekf, d);
@@ -107,6 +110,8 @@ RunResult run(const Trajectory& traj, const SensorNoise& n, const Extrinsics& e,
       se_p += ep.squaredNorm();
       se_v += ev.squaredNorm();
       se_y += ey * ey;
+      se_hp += ep.head<2>().squaredNorm();
+      se_hv += (s.q_WB * s.v_B_m_s - x.v_W).head<2>().squaredNorm();
       ++cnt;
     }
   }
@@ -114,6 +119,8 @@ RunResult run(const Trajectory& traj, const SensorNoise& n, const Extrinsics& e,
   out.vel_rmse = std::sqrt(se_v / std::max(cnt, 1));
   out.yaw_rmse = std::sqrt(se_y / std::max(cnt, 1));
   out.meas_pos_rmse = std::sqrt(se_m / std::max(cnt_m, 1));
+  out.horiz_pos_rmse = std::sqrt(se_hp / std::max(2 * cnt, 1));
+  out.horiz_vel_rmse = std::sqrt(se_hv / std::max(2 * cnt, 1));
   out.stats = ekf.stats();
   out.gyro_bias_est = ekf.gyro_bias_rad_s();
   if (!bg_truth.empty()) out.gyro_bias_true = bg_truth.back();
@@ -238,9 +245,6 @@ TEST(Ekf, DropoutOfPosesWithAndWithoutDvl) {
   EXPECT_EQ(no_dvl.stats.resets + with_dvl.stats.resets, 0);
 }
 
-// Chi-square quantiles for 3*20 = 60 degrees of freedom (two-sided 95 %), from standard tables
-// (Wilson-Hilferty gives 40.48 and 83.30 too): the mean NEES of 20 runs lies in [q/20].
-constexpr double kChi2_60_lo = 40.48, kChi2_60_hi = 83.30;
 
 TEST(Ekf, NeesIsConsistentOverTwentySeedsThroughADropout) {
   // Before the dropout, half-way and at its end: the covariance must grow as the error does,
@@ -250,6 +254,9 @@ TEST(Ekf, NeesIsConsistentOverTwentySeedsThroughADropout) {
   const Extrinsics e = mounted();
   const std::vector<double> probes{10.0, 15.5, 17.0, 18.5, 19.9};
   const int seeds = 20;
+  // 20 x (3-dof NEES) is chi-square with 60 dof: two-sided 95 % bounds on the average
+  // (test_consistency checks the quantiles against the exact CDF and the tables: 40.48, 83.30).
+  const NeesBounds bounds = average_nees_bounds(3, seeds, 0.95);
   for (const bool dvl : {false, true}) {
     std::vector<double> mean(probes.size(), 0.0);
     for (int seed = 1; seed <= seeds; ++seed) {
@@ -263,12 +270,12 @@ TEST(Ekf, NeesIsConsistentOverTwentySeedsThroughADropout) {
       for (std::size_t k = 0; k < probes.size(); ++k) mean[k] += at_time(r, r.nees_pos, probes[k]) / seeds;
     }
     std::printf("[nees, %s] mean position NEES over %d seeds (95%% bounds [%.2f, %.2f]):", dvl ? "IMU+DVL" : "IMU only",
-                seeds, kChi2_60_lo / seeds, kChi2_60_hi / seeds);
+                seeds, bounds.lower, bounds.upper);
     for (std::size_t k = 0; k < probes.size(); ++k) std::printf(" t=%.1f:%.2f", probes[k], mean[k]);
     std::printf("\n");
     for (std::size_t k = 0; k < probes.size(); ++k) {
-      EXPECT_GE(mean[k], kChi2_60_lo / seeds) << "t=" << probes[k] << " dvl=" << dvl;
-      EXPECT_LE(mean[k], kChi2_60_hi / seeds) << "t=" << probes[k] << " dvl=" << dvl;
+      EXPECT_GE(mean[k], bounds.lower) << "t=" << probes[k] << " dvl=" << dvl;
+      EXPECT_LE(mean[k], bounds.upper) << "t=" << probes[k] << " dvl=" << dvl;
     }
   }
 }
@@ -301,6 +308,58 @@ TEST(Ekf, LatencyOf150msCostsAtMostTenPercentWithDvl) {
     EXPECT_EQ(r150.stats.of(Sensor::kRigPose).too_old, 0);
     EXPECT_GT(r150.stats.rollbacks, 500);
   }
+}
+
+// Why the IMU-only case costs more than 10 %: it is what the information allows. The optimal
+// linear filter for the same sensors (tests/estimation/optimal_bound.hpp, an independent Riccati
+// computation with an exact discretisation) loses as much: with IMU + 1 cm poses at 20 Hz, the
+// position and velocity errors at capture time are positively correlated, so extrapolating over
+// 150 ms adds 2 tau P_pv + tau^2 P_vv to P_pp. The EKF must stay close to that bound at both
+// latencies (its model neglects a few percent, see the header), and its latency cost must not
+// exceed the bound's by more than that.
+TEST(Ekf, LatencyCostWithoutDvlIsTheOptimalFiltersCost) {
+  const Trajectory traj;
+  const SensorNoise n;
+  const Extrinsics e;  // identity mounting: the bound's model
+  const EkfParams p = matched_params(n, e);
+  Script sc;
+  sc.duration_s = 30.0;
+  sc.dvl = false;
+  const double settle_s = 5.0;
+  auto bound = [&](double latency_s) {
+    return test::optimal_axis_error(n, sc, latency_s, settle_s, p.initial.velocity_std_m_s.x(),
+                                    p.initial.gyro_bias_std_rad_s.x(), p.initial.accel_bias_std_m_s2.x());
+  };
+  const test::AxisBound b0 = bound(0.0), b150 = bound(0.150);
+  // One 30 s run has ~25 s of errors correlated over ~1 s: its RMSE scatters by ~10 %. Pool
+  // several seeds (same seeds for both latencies, so the rise is compared like for like).
+  const int seeds = 8;
+  double mse0 = 0, mse150 = 0, vse0 = 0, vse150 = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    sc.seed = static_cast<unsigned>(seed);
+    sc.pose_latency_s = 0.0;
+    const RunResult r0 = run(traj, n, e, sc, p, settle_s);
+    sc.pose_latency_s = 0.150;
+    const RunResult r150 = run(traj, n, e, sc, p, settle_s);
+    mse0 += r0.horiz_pos_rmse * r0.horiz_pos_rmse / seeds;
+    mse150 += r150.horiz_pos_rmse * r150.horiz_pos_rmse / seeds;
+    vse0 += r0.horiz_vel_rmse * r0.horiz_vel_rmse / seeds;
+    vse150 += r150.horiz_vel_rmse * r150.horiz_vel_rmse / seeds;
+  }
+  const double ekf0 = std::sqrt(mse0), ekf150 = std::sqrt(mse150);
+  const double rise_ekf = ekf150 / ekf0 - 1.0;
+  const double rise_opt = b150.pos_rmse_m / b0.pos_rmse_m - 1.0;
+  std::printf("[latency bound] per horizontal axis, IMU only, %d seeds: EKF %.4f -> %.4f m (%+.1f %%), optimal filter "
+              "%.4f -> %.4f m (%+.1f %%); velocity EKF %.4f / %.4f, optimal %.4f / %.4f m/s\n",
+              seeds, ekf0, ekf150, 100 * rise_ekf, b0.pos_rmse_m, b150.pos_rmse_m, 100 * rise_opt, std::sqrt(vse0),
+              std::sqrt(vse150), b0.vel_rmse_m_s, b150.vel_rmse_m_s);
+  // The bound itself: latency must cost the optimal filter more than the 10 % target here.
+  EXPECT_GT(rise_opt, 0.10);
+  for (const auto& [ekf, opt] : {std::pair{ekf0, b0.pos_rmse_m}, {ekf150, b150.pos_rmse_m}}) {
+    EXPECT_LT(ekf, 1.10 * opt);
+    EXPECT_GT(ekf, 0.90 * opt);
+  }
+  EXPECT_LT(rise_ekf, rise_opt + 0.05);
 }
 
 TEST(Ekf, LateMeasurementsReplayToTheSameEstimateAsTimelyOnes) {

@@ -1,5 +1,7 @@
 #include "netpen/mission/sil_runner.hpp"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,28 +41,46 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Wall time spent per component, for the report only.
+// The process's CPU time (every thread, so OpenCV's workers count too). On a shared machine it
+// measures the stack's own cost, where wall time also counts whatever else the cores are doing.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 class ComponentTimer {
  public:
   class Scope {
    public:
-    Scope(ComponentTimer& t, const char* name) : t_(t), name_(name), start_(Clock::now()) {}
-    ~Scope() { t_.totals_[name_] += std::chrono::duration<double>(Clock::now() - start_).count(); }
+    Scope(ComponentTimer& t, const char* name) : t_(t), name_(name), start_(Clock::now()), cpu_start_(process_cpu_s()) {}
+    ~Scope() {
+      Totals& tot = t_.totals_[name_];
+      tot.wall_s += std::chrono::duration<double>(Clock::now() - start_).count();
+      tot.cpu_s += process_cpu_s() - cpu_start_;
+    }
 
    private:
     ComponentTimer& t_;
     const char* name_;
     Clock::time_point start_;
+    double cpu_start_;
   };
   nlohmann::json to_json(double sim_time_s) const {
     nlohmann::json j = nlohmann::json::object();
+    const double per = sim_time_s > 0 ? 1e3 / sim_time_s : 0.0;
     for (const auto& [k, v] : totals_) {
-      j[k] = {{"wall_s", v}, {"ms_per_sim_s", sim_time_s > 0 ? 1e3 * v / sim_time_s : 0.0}};
+      j[k] = {{"wall_s", v.wall_s}, {"ms_per_sim_s", per * v.wall_s}, {"cpu_s", v.cpu_s},
+              {"cpu_ms_per_sim_s", per * v.cpu_s}};
     }
     return j;
   }
 
  private:
-  std::map<std::string, double> totals_;
+  struct Totals {
+    double wall_s = 0.0, cpu_s = 0.0;
+  };
+  std::map<std::string, Totals> totals_;
 };
 
 struct PendingFrame {
@@ -123,6 +143,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   const double duration_s = opt.duration_s.value_or(sc.duration_s);
   const std::filesystem::path controller_path = opt.controller_path.empty() ? sc.controller_path : opt.controller_path;
   const auto wall_start = Clock::now();
+  const double cpu_start_s = process_cpu_s();
 
   // ---------------- simulator (truth) ----------------
   SimEnvironment env(sc, seed);
@@ -165,7 +186,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
 
   // ---------------- metrics ----------------
   ErrorStats err_x, err_z, err_yaw, err_y;
-  ErrorStats loc_pos, loc_yaw, frame_pos, frame_yaw;
+  ErrorStats loc_pos, loc_yaw, loc_vel, frame_pos, frame_yaw;
   EffortMeter effort;
   double min_net_distance_m = std::numeric_limits<double>::infinity();
   long frames = 0, frames_with_detections = 0, frames_dropped = 0, tags_detected = 0;
@@ -230,7 +251,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       p.delivery = p.frame.delivery_stamp;
       {
         ComponentTimer::Scope s(timer, "detect");
-        p.frame.tags = detector.detect(image, &camera);
+        // A stream: ROI tracking when the scenario's detector enables it.
+        p.frame.tags = detector.track(image, &camera);
       }
       p.T_W_B_true_at_capture = T_W_B;
       ++frames;
@@ -317,6 +339,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       if (nav.valid && !opt.truth_state_feedback) {
         loc_pos.add((nav.p_WB_m - truth.p_WB_m).norm());
         loc_yaw.add(angle_diff(eta_est(3), eta_true(3)));
+        loc_vel.add((nav.v_B_m_s - truth.v_B_m_s).norm());
       }
       const double net_d = sim::distance_to_net_m(sc.world, truth.p_WB_m);
       min_net_distance_m = std::min(min_net_distance_m, net_d);
@@ -348,6 +371,11 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       ls.measured = measured;
       ls.fsm_state = static_cast<int>(st);
       ls.commands = commands;
+      if (nav.valid) {
+        ls.pos_err_W_m = nav.p_WB_m - truth.p_WB_m;
+        ls.vel_err_B_m_s = nav.v_B_m_s - truth.v_B_m_s;
+        ls.pos_cov_W_m2 = nav.covariance.block<3, 3>(0, 0);
+      }
       result.samples.push_back(ls);
 
       if (write) {
@@ -380,6 +408,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
 
   const double sim_time_s = to_seconds(t);
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const double cpu_s = process_cpu_s() - cpu_start_s;
 
   // ---------------- summary ----------------
   nlohmann::json& s = result.summary;
@@ -400,6 +429,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       {"samples", err_x.count()}};
   s["localization_rmse_m"] = loc_pos.rmse();
   s["localization_yaw_rmse_rad"] = loc_yaw.rmse();
+  s["localization_velocity_rmse_m_s"] = loc_vel.rmse();
   s["localizer_frame_rmse_m"] = frame_pos.rmse();
   s["localizer_frame_yaw_rmse_rad"] = frame_yaw.rmse();
   s["min_net_distance_m"] = std::isfinite(min_net_distance_m) ? min_net_distance_m : -1.0;
@@ -443,6 +473,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   if (!s.contains("fsm_transitions")) s["fsm_transitions"] = nlohmann::json::array();
   s["timing"] = {{"wall_time_s", wall_s},
                  {"realtime_factor", wall_s > 0 ? sim_time_s / wall_s : 0.0},
+                 {"cpu_time_s", cpu_s},
+                 {"realtime_factor_cpu", cpu_s > 0 ? sim_time_s / cpu_s : 0.0},
                  {"components", timer.to_json(sim_time_s)}};
   // The contract's top-level names for the timing figures live inside `timing` so that the rest of
   // the summary stays byte-identical for a given seed.

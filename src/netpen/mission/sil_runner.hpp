@@ -14,6 +14,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,12 @@ struct LogSample {
   bool measured = false;  // counted in the path-frame metrics (FollowNet)
   int fsm_state = 0;
   ThrusterCommands commands{};
+  // Evaluation of the estimate fed to the mission and controller (NaN while it is invalid):
+  // position error (estimate - truth, W), body-velocity error (B), and the estimate's position
+  // covariance (W), for the EKF studies (NEES, error curves).
+  Eigen::Vector3d pos_err_W_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d vel_err_B_m_s = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix3d pos_cov_W_m2 = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct RunResult {

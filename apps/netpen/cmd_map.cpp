@@ -7,8 +7,22 @@
 #include <optional>
 #include <string>
 
+#include <algorithm>
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/Geometry>
+
 #include "commands.hpp"
+#include "netpen/core/angles.hpp"
+#include "netpen/core/tag_geometry.hpp"
+#include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/map_builder.hpp"
+#include "netpen/mission/scenario.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mapping/tag_map.hpp"
 
@@ -21,7 +35,212 @@ struct MapOpts {
   std::string out;
   std::string config = std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder.yaml";
   std::optional<int> reference_tag;
+  std::string compare_scenario;
 };
+
+// ---- evaluation against a simulated scenario's truth (never used to build the map) --------------
+
+struct TruthFrames {
+  std::vector<Pose3> T_W_B;  // per frame index; empty if the survey wrote none
+};
+
+TruthFrames read_truth_frames(const std::filesystem::path& path, std::size_t frames) {
+  TruthFrames t;
+  std::ifstream in(path);
+  if (!in) return t;
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<Pose3> poses;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    if (v.size() != 9) throw CommandError(path.string() + ": malformed row " + std::to_string(poses.size() + 2));
+    poses.push_back(make_pose(Eigen::Quaterniond(v[8], v[5], v[6], v[7]).normalized(), Eigen::Vector3d(v[2], v[3], v[4])));
+  }
+  if (poses.size() == frames) t.T_W_B = std::move(poses);
+  else std::fprintf(stderr, "netpen map: %s holds %zu poses for %zu frames; ignored\n", path.c_str(), poses.size(), frames);
+  return t;
+}
+
+struct Rms {
+  double sum = 0, max = 0;
+  long n = 0;
+  void add(double e) { sum += e * e; max = std::max(max, std::abs(e)); ++n; }
+  double rms() const { return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0; }
+};
+
+// Per-frame localizer error against the true rig pose; the map is expressed in the world through
+// T_W_map (identity for the true map).
+void localizer_eval(const char* label, const mapping::TagMap& map, const Pose3& T_W_map,
+                    const mapping::SurveyRecording& rec, const TruthFrames& truth, const mission::Scenario& sc) {
+  mapping::Localizer loc(map, rec.cameras, sc.localizer);
+  Rms pos, yaw, rot;
+  std::array<Rms, 4> by_tags;
+  std::vector<double> perr;
+  std::size_t imu = 0;
+  for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+    const DetectionFrame& f = rec.frames[i];
+    while (imu + 1 < rec.imu.size() && rec.imu[imu + 1].stamp <= f.capture_stamp) ++imu;
+    if (!rec.imu.empty()) loc.set_gravity_hint(rec.imu[imu].accel_m_s2);
+    const auto m = loc.localize(f);
+    if (!m) continue;
+    const Pose3 est = T_W_map * m->T_map_rig;
+    const Pose3& tru = truth.T_W_B[i];
+    pos.add((est.translation() - tru.translation()).norm());
+    by_tags[std::min(m->tags_used, 3)].add((est.translation() - tru.translation()).norm());
+    perr.push_back((est.translation() - tru.translation()).norm());
+    yaw.add(angle_diff(yaw_from_rotation(est.linear()), yaw_from_rotation(tru.linear())));
+    rot.add(Eigen::AngleAxisd(est.linear().transpose() * tru.linear()).angle());
+  }
+  std::printf("  localizer on the %s map: %ld of %zu frames localized; position RMSE %.2f mm (max %.1f), yaw RMSE "
+              "%.3f deg, rotation RMSE %.3f deg\n",
+              label, pos.n, rec.frames.size(), 1e3 * pos.rms(), 1e3 * pos.max, rad_to_deg(yaw.rms()),
+              rad_to_deg(rot.rms()));
+  std::sort(perr.begin(), perr.end());
+  if (!perr.empty()) {
+    std::printf("    position error median %.2f mm, 90%% %.2f mm, 99%% %.2f mm; RMSE by tags used: 1: %.2f mm (%ld), 2: %.2f mm "
+                "(%ld), 3+: %.2f mm (%ld); single-tag flips: previous %ld, gravity %ld, error %ld, refused %ld\n",
+                1e3 * perr[perr.size() / 2], 1e3 * perr[perr.size() * 9 / 10], 1e3 * perr[perr.size() * 99 / 100],
+                1e3 * by_tags[1].rms(), by_tags[1].n, 1e3 * by_tags[2].rms(), by_tags[2].n, 1e3 * by_tags[3].rms(),
+                by_tags[3].n, loc.stats().flips_by_previous, loc.stats().flips_by_gravity, loc.stats().flips_by_error,
+                loc.stats().frames_ambiguous);
+  }
+}
+
+void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
+                           const mapping::MapBuildReport& report, const mapping::SurveyRecording& rec) {
+  const mission::Scenario sc = mission::load_scenario(o.compare_scenario);
+  std::printf("-- evaluation against scenario %s (world truth; not used to build the map)\n", sc.name.c_str());
+  // The alignment tag: the builder's gauge, else the scenario's, else the best-observed tag.
+  int ref = report.reference_tag_id;
+  if (ref < 0 || !map.find(ref)) ref = sc.map_builder.reference_tag_id;
+  if (ref < 0 || !map.find(ref)) {
+    int best = -1;
+    for (const auto& t : map.all_tags()) {
+      if (t.observations > best) best = t.observations, ref = t.id;
+    }
+  }
+  const sim::TagPlacement* ref_true = nullptr;
+  for (const auto& t : sc.world.tags) {
+    if (t.id == ref) ref_true = &t;
+  }
+  if (!ref_true || !map.find(ref)) throw CommandError("compare: no tag common to the map and scenario " + sc.name);
+  const Pose3 T_W_map = ref_true->T_W_tag * map.find(ref)->T_map_tag.inverse();
+  Rms pos, rot;
+  std::vector<std::pair<double, int>> worst;
+  int size_mismatch = 0;
+  for (const auto& t : sc.world.tags) {
+    const mapping::MapTag* m = map.find(t.id);
+    if (!m) continue;
+    if (std::abs(m->size_m - t.size_m) > 1e-9) ++size_mismatch;
+    const Pose3 a = T_W_map * m->T_map_tag;
+    const double e = (a.translation() - t.T_W_tag.translation()).norm();
+    pos.add(e);
+    rot.add(rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * t.T_W_tag.linear()).angle()));
+    worst.emplace_back(e, t.id);
+  }
+  std::sort(worst.rbegin(), worst.rend());
+  {
+    // Diagnostics: the best rigid and similarity fits over all tags tell a gauge/orientation problem
+    // (small after the rigid fit) and a scale problem (small only with scale) from a bent map.
+    Eigen::Matrix3Xd A(3, pos.n), B(3, pos.n);
+    long k = 0;
+    for (const auto& t : sc.world.tags) {
+      if (const mapping::MapTag* m = map.find(t.id)) {
+        A.col(k) = m->T_map_tag.translation();
+        B.col(k) = t.T_W_tag.translation();
+        ++k;
+      }
+    }
+    for (bool scale : {false, true}) {
+      const Eigen::Matrix4d T = Eigen::umeyama(A, B, scale);
+      const Eigen::Matrix3Xd R = (T.topLeftCorner<3, 3>() * A).colwise() + T.topRightCorner<3, 1>() - B;
+      std::printf("  best %s fit over all tags: position RMS %.2f mm%s", scale ? "similarity" : "rigid",
+                  1e3 * std::sqrt(R.colwise().squaredNorm().mean()), scale ? "" : ";");
+      if (scale) std::printf(" (scale %.5f)\n", std::cbrt(T.topLeftCorner<3, 3>().determinant()));
+    }
+  }
+  std::printf("  map vs truth, aligned on tag %d: %ld of %zu tags, position RMS %.2f mm (max %.2f mm), orientation RMS "
+              "%.3f deg (max %.3f deg)\n",
+              ref, pos.n, sc.world.tags.size(), 1e3 * pos.rms(), 1e3 * pos.max, rot.rms(), rot.max);
+  std::printf("  worst tags:");
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, worst.size()); ++i) {
+    std::printf(" %d (%.1f mm)", worst[i].second, 1e3 * worst[i].first);
+  }
+  std::printf("\n");
+  if (size_mismatch > 0) {
+    std::printf("  WARNING: %d tags have a size different from the world's: the map's scale is wrong; give the "
+                "sizes in the config (tags.sizes_m) or use the recording's tag sizes\n", size_mismatch);
+  }
+  const TruthFrames truth = read_truth_frames(std::filesystem::path(o.dir) / "truth_frames.csv", rec.frames.size());
+  if (truth.T_W_B.empty()) return;
+  // Detections against the true corners (renderer + detector bias), distorted pixels.
+  std::map<int, const sim::TagPlacement*> world;
+  for (const auto& t : sc.world.tags) world[t.id] = &t;
+  Rms corner, radial;
+  double radial_sum = 0;
+  std::vector<double> errs;
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+    const DetectionFrame& f = rec.frames[i];
+    const vision::CameraModel& cam = rec.cameras[static_cast<std::size_t>(f.camera_index)];
+    const Pose3 T_C_W = (truth.T_W_B[i] * cam.T_rig_camera()).inverse();
+    for (const auto& d : f.tags) {
+      const auto it = world.find(d.id);
+      if (it == world.end()) continue;
+      std::array<Eigen::Vector2d, 4> px;
+      bool ok = true;
+      for (int c = 0; c < 4 && ok; ++c) {
+        ok = cam.project(T_C_W * (it->second->T_W_tag * tag_corner_in_tag(c, it->second->size_m)), &px[c]);
+      }
+      if (!ok) continue;
+      const Eigen::Vector2d centre = 0.25 * (px[0] + px[1] + px[2] + px[3]);
+      for (int c = 0; c < 4; ++c) {
+        const Eigen::Vector2d e = d.corners_px[c] - px[c];
+        corner.add(e.norm());
+        bias += e;
+        // Outward component: a corner detected inside the true square shrinks the tag, which
+        // reads as range (a scale bias the mean offset cannot show).
+        radial.add(e.dot((px[c] - centre).normalized()));
+        radial_sum += e.dot((px[c] - centre).normalized());
+        errs.push_back(e.norm());
+      }
+    }
+  }
+  if (corner.n) bias /= static_cast<double>(corner.n);
+  std::sort(errs.begin(), errs.end());
+  auto pct = [&errs](double q) { return errs.empty() ? 0.0 : errs[static_cast<std::size_t>(q * (errs.size() - 1))]; };
+  std::printf("  detections vs true corners: %ld corners, RMS %.3f px (median %.3f, 95%% %.3f, max %.2f), mean offset "
+              "(%.3f, %.3f) px, mean outward offset %.3f px\n",
+              corner.n, corner.rms(), pct(0.5), pct(0.95), corner.max, bias.x(), bias.y(),
+              radial.n ? radial_sum / static_cast<double>(radial.n) : 0.0);
+  // Keyframe poses of the builder against truth.
+  Rms kf_pos, kf_rot;
+  for (const auto& [stamp, T] : report.keyframe_poses) {
+    for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+      if (rec.frames[i].capture_stamp != stamp) continue;
+      const Pose3 est = T_W_map * T;
+      kf_pos.add((est.translation() - truth.T_W_B[i].translation()).norm());
+      kf_rot.add(rad_to_deg(Eigen::AngleAxisd(est.linear().transpose() * truth.T_W_B[i].linear()).angle()));
+      break;
+    }
+  }
+  std::printf("  builder keyframes vs truth: %ld, position RMS %.2f mm (max %.1f), rotation RMS %.3f deg\n", kf_pos.n,
+              1e3 * kf_pos.rms(), 1e3 * kf_pos.max, kf_rot.rms());
+  mapping::TagMap true_map;
+  true_map.bodies.push_back({"map", true, {}});
+  for (const auto& t : sc.world.tags) {
+    mapping::MapTag m;
+    m.id = t.id;
+    m.size_m = t.size_m;
+    m.T_map_tag = t.T_W_tag;
+    true_map.bodies.front().tags.push_back(m);
+  }
+  localizer_eval("true", true_map, Pose3::Identity(), rec, truth, sc);
+  localizer_eval("built", map, T_W_map, rec, truth, sc);
+}
 
 void run_map(const MapOpts& o) {
   mapping::MapBuilderParams params = mapping::load_map_builder_params(o.config);
@@ -56,15 +275,23 @@ void run_map(const MapOpts& o) {
   const double read_s = std::chrono::duration<double>(t1 - t0).count();
   const double build_s = std::chrono::duration<double>(t2 - t1).count();
   std::printf("tags mapped: %zu of %zu seen (reference tag: %s)\n", map.tag_count(), report.tags.size(),
-              params.reference_tag_id >= 0 ? std::to_string(params.reference_tag_id).c_str() : "none, first keyframe");
+              report.reference_tag_id >= 0 ? std::to_string(report.reference_tag_id).c_str() : "none, first keyframe");
   std::printf("frames: %d, rig epochs: %d, keyframes: %d (%d placed)\n", report.frames, report.epochs, report.keyframes,
               report.keyframes_initialized);
+  if (report.odometry_links > 0) {
+    std::printf("odometry: %d links, %d keyframes placed by dead reckoning, gyro bias (%.5f, %.5f, %.5f) rad/s "
+                "(stationary-start prior: %s; %d relinearization(s))\n",
+                report.odometry_links, report.keyframes_initialized_by_odometry, report.gyro_bias_rad_s.x(),
+                report.gyro_bias_rad_s.y(), report.gyro_bias_rad_s.z(),
+                report.gyro_bias_from_stationary_start ? "yes" : "no", report.relinearizations);
+  }
   std::printf("observations: %d, invalid %d, rejected before the graph %d, after the solve %d, used %d\n",
               report.observations, report.observations_invalid, report.observations_rejected_init,
               report.observations_rejected_solve, report.observations_used);
   std::printf("priors: depth %d, gravity %d; reprojection RMS %.3f px; solver iterations %d\n", report.depth_priors,
               report.gravity_priors, report.reprojection_rms_px, report.solver_iterations);
   std::printf("time: read %.2f s, build %.2f s; wrote %s\n", read_s, build_s, o.out.c_str());
+  if (!o.compare_scenario.empty()) compare_with_scenario(o, map, report, rec);
 }
 
 }  // namespace
@@ -79,6 +306,9 @@ void register_map(CLI::App& app) {
   cmd->add_option("--config", opts->config, "map builder parameters (map_builder: section)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--reference-tag", opts->reference_tag, "anchor the map on this tag id (pose from --config)");
+  cmd->add_option("--compare-scenario", opts->compare_scenario,
+                  "evaluation only: compare the map with this scenario's world truth (aligned on the reference tag) "
+                  "and, with the survey's truth_frames.csv, the detections and per-frame localization");
   cmd->callback([opts]() { run_map(*opts); });
 }
 

@@ -1,5 +1,8 @@
 // netpen survey: fly the scripted mapping survey and write the recording.
 #include <cstdio>
+#include <string>
+
+#include "netpen/io/atomic_file.hpp"
 
 #include "commands.hpp"
 #include "netpen/mapping/recording.hpp"
@@ -20,7 +23,7 @@ void register_survey(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "survey",
       "Fly the scripted mapping survey (laps of the net at the scenario's survey stand-offs and depths, with "
-      "yaw sweeps) and record what the sensors saw: detections, IMU, depth and the camera calibration.");
+      "yaw sweeps) and record what the sensors saw: detections, IMU, depth, DVL (if enabled) and the camera calibration.");
   sub->add_option("--scenario", o->scenario, "scenario name (config/scenarios/NAME.yaml) or file")->required();
   sub->add_option("--out", o->out, "recording folder to write")->required();
   sub->add_option("--seed", o->seed, "random seed (default: the scenario's)");
@@ -34,9 +37,22 @@ void register_survey(CLI::App& app) {
     if (sc.survey.record_images) so.image_dir = std::filesystem::path(o->out) / "images";
     const mission::SurveyResult r = mission::run_survey(sc, so);
     mapping::write_recording(o->out, r.recording);
-    std::printf("survey %s: %.1f s simulated, %zu frames (%ld with detections), %zu IMU, %zu depth samples%s\n",
+    // Evaluation only: the true rig pose per frame, for `netpen map --compare-scenario`. It is not
+    // part of the recording format and the map builder never reads it.
+    std::string truth = "frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw\n";
+    for (std::size_t i = 0; i < r.truth_T_W_B.size() && i < r.recording.frames.size(); ++i) {
+      const Pose3& T = r.truth_T_W_B[i];
+      const Eigen::Quaterniond q(T.linear());
+      char line[320];
+      std::snprintf(line, sizeof line, "%zu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", i,
+                    static_cast<long long>(r.recording.frames[i].capture_stamp), T.translation().x(),
+                    T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
+      truth += line;
+    }
+    io::write_file_atomic(std::filesystem::path(o->out) / "truth_frames.csv", truth);
+    std::printf("survey %s: %.1f s simulated, %zu frames (%ld with detections), %zu IMU, %zu depth, %zu DVL samples%s\n",
                 sc.name.c_str(), r.sim_time_s, r.recording.frames.size(), r.frames_with_detections,
-                r.recording.imu.size(), r.recording.depth.size(), r.interrupted ? " (interrupted)" : "");
+                r.recording.imu.size(), r.recording.depth.size(), r.recording.dvl.size(), r.interrupted ? " (interrupted)" : "");
     std::printf("recording written to %s; next: netpen map %s --out map.yaml\n", o->out.c_str(), o->out.c_str());
   });
 }

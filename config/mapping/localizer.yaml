@@ -12,6 +12,7 @@ localizer:
   prev_max_age_s: 0.5         # the previous estimate seeds and tie-breaks if at most this old
   prev_max_rotation_deg: 15.0 # ...and only for hypotheses within this rotation of it
   max_tilt_deg: 30.0          # hypotheses tilted more than this from the gravity hint are dropped
-  min_ambiguity_ratio: 3.0    # one tag, flip not decided by history or gravity: required IPPE error ratio, else no pose
+  min_flip_chi2_gap: 16.0     # one tag, flip not decided by history or gravity: the other IPPE solution must have a
+                              # chi2 (sum of squared corner errors / corner_sigma_px^2) larger by this, else no pose
   max_iterations: 10          # Ceres iterations per frame
   covariance_scale: 1.0       # multiplies the reported covariance (unmodelled errors, e.g. turbidity)

@@ -25,15 +25,30 @@ map_builder:
     max_interval_s: 2.0           # ...or this long
   depth_prior:
     enabled: true
-    sigma_m: 0.01
+    sigma_m: 0.003                # depth sensor 1-sigma incl. quantisation (Bar30: ~2 mm); the prior that holds the map level
     sensor_in_rig_m: [0.0, 0.0, 0.0]  # depth sensor position in the rig (FRD)
     max_gap_s: 0.2                # no prior if the nearest depth samples are further apart
   gravity_prior:
     enabled: true
-    sigma_deg: 1.0
+    sigma_deg: 1.0                # floor; each window adds its own standard error and |f|-g (acceleration) in quadrature
     window_s: 0.1                 # accelerometer samples averaged within +-window of the keyframe
     max_deviation_m_s2: 0.3       # skip if |mean specific force| departs from g by more (accelerating)
     gravity_m_s2: 9.81
+  odometry:                       # optional section (and every key in it): defaults as listed
+    enabled: false                # relative-pose links between consecutive keyframes from gyro + DVL dead
+                                  # reckoning; skipped when the recording has no DVL stream. Experimental:
+                                  # on the sea-cage survey the chain folds (gyro bias not estimated before
+                                  # chaining; docs/mapping.md), so it is off until that is fixed
+    gyro_noise_density: 1.7e-4    # rad/s/sqrt(Hz), angle random walk (Pixhawk-class MEMS)
+    gyro_bias_random_walk: 2.0e-5 # rad/s^2/sqrt(Hz)
+    gyro_bias_sigma_rad_s: 5.0e-3 # prior sigma of the (estimated, constant) gyro bias without a stationary start
+    stationary_min_s: 5.0         # a stationary start at least this long gives the bias prior (mean gyro)
+    stationary_max_speed_m_s: 0.03  # stationary = every valid DVL speed below this, from the first sample
+    stationary_trim_s: 1.0        # dropped from the end of the stationary span (motion begins before the DVL shows it)
+    dvl_noise_density: 1.8e-3     # m/s/sqrt(Hz), white velocity noise (5 mm/s per sample at 8 Hz)
+    dvl_bias_m_s: 2.0e-3          # per-axis systematic velocity error (scale, misalignment); grows linearly in time
+    dvl_max_gap_s: 1.0            # no link across a DVL (or IMU) dropout longer than this
+    max_link_s: 600.0             # consecutive keyframes further apart in time are not linked
   solver:
     optimize_extrinsics: false    # refine T_rig_camera of cameras 1..N-1 (camera 0 defines the rig)
     compute_covariance: true      # tag covariance (ceres::Covariance) -> position/rotation_noise

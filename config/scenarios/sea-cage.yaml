@@ -69,6 +69,10 @@ detector:
   refine_edges: true
   threads: 1
   roi_tracking: {enabled: true, full_frame_every: 10, margin_px: 4.0, margin_tag_fraction: 0.05, max_motion_px: 8.0}
+  # Re-fit each tag edge to sub-pixel intensity profiles: removes libapriltag 3.3's -0.125 px
+  # refine_edges bias, which shrinks every tag and so the whole map (tank-loop survey: map scale
+  # 0.9974 -> 0.9998, position RMS on tag 4 12.2 -> 4.9 mm). Costs ~0.5 ms per frame.
+  subpixel_refine: true
 
 mission:
   mode: loop

@@ -73,6 +73,10 @@ detector:
   refine_edges: true
   threads: 1
   roi_tracking: {enabled: true, full_frame_every: 10, margin_px: 4.0, margin_tag_fraction: 0.05, max_motion_px: 8.0}
+  # Re-fit each tag edge to sub-pixel intensity profiles: removes libapriltag 3.3's -0.125 px
+  # refine_edges bias, which shrinks every tag and so the whole map (tank-loop survey: map scale
+  # 0.9974 -> 0.9998, position RMS on tag 4 12.2 -> 4.9 mm). Costs ~0.5 ms per frame.
+  subpixel_refine: true
   # Clear tank water: the net mesh's local contrast is ~36 grey levels, the tags' ~180, so regions
   # below 60 are left out of the quad search (config/detectors/fast.yaml). On tank-line this halves
   # the detector's time with the same detections; in turbid water lower it (harbour: 30-40).

@@ -132,5 +132,100 @@ TEST_F(RecordingTest, MissingStreamAndBadHeader) {
   EXPECT_THAT(error_reading(), HasSubstr("imu.csv:1: header mismatch"));
 }
 
+TEST_F(RecordingTest, SetupFactsRoundTripAndAreValidated) {
+  survey_.tag_sizes_m = {{0, 0.08}, {7, 0.16}};
+  SurveyRecording::ReferenceTag ref;
+  ref.id = 7;
+  ref.T_map_tag = make_pose(rotation_from_rpy(0.1, -0.2, 2.5), Eigen::Vector3d(1.0, -2.0, 0.5));
+  survey_.reference_tag = ref;
+  write_recording(dir_, survey_);
+  const SurveyRecording r = read_recording(dir_);
+  ASSERT_EQ(r.tag_sizes_m.size(), 2u);
+  EXPECT_EQ(r.tag_sizes_m[0], (std::pair<int, double>{0, 0.08}));
+  EXPECT_EQ(r.tag_sizes_m[1], (std::pair<int, double>{7, 0.16}));
+  ASSERT_TRUE(r.reference_tag);
+  EXPECT_EQ(r.reference_tag->id, 7);
+  // Through degrees in text: equal to rounding, not bit-exact.
+  EXPECT_LT((r.reference_tag->T_map_tag.matrix() - ref.T_map_tag.matrix()).norm(), 1e-12);
+  // A recording without the section reads as "not stated".
+  survey_.tag_sizes_m.clear();
+  survey_.reference_tag.reset();
+  write_recording(dir_, survey_);
+  EXPECT_TRUE(read_recording(dir_).tag_sizes_m.empty());
+  EXPECT_FALSE(read_recording(dir_).reference_tag);
+  // A bad size is an error naming the file, line and key.
+  std::ifstream in(dir_ / "recording.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  io::write_file_atomic(dir_ / "recording.yaml", text.str() + "setup:\n  tag_sizes_m: {3: -0.1}\n");
+  EXPECT_THAT(error_reading(), HasSubstr("recording.yaml:"));
+  EXPECT_THAT(error_reading(), HasSubstr("setup.tag_sizes_m.3: must be > 0"));
+}
+
+
+// DVL stream (format version 2): exact round trip, bad rows named by file, line and column, and
+// version-1 recordings (no DVL) still read.
+TEST_F(RecordingTest, DvlStreamRoundTripsAndBadRowsAreClearErrors) {
+  for (int i = 0; i < 20; ++i) {
+    DvlSample d;
+    d.stamp = i * 125'000'000LL;
+    d.valid = i % 7 != 3;
+    d.velocity_m_s = d.valid ? Eigen::Vector3d(0.1 + 0.01 * i, -0.02, 1.0 / 3.0) : Eigen::Vector3d::Zero();
+    survey_.dvl.push_back(d);
+  }
+  write_recording(dir_, survey_);
+  const SurveyRecording r = read_recording(dir_);
+  ASSERT_EQ(r.dvl.size(), survey_.dvl.size());
+  for (std::size_t i = 0; i < r.dvl.size(); ++i) {
+    EXPECT_EQ(r.dvl[i].stamp, survey_.dvl[i].stamp);
+    EXPECT_EQ(r.dvl[i].valid, survey_.dvl[i].valid);
+    EXPECT_EQ(r.dvl[i].velocity_m_s, survey_.dvl[i].velocity_m_s);  // bit-exact
+  }
+  replace_line("dvl.csv", 5, "500000000,1,0.1,abc,0.0");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv:5: column 'vy': not a number: 'abc'"));
+  write_recording(dir_, survey_);
+  replace_line("dvl.csv", 5, "500000000,2,0.1,0.0,0.0");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv:5: column 'valid': expected 0 or 1: '2'"));
+  write_recording(dir_, survey_);
+  replace_line("dvl.csv", 5, "500000000,1,0.1,inf,0.0");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv:5: column 'vy': not finite"));
+  write_recording(dir_, survey_);
+  replace_line("dvl.csv", 5, "1,1,0.1,0.0,0.0");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv:5: stamp_ns goes back in time"));
+  write_recording(dir_, survey_);
+  replace_line("dvl.csv", 5, "500000000,1,0.1,0.0");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv:5: expected 5 columns, found 4"));
+  write_recording(dir_, survey_);
+  const std::string text = io::read_file(dir_ / "dvl.csv");
+  io::write_file_atomic(dir_ / "dvl.csv", text.substr(0, text.rfind('\n', text.size() - 2) + 1));
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv: truncated or corrupt: recording.yaml declares 20 DVL samples"));
+  write_recording(dir_, survey_);
+  std::filesystem::remove(dir_ / "dvl.csv");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl.csv: cannot open"));
+}
+
+TEST_F(RecordingTest, VersionOneRecordingsWithoutDvlAreStillRead) {
+  // A version-1 header: no dvl count, no dvl.csv.
+  const std::string hdr = io::read_file(dir_ / "recording.yaml");
+  std::istringstream in(hdr);
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line == "version: 2") line = "version: 1";
+    if (line.rfind("  dvl:", 0) == 0) continue;
+    out << line << "\n";
+  }
+  io::write_file_atomic(dir_ / "recording.yaml", out.str());
+  std::filesystem::remove(dir_ / "dvl.csv");
+  const SurveyRecording r = read_recording(dir_);
+  EXPECT_EQ(r.format_version, 1);
+  EXPECT_TRUE(r.dvl.empty());
+  EXPECT_EQ(r.frames.size(), survey_.frames.size());
+  // A version-1 header that declares a DVL count is an unknown key.
+  io::write_file_atomic(dir_ / "recording.yaml", hdr);
+  replace_line("recording.yaml", 3, "version: 1");
+  EXPECT_THAT(error_reading(), HasSubstr("dvl"));
+}
+
 }  // namespace
 }  // namespace netpen::mapping

@@ -8,8 +8,8 @@
 #include <ceres/covariance.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
+
+#include "netpen/vision/tag_pose.hpp"
 
 namespace netpen::mapping::detail {
 
@@ -46,36 +46,26 @@ double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
   return std::sqrt(sum / 4.0);
 }
 
-bool ippe_square(const Pinhole& cam, const std::array<Eigen::Vector2d, 4>& ideal_px, double size_m,
-                 TagPoseCandidates* out) {
-  std::vector<cv::Point3d> obj;
-  std::vector<cv::Point2d> img;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d p = tag_corner_in_tag(i, size_m);
-    obj.emplace_back(p.x(), p.y(), p.z());
-    if (!ideal_px[i].allFinite()) return false;
-    img.emplace_back(ideal_px[i].x(), ideal_px[i].y());
-  }
-  const cv::Matx33d K(cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
-  std::vector<cv::Mat> rvecs, tvecs;
-  int n = 0;
-  try {
-    n = cv::solvePnPGeneric(obj, img, K, cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
-  } catch (const cv::Exception&) {
-    return false;
-  }
-  if (n <= 0) return false;
+bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation& t, double size_m,
+                         TagPoseCandidates* out) {
+  // vision::estimate_tag_pose does the IPPE (with OpenCV 4.6's workarounds and an LM polish of the
+  // best solution); mapping makes its own acceptance decisions (consensus, gravity, history), so
+  // every geometric gate of the front end is opened here and only the two solutions are used.
+  vision::TagPoseParams open;
+  open.max_view_angle_deg = 90.0;
+  open.min_side_px = 0.0;
+  open.max_ambiguity_ratio = 1.0;
+  open.max_flip_angle_deg = 180.0;
+  open.max_reprojection_rms_px = std::numeric_limits<double>::max();
+  const vision::TagPoseResult r = vision::estimate_tag_pose(t, size_m, camera, open);
+  if (r.num_solutions == 0) return false;
+  const Pinhole cam = Pinhole::of(camera);
   out->count = 0;
-  for (int s = 0; s < n && s < 2; ++s) {
-    cv::Matx33d Rcv;
-    cv::Rodrigues(rvecs[s], Rcv);
-    Eigen::Matrix3d R;
-    cv::cv2eigen(Rcv, R);
-    Eigen::Vector3d t(tvecs[s].at<double>(0), tvecs[s].at<double>(1), tvecs[s].at<double>(2));
-    if (!R.allFinite() || !t.allFinite() || t.z() <= 0.0) continue;
-    const Pose3 T = make_pose(R, t);
-    out->T_cam_tag[out->count] = T;
-    out->rms_px[out->count] = corners_rms_px(cam, T, size_m, ideal_px);
+  for (int s = 0; s < r.num_solutions; ++s) {
+    const Pose3& T = r.solutions[static_cast<std::size_t>(s)].T_camera_tag;
+    if (!T.matrix().allFinite() || T.translation().z() <= 0.0) continue;
+    out->T_cam_tag[static_cast<std::size_t>(out->count)] = T;
+    out->rms_px[static_cast<std::size_t>(out->count)] = corners_rms_px(cam, T, size_m, t.corners_undistorted_px);
     ++out->count;
   }
   if (out->count == 0) return false;
@@ -87,7 +77,6 @@ bool ippe_square(const Pinhole& cam, const std::array<Eigen::Vector2d, 4>& ideal
                                          : std::numeric_limits<double>::infinity();
   return true;
 }
-
 
 ceres::LossFunction* make_loss(RobustLossKind kind, double scale) {
   switch (kind) {
@@ -114,7 +103,7 @@ bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t,
   const Eigen::Vector2d d1 = obs->ideal_px[2] - obs->ideal_px[0];
   const Eigen::Vector2d d2 = obs->ideal_px[3] - obs->ideal_px[1];
   if (std::abs(d1.x() * d2.y() - d1.y() * d2.x()) < 4.0) return false;
-  return ippe_square(Pinhole::of(camera), obs->ideal_px, obs->size_m, &obs->cand);
+  return tag_pose_candidates(camera, t, obs->size_m, &obs->cand);
 }
 
 double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig) {
@@ -246,14 +235,9 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     }
     hyps.push_back(h);
   };
-  int single_candidates = 0;
   for (const auto& o : obs) {
     const Pose3 T_rig_cam = cameras[static_cast<std::size_t>(o.camera)].T_rig_camera();
-    for (int s = 0; s < o.cand.count; ++s) {
-      const std::size_t before = hyps.size();
-      add_hyp(o.T_map_tag * o.cand.T_cam_tag[s].inverse() * T_rig_cam.inverse());
-      single_candidates += static_cast<int>(hyps.size() - before);
-    }
+    for (int s = 0; s < o.cand.count; ++s) add_hyp(o.T_map_tag * o.cand.T_cam_tag[s].inverse() * T_rig_cam.inverse());
   }
   if (opt.previous) add_hyp(*opt.previous);
   if (hyps.empty()) return result;
@@ -273,27 +257,51 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
   for (std::size_t i = 1; i < hyps.size(); ++i) {
     if (better(hyps[i], hyps[best])) best = i;
   }
-  if (hyps[best].support == 0) return result;
+  std::optional<Pose3> other_branch;  // single tag: the branch not taken
   if (n == 1) {
-    // Which rule made the choice between the tag's two IPPE solutions (hyps[0..1] when both passed
-    // the tilt gate); the previous estimate, when present, is hyps.back().
+    // Single tag: the two IPPE branches are the only candidates. The previous estimate votes between
+    // them but is never itself the starting point: refining from it would let an estimate that has
+    // drifted toward the other basin carry the error on from frame to frame.
+    const std::size_t branches = hyps.size() - (opt.previous ? 1 : 0);
+    if (branches == 0) return result;
     const double kDistinct = 0.087;  // 5 deg: closer solutions are the same answer for practical purposes
-    if (single_candidates < 2) {
+    // Gravity decides only if the branches' tilts differ by more than one small tag's out-of-plane
+    // noise (several degrees at 1 sigma for a ~40 px tag at 0.2-0.5 px); a 2 deg gap is a coin toss.
+    const double kSingleTagTiltGap = 0.14;  // 8 deg
+    std::size_t pick = 0;
+    if (branches == 1) {
+      // The other solution (if any) tilted the rig beyond max_tilt: gravity decided.
       result.flip = obs[0].cand.count == 2 ? FlipRule::kGravity : FlipRule::kError;
     } else if (rotation_distance_rad(hyps[0].T.linear(), hyps[1].T.linear()) < kDistinct) {
+      pick = hyps[1].err < hyps[0].err ? 1 : 0;
       result.flip = FlipRule::kError;
-    } else if (opt.previous && hyps[best].d_prev < opt.prev_max_rotation_rad &&
+    } else if (opt.previous && std::min(hyps[0].d_prev, hyps[1].d_prev) < opt.prev_max_rotation_rad &&
                std::abs(hyps[0].d_prev - hyps[1].d_prev) > kDistinct) {
+      pick = hyps[1].d_prev < hyps[0].d_prev ? 1 : 0;
       result.flip = FlipRule::kPrevious;
-    } else if (std::abs(hyps[0].tilt - hyps[1].tilt) > 0.035) {
+    } else if (std::abs(hyps[0].tilt - hyps[1].tilt) > kSingleTagTiltGap) {
+      pick = hyps[1].tilt < hyps[0].tilt ? 1 : 0;
       result.flip = FlipRule::kGravity;
-    } else if (obs[0].cand.ambiguity_ratio >= opt.min_ambiguity_ratio) {
-      result.flip = FlipRule::kError;
     } else {
-      result.flip = FlipRule::kAmbiguous;
-      return result;
+      // Likelihood-ratio test between the branches: chi2 = sum of squared corner errors / sigma^2.
+      // A ratio of RMS errors would accept two fits that are both within the noise whenever the
+      // better one happens to be tiny; the chi2 gap asks for a difference the noise cannot make.
+      const auto& c = obs[0].cand;
+      const double gap = 4.0 * (c.rms_px[1] * c.rms_px[1] - c.rms_px[0] * c.rms_px[0]) / (opt.sigma_px * opt.sigma_px);
+      if (!(gap >= opt.min_flip_chi2_gap)) {
+        result.flip = FlipRule::kAmbiguous;
+        return result;
+      }
+      // hyps[0..1] are the candidates in IPPE order (best first), both having passed the tilt gate.
+      pick = 0;
+      result.flip = FlipRule::kError;
+    }
+    best = pick;
+    if (branches == 2 && rotation_distance_rad(hyps[0].T.linear(), hyps[1].T.linear()) >= kDistinct) {
+      other_branch = hyps[1 - pick].T;
     }
   }
+  if (hyps[best].support == 0) return result;
 
   std::vector<bool> use(n, false);
   for (std::size_t j = 0; j < n; ++j) use[j] = whitened_rms_px(res[j], hyps[best].T, opt.sigma_px) < opt.consensus_px;
@@ -314,6 +322,13 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     r = refine(res, use, T, opt, opt.compute_covariance);
     if (!r.ok) return result;
     T = r.T;
+  }
+  if (other_branch && rotation_distance_rad(T.linear(), other_branch->linear()) <
+                          rotation_distance_rad(T.linear(), hyps[best].T.linear())) {
+    // The refinement slid into the other branch's basin: under this much noise the chosen branch is
+    // not a separate minimum, so the data cannot support the choice. No pose rather than a guess.
+    result.flip = FlipRule::kAmbiguous;
+    return result;
   }
   result.covariance = r.cov;
   double sum = 0;

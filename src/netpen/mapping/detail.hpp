@@ -183,6 +183,57 @@ struct DepthResidual {
   }
 };
 
+// Odometry between two rig poses a, b from dead reckoning with gyro bias b0:
+// measured dR = R_a^T R_b and dp = R_a^T (p_b - p_a), first-order in the bias correction
+// db = bias - b0 (IMU preintegration): dR(b) = dR exp(J_R db), dp(b) = dp + J_p db.
+// Residual [Log(dR(b)^T R_a^T R_b) / sigma_rot; (R_a^T (p_b - p_a) - dp(b)) / sigma_pos].
+// Parameters: pose_a (7), pose_b (7), gyro bias (3).
+struct OdometryResidual {
+  Eigen::Quaterniond dR = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d J_R = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d J_p = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
+  double inv_sigma_rot = 1;
+  double inv_sigma_pos = 1;
+
+  template <typename T>
+  bool operator()(const T* pose_a, const T* pose_b, const T* bias, T* residual) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using Q = Eigen::Quaternion<T>;
+    const Eigen::Map<const Q> R_a(pose_a), R_b(pose_b);
+    const Eigen::Map<const V3> p_a(pose_a + 4), p_b(pose_b + 4), b(bias);
+    const V3 db = b - b0.cast<T>();
+    const V3 phi = J_R.cast<T>() * db;
+    T qc[4];  // w, x, y, z
+    ceres::AngleAxisToQuaternion(phi.data(), qc);
+    const Q corr(qc[0], qc[1], qc[2], qc[3]);
+    const Q meas = dR.cast<T>() * corr;
+    const Q err = meas.conjugate() * (R_a.conjugate() * R_b);
+    const T wxyz[4] = {err.w(), err.x(), err.y(), err.z()};
+    T rot[3];
+    ceres::QuaternionToAngleAxis(wxyz, rot);
+    const V3 dp_pred = R_a.conjugate() * (p_b - p_a);
+    const V3 dp_meas = dp.cast<T>() + J_p.cast<T>() * db;
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = rot[i] * T(inv_sigma_rot);
+      residual[3 + i] = (dp_pred[i] - dp_meas[i]) * T(inv_sigma_pos);
+    }
+    return true;
+  }
+};
+
+// Prior on the gyro bias: (bias - mean) / sigma.
+struct BiasPriorResidual {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double inv_sigma = 1;
+  template <typename T>
+  bool operator()(const T* bias, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = (bias[i] - T(mean[i])) * T(inv_sigma);
+    return true;
+  }
+};
+
 // ---- pinhole helpers on ideal pixels ---------------------------------------------------------
 
 struct Pinhole {
@@ -204,15 +255,17 @@ struct Pinhole {
 double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
                       const std::array<Eigen::Vector2d, 4>& ideal_px);
 
-// The two IPPE solutions for a square tag (OpenCV SOLVEPNP_IPPE_SQUARE on ideal pixels), best first.
+// The two IPPE solutions for a square tag, best first, from vision::estimate_tag_pose (OpenCV
+// SOLVEPNP_IPPE_SQUARE on the ideal pixels, with its OpenCV 4.6 workarounds) with every acceptance
+// gate open: mapping decides flips and outliers itself, with more information than one detection.
 struct TagPoseCandidates {
   std::array<Pose3, 2> T_cam_tag{Pose3::Identity(), Pose3::Identity()};
   std::array<double, 2> rms_px{0.0, 0.0};
   int count = 0;                 // 1 or 2
   double ambiguity_ratio = 1.0;  // rms[1] / rms[0] (large = unambiguous); inf with one solution
 };
-bool ippe_square(const Pinhole& cam, const std::array<Eigen::Vector2d, 4>& ideal_px, double size_m,
-                 TagPoseCandidates* out);
+bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation& t, double size_m,
+                         TagPoseCandidates* out);
 
 // ---- robust rig pose from tags with known poses (localizer core; the builder's initialiser) -----
 
@@ -248,8 +301,8 @@ struct RigSolveOptions {
   Eigen::Vector3d up_rig = Eigen::Vector3d(0, 0, -1);  // unit specific force in the rig
   double max_tilt_rad = 0.52;
   // Single tag, flip undecided by previous estimate and gravity: accept the lower-error solution only
-  // if the other fits this many times worse (IPPE's ambiguity ratio); otherwise give no pose.
-  double min_ambiguity_ratio = 3.0;
+  // if the other's chi2 (sum of squared corner errors / sigma^2) is larger by this; otherwise no pose.
+  double min_flip_chi2_gap = 16.0;
   bool compute_covariance = true;
 };
 

@@ -21,7 +21,7 @@ LocalizerParams parse_localizer_params(const io::YamlNode& node) {
   p.prev_max_age_s = node.get_double("prev_max_age_s", io::Range::non_negative());
   p.prev_max_rotation_deg = node.get_double("prev_max_rotation_deg", io::Range::closed(0, 180));
   p.max_tilt_deg = node.get_double("max_tilt_deg", io::Range::closed(0, 180));
-  p.min_ambiguity_ratio = node.get_double("min_ambiguity_ratio", io::Range::closed(1, 1e6));
+  p.min_flip_chi2_gap = node.get_double("min_flip_chi2_gap", io::Range::non_negative());
   p.max_iterations = node.get_int("max_iterations", io::Range::closed(1, 1000));
   p.covariance_scale = node.get_double("covariance_scale", io::Range::positive());
   node.expect_done();
@@ -96,7 +96,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   opt.prev_max_rotation_rad = deg_to_rad(params_.prev_max_rotation_deg);
   opt.max_tilt_rad = deg_to_rad(params_.max_tilt_deg);
   opt.up_rig = up_rig_;
-  opt.min_ambiguity_ratio = params_.min_ambiguity_ratio;
+  opt.min_flip_chi2_gap = params_.min_flip_chi2_gap;
   if (last_ && frame.capture_stamp >= last_->capture_stamp &&
       to_seconds(frame.capture_stamp - last_->capture_stamp) <= params_.prev_max_age_s) {
     opt.previous = last_->T_map_rig;

@@ -12,8 +12,10 @@
 //     consensus are rejected (counted) — a moved or spoofed tag does not move the estimate.
 //     With a single tag this is the planar-flip decision, made by the previous estimate or gravity
 //     (which only helps when the flip tilts the rig: a wall tag seen from the side flips in yaw).
-//     If neither decides and the IPPE error ratio is below `min_ambiguity_ratio`, the frame gives
-//     no pose (counted) rather than a coin-flip pose.
+//     If neither decides and the other solution's chi2 exceeds the best one's by less than
+//     `min_flip_chi2_gap`, the frame gives no pose (counted) rather than a coin-flip pose. The
+//     previous estimate only votes between the two IPPE branches; the refinement starts from the
+//     chosen branch, so a single-tag estimate cannot drift from one basin into the other.
 //  3. Refinement: a small Ceres problem over all consensus corners (8 residuals per tag, whitened
 //     through the distortion Jacobian, see detail.hpp) with a robust loss; a tag whose RMS after the
 //     solve exceeds `reject_px` is dropped and the solve repeated.
@@ -47,7 +49,7 @@ struct LocalizerParams {
   double prev_max_age_s = 0.5;        // the previous estimate is a hypothesis/tie-breaker if this recent
   double prev_max_rotation_deg = 15;  // ...and the flip candidate within this of it
   double max_tilt_deg = 30.0;         // hypotheses tilted more than this from the gravity hint are dropped
-  double min_ambiguity_ratio = 3.0;   // single tag, flip undecided otherwise: needed IPPE error ratio
+  double min_flip_chi2_gap = 16.0;    // single tag, flip undecided otherwise: needed chi2 gap between the IPPE branches
   int max_iterations = 10;
   double covariance_scale = 1.0;      // inflate the reported covariance (e.g. for unmodelled errors)
 };

@@ -85,6 +85,27 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
   p.gravity_m_s2 = grav.get_double("gravity_m_s2", io::Range::closed(9.7, 9.9));
   grav.expect_done();
 
+  // Optional section; absent keys keep the documented defaults of MapBuilderParams::Odometry.
+  if (const auto odo = node.find("odometry")) {
+    MapBuilderParams::Odometry& o = p.odometry;
+    o.enabled = odo->get_bool("enabled", o.enabled);
+    o.gyro_noise_density = odo->get_double("gyro_noise_density", o.gyro_noise_density, io::Range::positive());
+    o.gyro_bias_random_walk = odo->get_double("gyro_bias_random_walk", o.gyro_bias_random_walk, io::Range::non_negative());
+    o.gyro_bias_sigma_rad_s = odo->get_double("gyro_bias_sigma_rad_s", o.gyro_bias_sigma_rad_s, io::Range::positive());
+    o.stationary_min_s = odo->get_double("stationary_min_s", o.stationary_min_s, io::Range::positive());
+    o.stationary_max_speed_m_s =
+        odo->get_double("stationary_max_speed_m_s", o.stationary_max_speed_m_s, io::Range::positive());
+    o.stationary_trim_s = odo->get_double("stationary_trim_s", o.stationary_trim_s, io::Range::non_negative());
+    o.dvl_noise_density = odo->get_double("dvl_noise_density", o.dvl_noise_density, io::Range::positive());
+    o.dvl_bias_m_s = odo->get_double("dvl_bias_m_s", o.dvl_bias_m_s, io::Range::non_negative());
+    o.dvl_max_gap_s = odo->get_double("dvl_max_gap_s", o.dvl_max_gap_s, io::Range::positive());
+    o.max_link_s = odo->get_double("max_link_s", o.max_link_s, io::Range::positive());
+    o.relinearize_bias_rad_s =
+        odo->get_double("relinearize_bias_rad_s", o.relinearize_bias_rad_s, io::Range::positive());
+    o.max_relinearizations = odo->get_int("max_relinearizations", o.max_relinearizations, io::Range::closed(0, 20));
+    odo->expect_done();
+  }
+
   const io::YamlNode solver = node.at("solver");
   p.optimize_extrinsics = solver.get_bool("optimize_extrinsics");
   p.compute_covariance = solver.get_bool("compute_covariance");
@@ -131,6 +152,7 @@ struct Epoch {
   bool known = false;
   std::array<double, 7> x{0, 0, 0, 1, 0, 0, 0};  // T_map_rig: q (x,y,z,w), p
   std::optional<Eigen::Vector3d> up_rig;  // unit specific force
+  double up_sigma_rad = 0;
   std::optional<double> depth_m;
 };
 
@@ -171,20 +193,37 @@ std::optional<double> interpolate_depth(const std::vector<DepthSample>& d, Time 
   return (1 - w) * a.depth_m + w * b.depth_m;
 }
 
-std::optional<Eigen::Vector3d> gravity_direction(const std::vector<ImuSample>& imu, Time t, const MapBuilderParams& p) {
+// Mean specific-force direction within +-window of t, and the standard error of that direction
+// (rad) from the samples' own scatter: a vehicle that shakes (thruster chatter, waves) gives a mean
+// that is far less certain than a still one, and a fixed sigma would then bend the map.
+struct GravityFix {
+  Eigen::Vector3d up;
+  double sigma_rad = 0;
+};
+std::optional<GravityFix> gravity_direction(const std::vector<ImuSample>& imu, Time t, const MapBuilderParams& p) {
   const Time w = from_seconds(p.gravity_window_s);
   auto it = std::lower_bound(imu.begin(), imu.end(), t - w, [](const ImuSample& s, Time x) { return s.stamp < x; });
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double sum_sq = 0;
   int n = 0;
   for (; it != imu.end() && it->stamp <= t + w; ++it) {
     if (!it->accel_m_s2.allFinite()) continue;
     sum += it->accel_m_s2;
+    sum_sq += it->accel_m_s2.squaredNorm();
     ++n;
   }
   if (n == 0) return std::nullopt;
   const Eigen::Vector3d f = sum / n;
   if (std::abs(f.norm() - p.gravity_m_s2) > p.gravity_max_deviation_m_s2) return std::nullopt;
-  return f.normalized();
+  // Per-axis variance of the samples (mean over the 3 axes), its standard error over n samples,
+  // as an angle at |f|; added in quadrature to the configured floor (sensor bias, misalignment).
+  const double var = n > 1 ? std::max(0.0, (sum_sq / n - f.squaredNorm()) / 3.0) * n / (n - 1) : 0.0;
+  const double se_rad = std::sqrt(var / n) / f.norm();
+  // |f| - g measures the acceleration along gravity only; one of the same size across it tilts the
+  // measured direction by about |dev| / g, so that is the prior's sigma too.
+  const double accel_rad = std::abs(f.norm() - p.gravity_m_s2) / p.gravity_m_s2;
+  return GravityFix{f.normalized(), std::sqrt(std::pow(deg_to_rad(p.gravity_sigma_deg), 2) + se_rad * se_rad +
+                                              accel_rad * accel_rad)};
 }
 
 // Orientation with the given "up" specific-force direction in the rig and zero yaw.
@@ -197,14 +236,190 @@ Eigen::Matrix3d level_from_up(const std::optional<Eigen::Vector3d>& up) {
   return rotation_from_rpy(roll, pitch, 0.0);
 }
 
+// ---- dead reckoning ----
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+Eigen::Quaterniond exp_q(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Eigen::Quaterniond(1, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, w / a));
+}
+
+// Relative motion of the rig between two stamps, in the frame of the first, with the bias
+// Jacobians of IMU preintegration (J_r ~ I per 200 Hz step, whose rotation is tiny).
+struct DeadReckoning {
+  Eigen::Quaterniond dR = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d J_R = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d J_p = Eigen::Matrix3d::Zero();
+  double duration_s = 0;
+  double distance_m = 0;
+};
+
+class DeadReckoner {
+ public:
+  DeadReckoner(const std::vector<ImuSample>& imu, const std::vector<DvlSample>& dvl, double max_gap_s)
+      : max_gap_(from_seconds(max_gap_s)) {
+    for (const ImuSample& s : imu) {
+      if (s.gyro_rad_s.allFinite()) imu_.push_back(s);
+    }
+    for (const DvlSample& s : dvl) {
+      if (s.valid && s.velocity_m_s.allFinite()) dvl_.push_back(s);
+    }
+  }
+  bool usable() const { return imu_.size() >= 2 && dvl_.size() >= 2; }
+
+  // The IMU bias estimate from a stationary start: every valid DVL speed below max_speed from the
+  // first sample on, for at least min_s. Returns the mean gyro and the span's length.
+  // A vehicle that holds its position can still rock (waves, tether): the hold is only taken as
+  // stationary if the gyro's scatter about its mean is within twice its white noise.
+  std::optional<std::pair<Eigen::Vector3d, double>> stationary_bias(double max_speed, double min_s, double trim_s,
+                                                                     double gyro_noise_density,
+                                                                     const std::vector<DvlSample>& all_dvl) const {
+    if (all_dvl.empty() || imu_.empty()) return std::nullopt;
+    const Time start = std::max(all_dvl.front().stamp, imu_.front().stamp);
+    Time end = all_dvl.front().stamp;
+    for (const DvlSample& s : all_dvl) {
+      if (!s.valid || !s.velocity_m_s.allFinite() || !(s.velocity_m_s.norm() < max_speed)) break;
+      end = s.stamp;
+    }
+    // A slow start stays under the speed threshold for a while, and its rotation would bias the
+    // mean gyro: the end of the span is not trusted.
+    end -= from_seconds(trim_s);
+    if (to_seconds(end - start) < min_s) return std::nullopt;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const ImuSample& s : imu_) {
+      if (s.stamp < start) continue;
+      if (s.stamp > end) break;
+      sum += s.gyro_rad_s;
+      ++n;
+    }
+    if (n < 2) return std::nullopt;
+    const Eigen::Vector3d mean = sum / n;
+    double scatter = 0;
+    for (const ImuSample& s : imu_) {
+      if (s.stamp < start) continue;
+      if (s.stamp > end) break;
+      scatter += (s.gyro_rad_s - mean).squaredNorm();
+    }
+    const double rate_hz = (n - 1) / to_seconds(end - start);
+    const double white_var = 3.0 * gyro_noise_density * gyro_noise_density * rate_hz;  // 3 axes
+    if (scatter / (n - 1) > 4.0 * white_var) return std::nullopt;
+    return std::make_pair(mean, to_seconds(end - start));
+  }
+
+  std::optional<DeadReckoning> integrate(Time t0, Time t1, const Eigen::Vector3d& bias) const {
+    if (!(t1 > t0) || imu_.empty() || t0 < imu_.front().stamp - max_gap_ || t1 > imu_.back().stamp + max_gap_) {
+      return std::nullopt;
+    }
+    DeadReckoning d;
+    // Gyro: zero-order hold of the latest sample at or before the segment start.
+    auto it = std::upper_bound(imu_.begin(), imu_.end(), t0, [](Time x, const ImuSample& s) { return x < s.stamp; });
+    std::size_t i = it == imu_.begin() ? 0 : static_cast<std::size_t>(it - imu_.begin()) - 1;
+    auto jt = std::lower_bound(dvl_.begin(), dvl_.end(), t0, [](const DvlSample& s, Time x) { return s.stamp < x; });
+    std::size_t j = jt == dvl_.begin() ? 0 : static_cast<std::size_t>(jt - dvl_.begin()) - 1;
+    const std::size_t n = imu_.size();
+    Time s = t0;
+    while (s < t1) {
+      while (i + 1 < n && imu_[i + 1].stamp <= s) ++i;
+      const Time e = i + 1 < n ? std::min(t1, imu_[i + 1].stamp) : t1;
+      // The held sample must be close to the whole segment (an IMU dropout breaks the link).
+      if (e - imu_[i].stamp > max_gap_ || imu_[i].stamp - s > max_gap_) return std::nullopt;
+      const double dt = to_seconds(e - s);
+      const Time mid = s + (e - s) / 2;
+      // DVL: linear interpolation between the valid samples around the midpoint.
+      while (j + 1 < dvl_.size() && dvl_[j + 1].stamp <= mid) ++j;
+      if (j + 1 >= dvl_.size() || dvl_[j].stamp > mid) {
+        // Outside the valid samples: hold the nearest one if it is close enough.
+        const DvlSample& nd = dvl_[j];
+        if (std::llabs(nd.stamp - mid) > max_gap_ / 2) return std::nullopt;
+        step(d, imu_[i].gyro_rad_s - bias, nd.velocity_m_s, dt);
+      } else {
+        const DvlSample& da = dvl_[j];
+        const DvlSample& db = dvl_[j + 1];
+        if (db.stamp - da.stamp > max_gap_) return std::nullopt;
+        const double w = static_cast<double>(mid - da.stamp) / static_cast<double>(db.stamp - da.stamp);
+        step(d, imu_[i].gyro_rad_s - bias, (1 - w) * da.velocity_m_s + w * db.velocity_m_s, dt);
+      }
+      s = e;
+    }
+    d.duration_s = to_seconds(t1 - t0);
+    return d;
+  }
+
+ private:
+  static void step(DeadReckoning& d, const Eigen::Vector3d& w, const Eigen::Vector3d& v, double dt) {
+    const Eigen::Quaterniond half = d.dR * exp_q(0.5 * dt * w);
+    d.dp += half * v * dt;
+    d.J_p -= d.dR.toRotationMatrix() * skew(v) * d.J_R * dt;
+    const Eigen::Quaterniond inc = exp_q(dt * w);
+    d.J_R = inc.toRotationMatrix().transpose() * d.J_R - Eigen::Matrix3d::Identity() * dt;
+    d.dR = (d.dR * inc).normalized();
+    d.distance_m += v.norm() * dt;
+  }
+
+  Time max_gap_;
+  std::vector<ImuSample> imu_;
+  std::vector<DvlSample> dvl_;
+};
+
+// 1-sigma (per axis) of a dead-reckoned link: gyro angle random walk and bias random walk for the
+// rotation; DVL white noise, a systematic velocity error and the heading error acting over the
+// distance travelled (a heading error growing along the path displaces the end by ~ theta d / sqrt 3).
+// extra_bias_rad_s: bias uncertainty not estimated in the graph (initialisation ranking only).
+std::pair<double, double> link_sigmas(const MapBuilderParams::Odometry& o, double T, double d,
+                                      double extra_bias_rad_s = 0.0) {
+  const double var_rot = o.gyro_noise_density * o.gyro_noise_density * T +
+                         o.gyro_bias_random_walk * o.gyro_bias_random_walk * T * T * T / 3.0 +
+                         extra_bias_rad_s * extra_bias_rad_s * T * T;
+  const double var_pos = o.dvl_noise_density * o.dvl_noise_density * T + std::pow(o.dvl_bias_m_s * T, 2) +
+                         var_rot * d * d / 3.0;
+  return {std::sqrt(var_rot), std::sqrt(var_pos)};
+}
+
 }  // namespace
 
 TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out) const {
-  const MapBuilderParams& P = params_;
+  // The initialisation dead-reckons with the bias it is given, and a wrong bias bends the whole
+  // chain; the solve estimates the bias from the graph (each tag's run of keyframes fixes their
+  // relative rotation). So rebuild from scratch, linearised at the solved bias, while it moves.
   MapBuildReport report;
+  TagMap map = build_once(rec, &report, std::nullopt);
+  Eigen::Vector3d b_lin = report.gyro_bias_linearization_rad_s;
+  for (int i = 0; i < params_.odometry.max_relinearizations && report.odometry_links > 0 &&
+                  (report.gyro_bias_rad_s - b_lin).norm() > params_.odometry.relinearize_bias_rad_s;
+       ++i) {
+    b_lin = report.gyro_bias_rad_s;
+    MapBuildReport next;
+    map = build_once(rec, &next, b_lin);
+    next.relinearizations = i + 1;
+    report = std::move(next);
+  }
+  if (report_out) *report_out = std::move(report);
+  return map;
+}
+
+TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report_out,
+                              const std::optional<Eigen::Vector3d>& b_lin) const {
+  // The recording's setup facts fill in what the parameters leave open: sizes of tags the config
+  // does not list, and the gauge when the config names no reference tag.
+  MapBuilderParams P = params_;
+  if (P.reference_tag_id < 0 && rec.reference_tag) {
+    P.reference_tag_id = rec.reference_tag->id;
+    P.T_map_reference_tag = rec.reference_tag->T_map_tag;
+  }
+  MapBuildReport report;
+  report.reference_tag_id = P.reference_tag_id;
   if (rec.cameras.empty()) throw std::runtime_error("map builder: the recording has no cameras");
   const std::size_t ncam = rec.cameras.size();
-  std::map<int, double> sizes(P.tag_sizes_m.begin(), P.tag_sizes_m.end());
+  std::map<int, double> sizes(rec.tag_sizes_m.begin(), rec.tag_sizes_m.end());
+  for (const auto& [id, sz] : P.tag_sizes_m) sizes[id] = sz;
   auto size_of = [&](int id) {
     const auto it = sizes.find(id);
     return it == sizes.end() ? P.default_tag_size_m : it->second;
@@ -322,7 +537,10 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
     if (!epochs[e].keyframe) continue;
     kfs.push_back(static_cast<int>(e));
     Epoch& ep = epochs[e];
-    ep.up_rig = gravity_direction(rec.imu, ep.stamp, P);
+    if (const auto g = gravity_direction(rec.imu, ep.stamp, P)) {
+      ep.up_rig = g->up;
+      ep.up_sigma_rad = g->sigma_rad;
+    }
     if (P.use_depth_prior) ep.depth_m = interpolate_depth(rec.depth, ep.stamp, P.depth_max_gap_s);
     for (int oi : ep.obs) {
       const Obs& o = obs[static_cast<std::size_t>(oi)];
@@ -332,6 +550,40 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
     }
   }
   report.keyframes = static_cast<int>(kfs.size());
+
+  // Odometry: only with a DVL stream (and the IMU); the gyro bias from a stationary start if there
+  // is one. The bias prior's sigma covers the estimate's noise and the bias's drift over the survey.
+  const MapBuilderParams::Odometry& OP = P.odometry;
+  std::optional<DeadReckoner> dr;
+  if (OP.enabled && !rec.dvl.empty()) {
+    dr.emplace(rec.imu, rec.dvl, OP.dvl_max_gap_s);
+    if (!dr->usable()) dr.reset();
+  }
+  Eigen::Vector3d bias_prior = Eigen::Vector3d::Zero();
+  double bias_sigma = OP.gyro_bias_sigma_rad_s;
+  if (dr) {
+    const double total_s = to_seconds(rec.imu.back().stamp - rec.imu.front().stamp);
+    if (const auto sb = dr->stationary_bias(OP.stationary_max_speed_m_s, OP.stationary_min_s, OP.stationary_trim_s,
+                                            OP.gyro_noise_density, rec.dvl)) {
+      bias_prior = sb->first;
+      bias_sigma = std::sqrt(std::pow(OP.gyro_noise_density, 2) / sb->second +
+                             std::pow(OP.gyro_bias_random_walk, 2) * total_s);
+      report.gyro_bias_from_stationary_start = true;
+    }
+  }
+  // Linearisation point of the dead reckoning (and the initial value): the prior, or the caller's.
+  const Eigen::Vector3d bias0 = b_lin.value_or(bias_prior);
+  report.gyro_bias_linearization_rad_s = bias0;
+  std::array<double, 3> bias{bias0.x(), bias0.y(), bias0.z()};
+  std::vector<std::optional<DeadReckoning>> links(kfs.empty() ? 0 : kfs.size() - 1);
+  if (dr) {
+    for (std::size_t i = 0; i + 1 < kfs.size(); ++i) {
+      const Time ta = epochs[static_cast<std::size_t>(kfs[i])].stamp;
+      const Time tb = epochs[static_cast<std::size_t>(kfs[i + 1])].stamp;
+      if (to_seconds(tb - ta) <= OP.max_link_s) links[i] = dr->integrate(ta, tb, bias0);
+    }
+  }
+  auto link_pose = [](const DeadReckoning& d) { return make_pose(d.dR.toRotationMatrix(), d.dp); };
 
   std::vector<Pose3> T_rig_cam(ncam), T_cam_rig(ncam);
   for (std::size_t c = 0; c < ncam; ++c) {
@@ -399,6 +651,7 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
   ropt.reject_px = P.init_reject_px;
   ropt.max_iterations = 10;
   ropt.compute_covariance = false;
+  auto run_queue = [&]() {
   while (!pq.empty()) {
     const int oi = pq.top().second;
     pq.pop();
@@ -436,6 +689,10 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
         r.T_map_tag = pose_of(tk.q, tk.p);
         ros.push_back(r);
       }
+      // With odometry, a keyframe that sees a single placed tag waits for the dead-reckoning chain:
+      // one small tag's planar flip, taken wrongly, would turn everything chained after it.
+      // (The first keyframe of all, placed from the reference tag, has no chain to wait for.)
+      if (dr && ros.size() < 2 && report.keyframes_initialized > 0) continue;
       ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
       ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
       const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
@@ -448,6 +705,77 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
       set_epoch(o.epoch, r.T_map_rig);
       push_epoch(o.epoch);
     }
+  }
+  };
+  run_queue();
+  // 4a. Through the odometry chain: what co-visibility does not reach (tags never in view together)
+  // is reached by dead reckoning from the nearest placed keyframe, forwards or backwards in time.
+  // Of the unplaced keyframes that see an unplaced tag, those whose dead-reckoning sigma is within a
+  // factor 2 of the smallest compete on observation quality (best observations first); the winner
+  // is placed, its tags follow from it through the queue, and the chain is walked again.
+  while (dr && !kfs.empty()) {
+    struct Chain {
+      bool ok = false;
+      Pose3 T = Pose3::Identity();
+      double T_s = 0, d_m = 0;
+    };
+    const std::size_t K = kfs.size();
+    std::vector<Chain> fw(K), bw(K);
+    for (std::size_t i = 0; i < K; ++i) {
+      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
+      if (ep.known) {
+        fw[i] = Chain{true, pose_of(ep.x), 0, 0};
+      } else if (i > 0 && fw[i - 1].ok && links[i - 1]) {
+        fw[i] = Chain{true, fw[i - 1].T * link_pose(*links[i - 1]), fw[i - 1].T_s + links[i - 1]->duration_s,
+                      fw[i - 1].d_m + links[i - 1]->distance_m};
+      }
+    }
+    for (std::size_t i = K; i-- > 0;) {
+      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
+      if (ep.known) {
+        bw[i] = Chain{true, pose_of(ep.x), 0, 0};
+      } else if (i + 1 < K && bw[i + 1].ok && links[i]) {
+        bw[i] = Chain{true, bw[i + 1].T * link_pose(*links[i]).inverse(), bw[i + 1].T_s + links[i]->duration_s,
+                      bw[i + 1].d_m + links[i]->distance_m};
+      }
+    }
+    const double extra_bias = report.gyro_bias_from_stationary_start ? bias_sigma : OP.gyro_bias_sigma_rad_s;
+    struct Cand {
+      std::size_t i;
+      Pose3 T;
+      double sigma;
+      double quality;
+    };
+    std::vector<Cand> cands;
+    double min_sigma = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < K; ++i) {
+      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
+      if (ep.known || (!fw[i].ok && !bw[i].ok)) continue;
+      double q = -1;
+      for (int oi : ep.obs) {
+        const Obs& o = obs[static_cast<std::size_t>(oi)];
+        if (!tags[o.ro.id].known) q = std::max(q, o.quality);
+      }
+      // A keyframe whose tags are all placed but that vision could not place (one ambiguous tag)
+      // is placed by dead reckoning too, after any that bring new tags.
+      q = std::max(q, 0.0);
+      const double sf = fw[i].ok ? link_sigmas(OP, fw[i].T_s, fw[i].d_m, extra_bias).second
+                                 : std::numeric_limits<double>::infinity();
+      const double sb = bw[i].ok ? link_sigmas(OP, bw[i].T_s, bw[i].d_m, extra_bias).second
+                                 : std::numeric_limits<double>::infinity();
+      cands.push_back(Cand{i, sf <= sb ? fw[i].T : bw[i].T, std::min(sf, sb), q});
+      min_sigma = std::min(min_sigma, cands.back().sigma);
+    }
+    if (cands.empty()) break;
+    const Cand* best = nullptr;
+    for (const Cand& c : cands) {
+      if (c.sigma <= 2.0 * min_sigma && (!best || c.quality > best->quality)) best = &c;
+    }
+    const int e = kfs[best->i];
+    set_epoch(e, best->T);
+    ++report.keyframes_initialized_by_odometry;
+    push_epoch(e);
+    run_queue();
   }
 
   // 4b. Re-placement by consensus, twice: each tag from whichever of its observations (either IPPE
@@ -501,6 +829,7 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
         r.T_map_tag = pose_of(tk.q, tk.p);
         ros.push_back(r);
       }
+      if (dr && ros.size() < 2) continue;  // as above: the chain holds it
       ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
       ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
       ropt.previous = pose_of(ep.x);
@@ -571,7 +900,6 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
   };
 
   std::unique_ptr<ceres::Problem> problem;
-  const double grav_inv_sigma = 1.0 / deg_to_rad(P.gravity_sigma_deg);
   for (int round = 0; round < 3; ++round) {
     ceres::Problem::Options popt;
     popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -617,8 +945,8 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
         // Two unit axes orthogonal to the measured direction.
         Eigen::Vector3d a = ep.up_rig->unitOrthogonal();
         Eigen::Vector3d b = ep.up_rig->cross(a);
-        g->P.row(0) = a.transpose() * grav_inv_sigma;
-        g->P.row(1) = b.transpose() * grav_inv_sigma;
+        g->P.row(0) = a.transpose() / ep.up_sigma_rad;
+        g->P.row(1) = b.transpose() / ep.up_sigma_rad;
         problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::GravityResidual, 2, 7>(g), nullptr,
                                   ep.x.data());
         ++report.gravity_priors;
@@ -631,6 +959,43 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
         problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::DepthResidual, 1, 7>(d), nullptr,
                                   ep.x.data());
         ++report.depth_priors;
+      }
+    }
+    // Odometry links between consecutive keyframes of the graph (whatever their gap in time: an
+    // epoch only exists where tags are seen), all sharing one gyro-bias block with its prior.
+    report.odometry_links = 0;
+    if (dr) {
+      int prev = -1;
+      for (int e : epochs_in) {
+        if (prev >= 0) {
+          Epoch& ea = epochs[static_cast<std::size_t>(prev)];
+          Epoch& eb = epochs[static_cast<std::size_t>(e)];
+          const auto d = to_seconds(eb.stamp - ea.stamp) <= OP.max_link_s
+                             ? dr->integrate(ea.stamp, eb.stamp, bias0)
+                             : std::nullopt;
+          if (d) {
+            auto* r = new detail::OdometryResidual;
+            r->dR = d->dR;
+            r->dp = d->dp;
+            r->J_R = d->J_R;
+            r->J_p = d->J_p;
+            r->b0 = bias0;
+            const auto [s_rot, s_pos] = link_sigmas(OP, d->duration_s, d->distance_m);
+            r->inv_sigma_rot = 1.0 / s_rot;
+            r->inv_sigma_pos = 1.0 / s_pos;
+            problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::OdometryResidual, 6, 7, 7, 3>(r),
+                                      nullptr, ea.x.data(), eb.x.data(), bias.data());
+            ++report.odometry_links;
+          }
+        }
+        prev = e;
+      }
+      if (report.odometry_links > 0) {
+        auto* bp = new detail::BiasPriorResidual;
+        bp->mean = bias_prior;
+        bp->inv_sigma = 1.0 / bias_sigma;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::BiasPriorResidual, 3, 3>(bp), nullptr,
+                                  bias.data());
       }
     }
     for (int id : tags_in) {
@@ -662,8 +1027,14 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
       problem->SetParameterBlockConstant(epochs[static_cast<std::size_t>(anchor_epoch)].x.data());
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = (tags_in.size() + ncam) * 6 <= 3000 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
-    so.linear_solver_ordering.reset(ordering);
+    if (report.odometry_links > 0) {
+      // Rig poses linked to each other are no independent set: no Schur elimination of them.
+      so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      delete ordering;
+    } else {
+      so.linear_solver_type = (tags_in.size() + ncam) * 6 <= 3000 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+      so.linear_solver_ordering.reset(ordering);
+    }
     so.max_num_iterations = P.max_iterations;
     so.num_threads = P.num_threads;
     so.logging_type = ceres::SILENT;
@@ -758,6 +1129,7 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
   }
   report.reprojection_rms_px = total_n ? std::sqrt(total_sq / total_n) : 0.0;
   for (std::size_t c = 0; c < ncam; ++c) report.camera_extrinsics.push_back(pose_of(cam_q[c], cam_p[c]));
+  if (report.odometry_links > 0) report.gyro_bias_rad_s = Eigen::Vector3d(bias[0], bias[1], bias[2]);
   for (int e : kfs) {
     const Epoch& ep = epochs[static_cast<std::size_t>(e)];
     if (ep.known) report.keyframe_poses.emplace_back(ep.stamp, pose_of(ep.x));

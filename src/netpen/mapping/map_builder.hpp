@@ -21,6 +21,9 @@
 //     through the distortion Jacobian, with a Huber or Cauchy loss at `loss_scale` sigmas. Priors:
 //     depth sensor on rig z, IMU gravity on roll/pitch. Gauge: the reference tag held at its given
 //     pose, or the first keyframe held at its initial pose. Schur elimination of the rig poses.
+//     Odometry (when the recording has a DVL stream): a relative-pose residual between consecutive
+//     keyframes from gyro + DVL dead reckoning, with one constant gyro-bias block (prior from the
+//     stationary start); it also initialises keyframes and tags that no co-visibility reaches.
 //  7. Post-solve gate: observations with corner RMS above `reject_px` are removed, solve again.
 //  8. Report per tag: observations used, reprojection RMS; tag covariance via ceres::Covariance.
 // No I/O, no threads beyond Ceres' own (num_threads), no clock.
@@ -40,10 +43,11 @@ class YamlNode;
 namespace netpen::mapping {
 
 struct MapBuilderParams {
-  // Tag sizes: default_tag_size_m for every id not listed in tag_sizes_m.
+  // Tag sizes: tag_sizes_m, else the recording's setup.tag_sizes_m, else default_tag_size_m.
   double default_tag_size_m = 0.1;
   std::vector<std::pair<int, double>> tag_sizes_m;
-  // Gauge: the reference tag's id and pose in the map (NED). id < 0: first keyframe anchors the map.
+  // Gauge: the reference tag's id and pose in the map (NED). id < 0: the recording's
+  // setup.reference_tag if it states one, else the first keyframe anchors the map.
   int reference_tag_id = -1;
   Pose3 T_map_reference_tag = Pose3::Identity();
 
@@ -63,7 +67,7 @@ struct MapBuilderParams {
   double max_tilt_deg = 30.0;      // keyframe initialisation: hypotheses tilted beyond this vs IMU are dropped
 
   bool use_depth_prior = true;
-  double depth_sigma_m = 0.01;
+  double depth_sigma_m = 0.003;
   Eigen::Vector3d depth_sensor_in_rig_m = Eigen::Vector3d::Zero();
   double depth_max_gap_s = 0.2;
 
@@ -72,6 +76,26 @@ struct MapBuilderParams {
   double gravity_window_s = 0.1;       // IMU samples averaged either side of the keyframe stamp
   double gravity_max_deviation_m_s2 = 0.3;  // skip windows where |f| departs from g by more (accelerating)
   double gravity_m_s2 = 9.81;
+
+  // Odometry (dead reckoning) links between consecutive keyframes: gyro-integrated rotation and
+  // DVL velocity (rig frame) rotated along and integrated for translation. Skipped when the
+  // recording has no DVL stream. Noise figures are those of the sensors' datasheets (the sim's
+  // defaults); the link covariance grows with the integrated time and distance (docs/mapping.md).
+  struct Odometry {
+    bool enabled = false;  // experimental: see docs/mapping.md (sea-cage folds without a gyro-bias estimate)
+    double gyro_noise_density = 1.7e-4;     // rad/s/sqrt(Hz) (angle random walk)
+    double gyro_bias_random_walk = 2.0e-5;  // rad/s^2/sqrt(Hz)
+    double gyro_bias_sigma_rad_s = 5.0e-3;  // prior on the constant bias without a stationary start
+    double stationary_min_s = 5.0;          // a stationary start at least this long gives a bias estimate
+    double stationary_max_speed_m_s = 0.03; // "stationary": every valid DVL speed below this
+    double stationary_trim_s = 1.0;         // dropped from its end: motion starts before the DVL shows it
+    double dvl_noise_density = 1.8e-3;      // m/s/sqrt(Hz) (white velocity noise: 5 mm/s at 8 Hz)
+    double dvl_bias_m_s = 2.0e-3;           // per-axis systematic velocity error (scale, alignment)
+    double dvl_max_gap_s = 1.0;             // no link across a DVL (or IMU) gap longer than this
+    double max_link_s = 600.0;              // keyframes further apart are not linked
+    double relinearize_bias_rad_s = 1.0e-4; // rebuild with the solved bias while it moves more than this
+    int max_relinearizations = 3;
+  } odometry;
 
   bool optimize_extrinsics = false;    // cameras 1..N-1 only; camera 0 defines the rig
   bool compute_covariance = true;
@@ -90,6 +114,7 @@ struct TagReport {
 };
 
 struct MapBuildReport {
+  int reference_tag_id = -1;            // the gauge used (params, else the recording's setup); -1: first keyframe
   int frames = 0;
   int epochs = 0;
   int keyframes = 0;
@@ -101,6 +126,12 @@ struct MapBuildReport {
   int observations_used = 0;
   int depth_priors = 0;
   int gravity_priors = 0;
+  int odometry_links = 0;               // relative-pose residuals in the final graph
+  int keyframes_initialized_by_odometry = 0;  // placed by dead reckoning (no placed tag in view)
+  bool gyro_bias_from_stationary_start = false;
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  // final estimate (odometry only)
+  Eigen::Vector3d gyro_bias_linearization_rad_s = Eigen::Vector3d::Zero();  // of the final build
+  int relinearizations = 0;             // rebuilds at the solved bias
   int tags_unreached = 0;               // seen but never connected to the anchor
   double reprojection_rms_px = 0.0;
   int solver_iterations = 0;
@@ -120,6 +151,9 @@ class MapBuilder {
   const MapBuilderParams& params() const { return params_; }
 
  private:
+  // One initialisation + solve with the odometry linearised at gyro bias b_lin (default: the prior).
+  TagMap build_once(const SurveyRecording& rec, MapBuildReport* report,
+                    const std::optional<Eigen::Vector3d>& b_lin) const;
   MapBuilderParams params_;
 };
 

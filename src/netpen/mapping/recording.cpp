@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "netpen/core/angles.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/yaml_node.hpp"
 
@@ -50,6 +51,7 @@ std::vector<std::string> detections_header() {
 
 std::vector<std::string> imu_header() { return {"stamp_ns", "gx", "gy", "gz", "ax", "ay", "az"}; }
 std::vector<std::string> depth_header() { return {"stamp_ns", "depth_m"}; }
+std::vector<std::string> dvl_header() { return {"stamp_ns", "valid", "vx", "vy", "vz"}; }
 
 // A strict reader for one recording CSV: exact header, exact column count, every cell parsed in full.
 class CsvReader {
@@ -251,8 +253,22 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
   }
   io::write_file_atomic(dir / "frames.csv", frames);
   io::write_file_atomic(dir / "detections.csv", dets);
+  std::string dvl = join_header(dvl_header());
+  for (const DvlSample& s : rec.dvl) {
+    if (!s.velocity_m_s.allFinite()) {
+      throw std::runtime_error(dir.string() + ": DVL sample at " + std::to_string(s.stamp) + " ns is not finite");
+    }
+    append_int(dvl, static_cast<long long>(s.stamp));
+    dvl += s.valid ? ",1" : ",0";
+    for (int k = 0; k < 3; ++k) {
+      dvl += ',';
+      append_double(dvl, s.velocity_m_s[k]);
+    }
+    dvl += '\n';
+  }
   io::write_file_atomic(dir / "imu.csv", imu);
   io::write_file_atomic(dir / "depth.csv", depth);
+  io::write_file_atomic(dir / "dvl.csv", dvl);
 
   // The header goes last: a folder without it (an interrupted write) is never read as complete.
   std::ostringstream hdr;
@@ -265,7 +281,49 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
       << "  frames: " << rec.frames.size() << "\n"
       << "  detections: " << observations << "\n"
       << "  imu: " << rec.imu.size() << "\n"
-      << "  depth: " << rec.depth.size() << "\n";
+      << "  depth: " << rec.depth.size() << "\n"
+      << "  dvl: " << rec.dvl.size() << "\n";
+  if (!rec.tag_sizes_m.empty() || rec.reference_tag) {
+    std::string setup = "setup:\n";
+    if (!rec.tag_sizes_m.empty()) {
+      setup += "  tag_sizes_m: {";
+      for (std::size_t i = 0; i < rec.tag_sizes_m.size(); ++i) {
+        if (!(rec.tag_sizes_m[i].second > 0.0) || !std::isfinite(rec.tag_sizes_m[i].second) ||
+            rec.tag_sizes_m[i].first < 0) {
+          throw std::runtime_error(dir.string() + ": tag " + std::to_string(rec.tag_sizes_m[i].first) +
+                                   ": invalid size");
+        }
+        if (i) setup += ", ";
+        append_int(setup, rec.tag_sizes_m[i].first);
+        setup += ": ";
+        append_double(setup, rec.tag_sizes_m[i].second);
+      }
+      setup += "}\n";
+    }
+    if (rec.reference_tag) {
+      const Eigen::Vector3d p = rec.reference_tag->T_map_tag.translation();
+      const Eigen::Vector3d rpy = rad_to_deg(1.0) * rpy_from_rotation(rec.reference_tag->T_map_tag.linear());
+      if (!p.allFinite() || !rpy.allFinite() || rec.reference_tag->id < 0) {
+        throw std::runtime_error(dir.string() + ": invalid reference tag");
+      }
+      setup += "  reference_tag: {id: ";
+      append_int(setup, rec.reference_tag->id);
+      auto append_vec = [&setup](const Eigen::Vector3d& v) {
+        setup += "[";
+        for (int i = 0; i < 3; ++i) {
+          if (i) setup += ", ";
+          append_double(setup, v[i]);
+        }
+        setup += "]";
+      };
+      setup += ", position_m: ";
+      append_vec(p);
+      setup += ", rpy_deg: ";
+      append_vec(rpy);
+      setup += "}\n";
+    }
+    hdr << setup;
+  }
   io::write_file_atomic(dir / "recording.yaml", hdr.str());
 }
 
@@ -277,9 +335,9 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   if (format != kFormatName) hdr.fail("format", "expected '" + std::string(kFormatName) + "', found '" + format + "'");
   SurveyRecording rec;
   rec.format_version = hdr.get_int("version", io::Range::closed(1, 1e9));
-  if (rec.format_version != kRecordingFormatVersion) {
-    hdr.fail("version", "unsupported recording version " + std::to_string(rec.format_version) + " (this netpen reads " +
-                            std::to_string(kRecordingFormatVersion) + ")");
+  if (rec.format_version < 1 || rec.format_version > kRecordingFormatVersion) {
+    hdr.fail("version", "unsupported recording version " + std::to_string(rec.format_version) +
+                            " (this netpen reads 1 to " + std::to_string(kRecordingFormatVersion) + ")");
   }
   const io::YamlNode cams = hdr.at("cameras");
   for (std::size_t i = 0; i < cams.size(); ++i) {
@@ -293,7 +351,37 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   const auto n_dets = static_cast<std::size_t>(counts.get_int("detections", count_range));
   const auto n_imu = static_cast<std::size_t>(counts.get_int("imu", count_range));
   const auto n_depth = static_cast<std::size_t>(counts.get_int("depth", count_range));
+  // Version 1 has no DVL stream; from version 2 on it is always there (possibly empty).
+  const std::size_t n_dvl =
+      rec.format_version >= 2 ? static_cast<std::size_t>(counts.get_int("dvl", count_range)) : 0;
   counts.expect_done();
+  if (const auto setup = hdr.find("setup")) {
+    if (const auto sizes = setup->find("tag_sizes_m")) {
+      if (!sizes->is_map()) sizes->fail("expected a map {id: size_m}");
+      for (const std::string& k : sizes->keys()) {
+        int id = -1;
+        try {
+          std::size_t used = 0;
+          id = std::stoi(k, &used);
+          if (used != k.size() || id < 0) throw std::invalid_argument(k);
+        } catch (const std::exception&) {
+          sizes->fail(k, "tag id must be a non-negative integer");
+        }
+        rec.tag_sizes_m.emplace_back(id, sizes->get_double(k, io::Range::positive()));
+      }
+      sizes->expect_done();
+    }
+    if (const auto ref = setup->find("reference_tag")) {
+      SurveyRecording::ReferenceTag r;
+      r.id = ref->get_int("id", io::Range::closed(0, 2e9));
+      const Eigen::Vector3d pos = ref->get_vector3("position_m");
+      const Eigen::Vector3d rpy = deg_to_rad(1.0) * ref->get_vector3("rpy_deg", io::Range::closed(-360, 360));
+      r.T_map_tag = make_pose(rotation_from_rpy(rpy.x(), rpy.y(), rpy.z()), pos);
+      ref->expect_done();
+      rec.reference_tag = r;
+    }
+    setup->expect_done();
+  }
   hdr.expect_done();
 
   std::vector<std::size_t> declared_tags;
@@ -389,6 +477,20 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
       rec.depth.push_back(s);
     }
     check_count(r.path(), rec.depth.size(), n_depth, "depth samples");
+  }
+  if (rec.format_version >= 2) {
+    CsvReader r(dir / "dvl.csv", dvl_header());
+    while (r.next()) {
+      DvlSample s;
+      s.stamp = r.get_int(0);
+      const long long valid = r.get_int(1);
+      if (valid != 0 && valid != 1) r.bad(1, "expected 0 or 1");
+      s.valid = valid == 1;
+      for (int k = 0; k < 3; ++k) s.velocity_m_s[k] = r.get_double(2 + k);
+      if (!rec.dvl.empty() && s.stamp < rec.dvl.back().stamp) r.fail("stamp_ns goes back in time");
+      rec.dvl.push_back(s);
+    }
+    check_count(r.path(), rec.dvl.size(), n_dvl, "DVL samples");
   }
   return rec;
 }

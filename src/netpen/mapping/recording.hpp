@@ -3,7 +3,7 @@
 // (no truth). `netpen survey` writes one from simulation; a real one is made from video plus a
 // calibration with `netpen detect`'s front end (docs/mapping.md, "Recording format").
 //
-// On disk a recording is a folder (format version 1):
+// On disk a recording is a folder (format version 2):
 //   recording.yaml     header: format, version, counts of every stream, camera file names
 //   cameras/camN.yaml  camera N: ROS camera_info YAML + netpen_T_rig_camera (vision::load_camera_file)
 //   frames.csv         frame,capture_ns,delivery_ns,camera,tags,image      (image: relative path or empty)
@@ -11,11 +11,19 @@
 //                      (c = distorted corners, u = ideal pinhole corners, netpen corner order)
 //   imu.csv            stamp_ns,gx,gy,gz,ax,ay,az   (rad/s, m/s^2, IMU = rig frame FRD)
 //   depth.csv          stamp_ns,depth_m
+//   dvl.csv            stamp_ns,valid,vx,vy,vz  (version >= 2; m/s, velocity of the rig origin over
+//                      the ground/net in the rig frame FRD; valid = 0/1, 0 = no lock)
+// Version 1 recordings (no DVL stream) are still read; they give an empty `dvl`.
+// recording.yaml may also carry an optional `setup:` map with facts of the installation that the
+// map needs and the sensors cannot measure: `tag_sizes_m: {id: edge_m}` (the printed sizes) and
+// `reference_tag: {id, position_m, rpy_deg}` (a tag whose pose was surveyed: the map's gauge, NED).
 // Stamps are integer nanoseconds; reals are written shortest-round-trip, so write -> read is exact.
 // Every file is written atomically. Reading checks the header counts against the streams, so a
 // truncated or corrupt file is a std::runtime_error naming the file and the line (or record).
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "netpen/core/msgs.hpp"
@@ -23,7 +31,7 @@
 
 namespace netpen::mapping {
 
-inline constexpr int kRecordingFormatVersion = 1;
+inline constexpr int kRecordingFormatVersion = 2;
 
 struct SurveyRecording {
   int format_version = kRecordingFormatVersion;
@@ -31,8 +39,16 @@ struct SurveyRecording {
   std::vector<DetectionFrame> frames;         // in capture order
   std::vector<ImuSample> imu;                 // in stamp order
   std::vector<DepthSample> depth;             // in stamp order
+  std::vector<DvlSample> dvl;                 // in stamp order; rig frame (see above); may be empty
   // Optional, one per frame (empty string: no image) or empty; paths relative to the folder.
   std::vector<std::string> image_paths;
+  // Optional setup facts (see above); empty / unset when the recording does not state them.
+  std::vector<std::pair<int, double>> tag_sizes_m;  // id -> black-square edge, m
+  struct ReferenceTag {
+    int id = -1;
+    Pose3 T_map_tag = Pose3::Identity();  // NED
+  };
+  std::optional<ReferenceTag> reference_tag;
 };
 
 // Throws std::runtime_error naming the file on failure.

@@ -24,12 +24,22 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   SurveyResult result;
   mapping::SurveyRecording& rec = result.recording;
   rec.cameras = sc.cameras;
+  // Setup facts a crew knows from the installation: the printed tag sizes and the surveyed
+  // reference tag (the scenario's map gauge). The tag poses themselves are left to the map.
+  for (const auto& t : sc.world.tags) rec.tag_sizes_m.emplace_back(t.id, t.size_m);
+  if (sc.map_builder.reference_tag_id >= 0) {
+    rec.reference_tag = mapping::SurveyRecording::ReferenceTag{sc.map_builder.reference_tag_id,
+                                                               sc.map_builder.T_map_reference_tag};
+  }
 
   // ---- the pilot's plan: the planner's loop at each stand-off, chained ----
   const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);
   std::vector<planning::Trajectory> legs;
   Vector4d eta_launch(sc.initial.p_W_m.x(), sc.initial.p_W_m.y(), sc.initial.p_W_m.z(), sc.initial.yaw_rad);
-  double t_cursor_s = 0.0;
+  // The pilot holds still for a while before setting off, as one does on a real survey: the map
+  // builder estimates the gyro bias from this stationary start (its odometry links need it).
+  constexpr double kStationaryStart_s = 10.0;
+  double t_cursor_s = kStationaryStart_s;
   for (std::size_t i = 0; i < sc.survey.standoffs_m.size(); ++i) {
     planning::MissionParams p = sc.mission;
     p.mode = planning::MissionMode::kLoop;
@@ -80,12 +90,23 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
     const sim::TruthState& truth = plant.state();
     if (auto m = env.imu.poll(truth)) rec.imu.push_back(*m);
     if (auto m = env.depth.poll(truth)) rec.depth.push_back(*m);
+    if (auto m = env.dvl.poll(truth)) {
+      // The recording holds the rig-origin velocity in the rig frame: rotate out of the DVL's
+      // mounting and remove the lever-arm term with the latest gyro sample (sensor data only; the
+      // mounting is an installation fact, as for the EKF).
+      const Pose3& T_BD = sc.sensors.dvl.T_body_dvl;
+      const Eigen::Vector3d w = rec.imu.empty() ? Eigen::Vector3d::Zero() : rec.imu.back().gyro_rad_s;
+      DvlSample d = *m;
+      if (d.valid) d.velocity_m_s = T_BD.linear() * m->velocity_m_s - w.cross(T_BD.translation());
+      else d.velocity_m_s.setZero();
+      rec.dvl.push_back(d);
+    }
     if (env.camera_gate.due(t)) {
       const ImageU8 image = env.render(static_cast<std::uint64_t>(frame_index));
       DetectionFrame f;
       f.capture_stamp = t;
       f.delivery_stamp = t + camera_params.delivery_delay();
-      f.tags = detector.detect(image, &camera);
+      f.tags = detector.track(image, &camera);  // a stream: ROI tracking when the scenario enables it
       if (!f.tags.empty()) ++result.frames_with_detections;
       if (!opt.image_dir.empty() && sc.survey.record_images) {
         char name[32];
@@ -94,6 +115,7 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
         rec.image_paths.push_back((opt.image_dir.filename() / name).string());
       }
       rec.frames.push_back(std::move(f));
+      result.truth_T_W_B.push_back(truth.T_W_B());
       ++frame_index;
     }
     if (control_gate.due(t)) {

@@ -1,13 +1,15 @@
 #pragma once
 // The scripted mapping survey (`netpen survey`), standing in for a pilot flying the vehicle around
-// the net by hand. For each configured stand-off it plans the planner's own loop inspection at the
+// the net by hand. After a 10 s stationary hold at the launch point (the gyro-bias estimate of the
+// map builder's odometry), for each configured stand-off it plans the planner's own loop inspection at the
 // survey depths and speed, adds a sinusoidal yaw sweep so that tags are seen from several angles,
 // and flies it with the PID on the TRUE state (a person watching the vehicle steers from what they
-// see). What it records is only what the vehicle's sensors saw: detections, IMU, depth and the
-// camera calibration.
+// see). What it records is only what the vehicle's sensors saw: detections, IMU, depth, the DVL
+// (when the scenario enables it; converted to the rig frame) and the camera calibration.
 #include <atomic>
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mission/scenario.hpp"
@@ -23,6 +25,8 @@ struct SurveyOptions {
 
 struct SurveyResult {
   mapping::SurveyRecording recording;
+  // Evaluation only (never part of the recording): the true T_W_B at each frame's capture stamp.
+  std::vector<Pose3> truth_T_W_B;
   double sim_time_s = 0.0;
   long frames_with_detections = 0;
   bool interrupted = false;

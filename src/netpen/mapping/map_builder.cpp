@@ -25,22 +25,7 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
   MapBuilderParams p;
   const io::YamlNode tags = node.at("tags");
   p.default_tag_size_m = tags.get_double("default_size_m", io::Range::positive());
-  if (auto sizes = tags.find("sizes_m")) {
-    // A map id -> size; YAML keys are the ids.
-    if (!sizes->is_map()) sizes->fail("expected a map {id: size_m}");
-    for (const std::string& k : sizes->keys()) {
-      int id = -1;
-      try {
-        std::size_t used = 0;
-        id = std::stoi(k, &used);
-        if (used != k.size() || id < 0) throw std::invalid_argument(k);
-      } catch (const std::exception&) {
-        sizes->fail(k, "tag id must be a non-negative integer");
-      }
-      p.tag_sizes_m.emplace_back(id, sizes->get_double(k, io::Range::positive()));
-    }
-    sizes->expect_done();
-  }
+  if (auto sizes = tags.find("sizes_m")) p.tag_sizes_m = parse_tag_sizes(*sizes);  // YAML keys are the ids
   tags.expect_done();
 
   const io::YamlNode ref = node.at("reference_tag");

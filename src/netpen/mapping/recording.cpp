@@ -356,21 +356,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
       rec.format_version >= 2 ? static_cast<std::size_t>(counts.get_int("dvl", count_range)) : 0;
   counts.expect_done();
   if (const auto setup = hdr.find("setup")) {
-    if (const auto sizes = setup->find("tag_sizes_m")) {
-      if (!sizes->is_map()) sizes->fail("expected a map {id: size_m}");
-      for (const std::string& k : sizes->keys()) {
-        int id = -1;
-        try {
-          std::size_t used = 0;
-          id = std::stoi(k, &used);
-          if (used != k.size() || id < 0) throw std::invalid_argument(k);
-        } catch (const std::exception&) {
-          sizes->fail(k, "tag id must be a non-negative integer");
-        }
-        rec.tag_sizes_m.emplace_back(id, sizes->get_double(k, io::Range::positive()));
-      }
-      sizes->expect_done();
-    }
+    if (const auto sizes = setup->find("tag_sizes_m")) rec.tag_sizes_m = parse_tag_sizes(*sizes);
     if (const auto ref = setup->find("reference_tag")) {
       SurveyRecording::ReferenceTag r;
       r.id = ref->get_int("id", io::Range::closed(0, 2e9));
@@ -493,6 +479,24 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
     check_count(r.path(), rec.dvl.size(), n_dvl, "DVL samples");
   }
   return rec;
+}
+
+std::vector<std::pair<int, double>> parse_tag_sizes(const io::YamlNode& sizes) {
+  if (!sizes.is_map()) sizes.fail("expected a map {id: size_m}");
+  std::vector<std::pair<int, double>> out;
+  for (const std::string& k : sizes.keys()) {
+    int id = -1;
+    try {
+      std::size_t used = 0;
+      id = std::stoi(k, &used);
+      if (used != k.size() || id < 0) throw std::invalid_argument(k);
+    } catch (const std::exception&) {
+      sizes.fail(k, "tag id must be a non-negative integer");
+    }
+    out.emplace_back(id, sizes.get_double(k, io::Range::positive()));
+  }
+  sizes.expect_done();
+  return out;
 }
 
 }  // namespace netpen::mapping

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "netpen/core/msgs.hpp"
+#include "netpen/io/yaml_node.hpp"
 #include "netpen/vision/camera_model.hpp"
 
 namespace netpen::mapping {
@@ -58,5 +59,10 @@ SurveyRecording read_recording(const std::filesystem::path& dir);
 
 // The ROS camera_info YAML (plus netpen_T_rig_camera) that vision::load_camera_file reads back.
 std::string format_camera_yaml(const vision::CameraModel& camera, const std::string& name);
+
+// A YAML map {tag id: black-square edge in m}, as in a recording's setup and the map builder's
+// config. Throws io::ConfigError (file:line) for a key that is not a non-negative integer, a size
+// that is not positive and finite, or anything that is not a map.
+std::vector<std::pair<int, double>> parse_tag_sizes(const io::YamlNode& sizes);
 
 }  // namespace netpen::mapping

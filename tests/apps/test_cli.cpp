@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../common/cli_run.hpp"
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/model/vehicle_params.hpp"
 #include "netpen/mission/scenario.hpp"
@@ -34,27 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string binary() {
-  if (const char* env = std::getenv("NETPEN_BINARY")) return env;
-  return NETPEN_BINARY;
-}
-
-struct CliRun {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = "'" + binary() + "' " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using testing_cli::CliRun;
+using testing_cli::run_netpen;
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -121,7 +103,7 @@ double balance_speed(double dl, double dq, double F) {
 // the four horizontal thrusters at 45 deg, two pushing forward and two in reverse for surge).
 TEST(PlantCli, FullSurgeReachesTheForceBalanceSpeed) {
   const fs::path dir = make_temp_dir("plant_surge");
-  const CliRun r = run("plant --constant \"-1,-1,1,1,0,0\" --duration 25 --out '" + dir.string() + "'");
+  const CliRun r = run_netpen("plant --constant \"-1,-1,1,1,0,0\" --duration 25 --out '" + dir.string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json s = read_json(dir / "summary.json");
   const model::VehicleParams v =
@@ -145,7 +127,7 @@ TEST(PlantCli, FullSurgeReachesTheForceBalanceSpeed) {
 TEST(PlantCli, CommandScheduleHoldsEachRowUntilTheNext) {
   const fs::path dir = make_temp_dir("plant_schedule");
   std::ofstream(dir / "cmd.csv") << "t_s,m1,m2,m3,m4,m5,m6\n0,-1,-1,1,1,0,0\n5,0,0,0,0,0,0\n";
-  const CliRun r = run("plant --commands '" + (dir / "cmd.csv").string() + "' --duration 10 --log-rate-hz 10 --out '" +
+  const CliRun r = run_netpen("plant --commands '" + (dir / "cmd.csv").string() + "' --duration 10 --log-rate-hz 10 --out '" +
                        (dir / "out").string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json s = read_json(dir / "out" / "summary.json");
@@ -181,24 +163,24 @@ TEST(PlantCli, BadInputIsAClearError) {
   std::ofstream(dir / "nohdr.csv") << "time,a,b\n0,0,0\n";
   const std::string out = " --duration 1 --out '" + (dir / "o").string() + "'";
 
-  CliRun r = run("plant --commands '" + (dir / "bad.csv").string() + "'" + out);
+  CliRun r = run_netpen("plant --commands '" + (dir / "bad.csv").string() + "'" + out);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("bad.csv:3: m2 must be in [-1, 1]"), std::string::npos) << r.out;
 
-  r = run("plant --commands '" + (dir / "nohdr.csv").string() + "'" + out);
+  r = run_netpen("plant --commands '" + (dir / "nohdr.csv").string() + "'" + out);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("nohdr.csv:1: header lacks column(s) t_s"), std::string::npos) << r.out;
 
-  r = run("plant --constant \"0,0,1.5,0,0,0\"" + out);
+  r = run_netpen("plant --constant \"0,0,1.5,0,0,0\"" + out);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("M3 must be in [-1, 1]"), std::string::npos) << r.out;
 
-  r = run("plant --vehicle no-such-vehicle --constant \"0,0,0,0,0,0\"" + out);
+  r = run_netpen("plant --vehicle no-such-vehicle --constant \"0,0,0,0,0,0\"" + out);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("unknown vehicle name 'no-such-vehicle'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bluerov2"), std::string::npos) << "the error lists what exists: " << r.out;
 
-  r = run("plant" + out);
+  r = run_netpen("plant" + out);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("--commands"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "o" / "summary.json"));
@@ -210,12 +192,12 @@ TEST(PlantCli, BadInputIsAClearError) {
 
 TEST(RunCli, UnknownScenarioAndMissingMapAreClearErrors) {
   const fs::path dir = make_temp_dir("run_bad");
-  CliRun r = run("run --scenario no-such-scenario --out '" + (dir / "a").string() + "'");
+  CliRun r = run_netpen("run --scenario no-such-scenario --out '" + (dir / "a").string() + "'");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("no-such-scenario"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("tank-line"), std::string::npos) << "the error lists the scenarios: " << r.out;
 
-  r = run("run --scenario tank-line --map '" + (dir / "missing.yaml").string() + "' --out '" + (dir / "b").string() +
+  r = run_netpen("run --scenario tank-line --map '" + (dir / "missing.yaml").string() + "' --out '" + (dir / "b").string() +
           "'");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("missing.yaml"), std::string::npos) << r.out;
@@ -239,7 +221,7 @@ TEST(RunCli, InterruptLeavesAFlushedLogAndAPartialSummary) {
   }
   mapping::save_tag_map(map, dir / "map.yaml");
 
-  const std::string bin = binary();
+  const std::string bin = testing_cli::netpen_binary();
   const std::string map_arg = (dir / "map.yaml").string(), out_arg = (dir / "out").string();
   std::vector<std::string> args{bin,        "run",   "--scenario", "tank-line", "--map", map_arg,
                                 "--out",    out_arg, "--no-plots", "--duration", "600"};

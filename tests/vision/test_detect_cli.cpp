@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../common/cli_run.hpp"
 #include "synthetic_tag.hpp"
 
 namespace netpen::vision {
@@ -20,27 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
+using testing_cli::CliRun;
 
-std::string binary() {
-  if (const char* env = std::getenv("NETPEN_BINARY")) return env;
-  return NETPEN_BINARY;
-}
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = "'" + binary() + "' detect " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+CliRun run(const std::string& args) { return testing_cli::run_netpen("detect " + args); }
 
 class DetectCli : public ::testing::Test {
  protected:
@@ -70,7 +53,7 @@ class DetectCli : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   void SetUp() override {
-    if (!fs::exists(binary())) GTEST_SKIP() << "netpen binary not built: " << binary();
+    if (!fs::exists(testing_cli::netpen_binary())) GTEST_SKIP() << "netpen binary not built: " << testing_cli::netpen_binary();
   }
   static std::string path(const std::string& name) { return "'" + (dir_ / name).string() + "'"; }
 

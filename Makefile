@@ -7,6 +7,8 @@ PRESET := ci
 endif
 BUILD := build/$(PRESET)
 JOBS ?= 2
+# Per-test limit (s). The sanitizer build runs the integration survey several times slower.
+TEST_TIMEOUT ?= 900
 
 .PHONY: all deps configure build demo test bench asan clean
 
@@ -26,13 +28,13 @@ demo: build
 	@$(BUILD)/netpen experiment paper-tank --out results/paper-tank
 
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout $(TEST_TIMEOUT)
 
 bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b; done
 
 asan:
-	@$(MAKE) test PRESET=asan
+	@$(MAKE) test PRESET=asan TEST_TIMEOUT=3600
 
 clean:
 	rm -rf build

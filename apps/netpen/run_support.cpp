@@ -63,6 +63,14 @@ void print_run_summary(const nlohmann::json& s) {
   std::printf("  wall %.1f s, real-time factor %.1f (CPU %.1f s, %.1f x real time per CPU second)\n",
               tm["wall_time_s"].get<double>(), tm["realtime_factor"].get<double>(), tm.value("cpu_time_s", 0.0),
               tm.value("realtime_factor_cpu", 0.0));
+  if (tm.contains("components")) {
+    const auto& c = tm["components"];
+    const auto cpu_ms = [&](const char* k) {
+      return c.contains(k) ? c[k].value("cpu_ms_per_sim_s", 0.0) : 0.0;
+    };
+    std::printf("  CPU ms per simulated s: render %.1f, detect %.1f, localize %.1f, set-up %.1f, rest %.1f\n",
+                cpu_ms("render"), cpu_ms("detect"), cpu_ms("localize"), cpu_ms("setup"), cpu_ms("rest_cpu"));
+  }
 }
 
 }  // namespace netpen::app

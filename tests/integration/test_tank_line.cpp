@@ -60,6 +60,21 @@ TEST_F(TankLine, NfcClosedLoopTracksTheNet) {
     EXPECT_EQ(surface, "water_surface") << steps;
   }
   EXPECT_EQ(s["state_source"], "estimate");
+
+  // The timing breakdown must not count anything twice: the components' wall times fit inside
+  // the run's wall time, and the CPU-timed components inside the process CPU time.
+  const auto& timing = s["timing"];
+  double component_wall_s = 0.0;
+  for (const auto& [name, c] : timing["components"].items()) {
+    if (name == "rest_cpu") continue;
+    EXPECT_GE(c["wall_s"].get<double>(), 0.0) << name;
+    component_wall_s += c["wall_s"].get<double>();
+  }
+  EXPECT_LE(component_wall_s, timing["wall_time_s"].get<double>()) << timing.dump(2);
+  for (const char* name : {"render", "detect", "localize"}) {
+    EXPECT_GT(timing["components"][name]["cpu_s"].get<double>(), 0.0) << name;
+  }
+  EXPECT_GE(timing["components"]["rest_cpu"]["cpu_s"].get<double>(), 0.0) << timing.dump(2);
 }
 
 TEST_F(TankLine, SameSeedGivesIdenticalSummaryApartFromTiming) {

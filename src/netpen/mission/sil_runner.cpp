@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <array>
 #include <deque>
 #include <map>
 #include <random>
@@ -40,7 +41,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Wall time spent per component, for the report only.
 // The process's CPU time (every thread, so OpenCV's workers count too). On a shared machine it
 // measures the stack's own cost, where wall time also counts whatever else the cores are doing.
 double process_cpu_s() {
@@ -49,30 +49,70 @@ double process_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// Time spent per component, for the report only. A CPU-time clock is a system call (about 4 us
+// on these virtual machines, against 50 ns for the vDSO steady clock), so reading it around every
+// 1 kHz plant step and 200 Hz IMU sample cost more than the EKF it measured. Only the per-frame
+// components (render, detect, localize: about 1 ms each at 20 Hz) and the one-off set-up (world,
+// renderer tables, onboard stack, output files) read the CPU clock; the fine
+// ones record wall time only, and their CPU share is in `rest_cpu`, the process CPU time not
+// spent in a CPU-timed component.
+enum class Component { kSetup, kSensors, kEkf, kRender, kDetect, kLocalize, kMission, kControl, kPlant, kCount };
+
 class ComponentTimer {
  public:
   class Scope {
    public:
-    Scope(ComponentTimer& t, const char* name) : t_(t), name_(name), start_(Clock::now()), cpu_start_(process_cpu_s()) {}
-    ~Scope() {
-      Totals& tot = t_.totals_[name_];
-      tot.wall_s += std::chrono::duration<double>(Clock::now() - start_).count();
-      tot.cpu_s += process_cpu_s() - cpu_start_;
+    Scope(ComponentTimer& t, Component c) : t_(t), c_(c), start_(Clock::now()) {
+      if (with_cpu(c_)) cpu_start_ = process_cpu_s();
     }
+    ~Scope() {
+      Totals& tot = t_.totals_[static_cast<std::size_t>(c_)];
+      tot.wall_s += std::chrono::duration<double>(Clock::now() - start_).count();
+      if (with_cpu(c_)) tot.cpu_s += process_cpu_s() - cpu_start_;
+    }
+    Scope(const Scope&) = delete;
+    Scope& operator=(const Scope&) = delete;
 
    private:
     ComponentTimer& t_;
-    const char* name_;
+    Component c_;
     Clock::time_point start_;
-    double cpu_start_;
+    double cpu_start_ = 0.0;
   };
-  nlohmann::json to_json(double sim_time_s) const {
+
+  // A span that no scope can enclose (the set-up declares the objects the loop uses).
+  void add(Component c, double wall_s, double cpu_s) {
+    Totals& tot = totals_[static_cast<std::size_t>(c)];
+    tot.wall_s += wall_s;
+    tot.cpu_s += cpu_s;
+  }
+
+  static bool with_cpu(Component c) {
+    return c == Component::kSetup || c == Component::kRender || c == Component::kDetect || c == Component::kLocalize;
+  }
+  static const char* name(Component c) {
+    static constexpr const char* kNames[] = {"setup",    "sensors", "ekf",     "render", "detect",
+                                             "localize", "mission", "control", "plant"};
+    return kNames[static_cast<std::size_t>(c)];
+  }
+
+  nlohmann::json to_json(double sim_time_s, double process_cpu_total_s) const {
     nlohmann::json j = nlohmann::json::object();
     const double per = sim_time_s > 0 ? 1e3 / sim_time_s : 0.0;
-    for (const auto& [k, v] : totals_) {
-      j[k] = {{"wall_s", v.wall_s}, {"ms_per_sim_s", per * v.wall_s}, {"cpu_s", v.cpu_s},
-              {"cpu_ms_per_sim_s", per * v.cpu_s}};
+    double timed_cpu_s = 0.0;
+    for (std::size_t i = 0; i < totals_.size(); ++i) {
+      const auto c = static_cast<Component>(i);
+      const Totals& v = totals_[i];
+      nlohmann::json& e = j[name(c)];
+      e = {{"wall_s", v.wall_s}, {"ms_per_sim_s", per * v.wall_s}};
+      if (with_cpu(c)) {
+        e["cpu_s"] = v.cpu_s;
+        e["cpu_ms_per_sim_s"] = per * v.cpu_s;
+        timed_cpu_s += v.cpu_s;
+      }
     }
+    const double rest_s = process_cpu_total_s - timed_cpu_s;
+    j["rest_cpu"] = {{"cpu_s", rest_s}, {"cpu_ms_per_sim_s", per * rest_s}};
     return j;
   }
 
@@ -80,7 +120,7 @@ class ComponentTimer {
   struct Totals {
     double wall_s = 0.0, cpu_s = 0.0;
   };
-  std::map<std::string, Totals> totals_;
+  std::array<Totals, static_cast<std::size_t>(Component::kCount)> totals_{};
 };
 
 struct PendingFrame {
@@ -209,6 +249,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   std::unique_ptr<io::ProgressBar> progress;
   if (opt.show_progress) progress = std::make_unique<io::ProgressBar>("netpen run " + sc.name, duration_s);
 
+  timer.add(Component::kSetup, std::chrono::duration<double>(Clock::now() - wall_start).count(),
+            process_cpu_s() - cpu_start_s);
   Time t = 0;
   for (; t < t_end; t += dt_plant) {
     if (opt.stop_requested && opt.stop_requested->load()) {
@@ -218,22 +260,26 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     const sim::TruthState& truth = plant.state();
 
     // --- navigation sensors -> EKF ---
+    // Polling (the simulated sensors) and fusing (the EKF) are timed apart, so neither includes
+    // the other.
     {
-      ComponentTimer::Scope s(timer, "sensors");
-      if (auto m = env.imu.poll(truth)) {
-        ComponentTimer::Scope e(timer, "ekf");
-        ekf.add_imu(*m);
-        localizer.set_gravity_hint(m->accel_m_s2);
+      std::optional<ImuSample> imu;
+      std::optional<DepthSample> depth;
+      std::optional<DvlSample> dvl;
+      {
+        ComponentTimer::Scope s(timer, Component::kSensors);
+        imu = env.imu.poll(truth);
+        depth = env.depth.poll(truth);
+        if (sc.sensors.dvl.enabled) dvl = env.dvl.poll(truth);
       }
-      if (auto m = env.depth.poll(truth)) {
-        ComponentTimer::Scope e(timer, "ekf");
-        ekf.add_depth(*m);
-      }
-      if (sc.sensors.dvl.enabled) {
-        if (auto m = env.dvl.poll(truth)) {
-          ComponentTimer::Scope e(timer, "ekf");
-          ekf.add_dvl(*m);
+      if (imu || depth || dvl) {
+        ComponentTimer::Scope e(timer, Component::kEkf);
+        if (imu) {
+          ekf.add_imu(*imu);
+          localizer.set_gravity_hint(imu->accel_m_s2);
         }
+        if (depth) ekf.add_depth(*depth);
+        if (dvl) ekf.add_dvl(*dvl);
       }
     }
 
@@ -242,7 +288,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       const Pose3 T_W_B = truth.T_W_B();
       ImageU8 image;
       {
-        ComponentTimer::Scope s(timer, "render");
+        ComponentTimer::Scope s(timer, Component::kRender);
         image = env.render(static_cast<std::uint64_t>(frames));
       }
       PendingFrame p;
@@ -250,7 +296,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       p.frame.delivery_stamp = t + camera_params.delivery_delay();
       p.delivery = p.frame.delivery_stamp;
       {
-        ComponentTimer::Scope s(timer, "detect");
+        ComponentTimer::Scope s(timer, Component::kDetect);
         // A stream: ROI tracking when the scenario's detector enables it.
         p.frame.tags = detector.track(image, &camera);
       }
@@ -270,12 +316,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       pending.pop_front();
       std::optional<RigPoseMeasurement> pose;
       {
-        ComponentTimer::Scope s(timer, "localize");
+        ComponentTimer::Scope s(timer, Component::kLocalize);
         pose = localizer.localize(p.frame);
       }
       if (pose) {
         {
-          ComponentTimer::Scope s(timer, "ekf");
+          ComponentTimer::Scope s(timer, Component::kEkf);
           ekf.add_rig_pose(*pose);
         }
         last_pose_stamp = pose->capture_stamp;
@@ -289,7 +335,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     if (control_gate.due(t)) {
       NavState nav;
       {
-        ComponentTimer::Scope s(timer, "ekf");
+        ComponentTimer::Scope s(timer, Component::kEkf);
         nav = ekf.initialized() ? ekf.state() : NavState{};
       }
       if (opt.truth_state_feedback) nav = nav_from_truth(truth, opt.truth_noise_sigma, truth_noise_rng);
@@ -299,12 +345,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       in.last_pose_stamp = opt.truth_state_feedback ? t : last_pose_stamp;
       in.thruster_saturation_fraction = saturation_ema;
       {
-        ComponentTimer::Scope s(timer, "mission");
+        ComponentTimer::Scope s(timer, Component::kMission);
         mission_out = fsm.step(in);
       }
       Wrench4 tau = Wrench4::Zero();
       {
-        ComponentTimer::Scope s(timer, "control");
+        ComponentTimer::Scope s(timer, Component::kControl);
         if (mission_out.reference_valid && nav.valid) {
           last_control = controller->compute(nav, mission_out.reference, control_dt_s);
           tau = last_control.tau_B;
@@ -398,7 +444,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
 
     // --- plant ---
     {
-      ComponentTimer::Scope s(timer, "plant");
+      ComponentTimer::Scope s(timer, Component::kPlant);
       env.step(commands, opt.extra_current_W_m_s.value_or(Eigen::Vector3d::Zero()));
     }
     if (progress && (t % from_seconds(0.5)) == 0) progress->update(to_seconds(t));
@@ -475,7 +521,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
                  {"realtime_factor", wall_s > 0 ? sim_time_s / wall_s : 0.0},
                  {"cpu_time_s", cpu_s},
                  {"realtime_factor_cpu", cpu_s > 0 ? sim_time_s / cpu_s : 0.0},
-                 {"components", timer.to_json(sim_time_s)}};
+                 {"components", timer.to_json(sim_time_s, cpu_s)}};
   // The contract's top-level names for the timing figures live inside `timing` so that the rest of
   // the summary stays byte-identical for a given seed.
 

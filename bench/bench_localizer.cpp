@@ -1,6 +1,8 @@
 // bench_localizer: mapping::Localizer::localize on frames with exactly 4 visible tags (0.3 px
 // noise, plumb-bob camera), in sequence so the previous estimate warm-starts each frame, as at the
-// camera rate. Target (issue 4): <= 0.5 ms per frame. Covariance included.
+// camera rate. Target (issue 4): <= 0.5 ms per frame. Covariance included. BM_LocalizeFourTagsCold:
+// the same frames with the previous estimate forgotten each time (reset()), i.e. the full IPPE
+// hypothesis search of a first frame or a relocalisation.
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -13,7 +15,7 @@ namespace {
 
 using namespace netpen;
 
-void BM_LocalizeFourTags(benchmark::State& state) {
+void run(benchmark::State& state, bool cold) {
   mapping::TagMap map;
   map.bodies.push_back(mapping::MapBody{"map", true, {}});
   for (int i = 0; i < 4; ++i) {
@@ -45,6 +47,7 @@ void BM_LocalizeFourTags(benchmark::State& state) {
     DetectionFrame f = frames[i++ % frames.size()];
     f.capture_stamp = t;
     t += 50'000'000;
+    if (cold) loc.reset();
     auto m = loc.localize(f);
     benchmark::DoNotOptimize(m);
   }
@@ -53,7 +56,10 @@ void BM_LocalizeFourTags(benchmark::State& state) {
   state.counters["localized_fraction"] =
       static_cast<double>(loc.stats().frames_localized) / static_cast<double>(std::max<long>(1, loc.stats().frames));
 }
+void BM_LocalizeFourTags(benchmark::State& state) { run(state, false); }
+void BM_LocalizeFourTagsCold(benchmark::State& state) { run(state, true); }
 BENCHMARK(BM_LocalizeFourTags)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LocalizeFourTagsCold)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

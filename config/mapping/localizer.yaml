@@ -3,8 +3,13 @@
 # Pixel values are in distorted (as-detected) pixels; docs/mapping.md explains each stage.
 localizer:
   corner_sigma_px: 0.5        # 1-sigma corner noise of the detector; sets the covariance scale
-  robust_loss: huber          # none | huber | cauchy, on each corner residual (whitened by sigma)
-  loss_scale: 2.0             # in sigmas: residuals beyond 2 sigma grow linearly (huber)
+  robust_loss: huber          # none | huber | cauchy, on each TAG: its 8 whitened corner residuals are one block
+  loss_scale: 2.0             # threshold on the block's norm, in sigmas. The block's squared norm is chi2 with 8
+                              # dof under the noise model (mean 8), so at 2 the loss is linear for most tags: each
+                              # tag pulls with a force bounded in its residual norm. This is kept on purpose (tank-loop:
+                              # tags at the net corners are partly hidden by their neighbour, 3+ tag RMSE 1.9 mm at 2,
+                              # 2.4 mm at 4.5 = the chi2_8 99 % point); the price is a conservative covariance (mean
+                              # NEES ~5 instead of 6, tests/mapping/test_localizer.cpp)
   max_hamming: 0              # detections with more corrected bits are dropped (counted invalid)
   min_decision_margin: 0.0    # libapriltag decision margin below this: dropped
   consensus_px: 20.0          # a tag supports a pose hypothesis if its corner RMS is below this

@@ -6,7 +6,7 @@
 name: sea-cage
 description: Real-scale 50 m cage, 1 m stand-off, layers at 2 m and 5 m, 0.1 m/s current, sparse tags, DVL.
 seed: 7
-duration_s: 2400
+duration_s: 3000              # the two-layer mission plans ~2775 s (one lap ~1370 s with the corner turns)
 
 vehicle: ../vehicles/bluerov2.yaml
 camera: ../cameras/sim-640x480.yaml

@@ -18,7 +18,7 @@ controller: ../controllers/nfc-paper.yaml
 estimator: ../estimators/ekf.yaml
 localizer: ../mapping/localizer.yaml
 map_builder: ../mapping/map-builder.yaml
-map_reference_tag: {id: 4}   # the tag the pass faces head-on at its middle: the best-observed gauge
+map_reference_tag: {id: 4}   # upper row, 0.15 m from the middle of the first long net edge: faced head-on, the best-observed gauge
 
 world:
   tank: {length_m: 2.59, width_m: 1.70, depth_m: 0.61}

@@ -181,6 +181,157 @@ TEST(Localizer, CovarianceIsConsistentOverManySeeds) {
   EXPECT_LT(mean_nees, 6.0 + 1.0);
 }
 
+// Warm start (previous estimate, >= 2 tags, no IPPE search) must land on the same optimum as the
+// full hypothesis search of a fresh localizer: same frames, poses equal to solver tolerance.
+TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
+  WallScene w;
+  std::mt19937 rng(21);
+  Localizer warm(w.map, {w.cam}, default_params());
+  double worst_p = 0, worst_r = 0;
+  int compared = 0;
+  for (int k = 0; k < 100; ++k) {
+    const Pose3 truth = w.rig(0.9 + 0.002 * k, 0.03 * std::sin(0.1 * k), 1.25, 4.0 * std::sin(0.07 * k));
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, w.map, 0.3, rng, static_cast<Time>(k) * 50'000'000);
+    Localizer cold(w.map, {w.cam}, default_params());
+    const auto a = warm.localize(f);
+    const auto b = cold.localize(f);
+    ASSERT_TRUE(a && b) << k;
+    worst_p = std::max(worst_p, (a->T_map_rig.translation() - b->T_map_rig.translation()).norm());
+    worst_r = std::max(worst_r, rot_error(a->T_map_rig, b->T_map_rig).norm());
+    EXPECT_EQ(a->tags_used, b->tags_used);
+    // The full search's covariance is ceres::Covariance (DENSE_SVD); the warm start's is (J^T J)^-1
+    // from Ceres' Jacobian: the same quantity.
+    if (k > 0) {
+      EXPECT_LT((a->covariance - b->covariance).norm(), 1e-5 * b->covariance.norm()) << k;
+    }
+    ++compared;
+  }
+  std::printf("warm vs full search over %d frames: worst %.2e m, %.2e rad; %ld warm-started\n", compared, worst_p, worst_r,
+              warm.stats().frames_warm_started);
+  EXPECT_EQ(warm.stats().frames_warm_started, 99);  // all but the first frame
+  EXPECT_EQ(warm.stats().frames_full_search, 1);
+  EXPECT_LT(worst_p, 1e-6);
+  EXPECT_LT(worst_r, 1e-6);
+}
+
+// The covariance against an independent derivation: sigma^2 (J^T J)^-1 with J the central-difference
+// Jacobian of the DISTORTED reprojection (CameraModel::project, no whitening, no Ceres) with respect
+// to the right-multiplied rotation vector and the position, at the returned pose. The localizer
+// whitens ideal-pixel residuals by the distortion Jacobian, which equals this to first order; all
+// residuals are inside Huber's quadratic region here (0.3 px noise, 1 px threshold).
+TEST(Localizer, WarmStartCovarianceMatchesAnIndependentJacobian) {
+  WallScene w;
+  std::mt19937 rng(8);
+  // No robust loss: the loss acts on each tag's 8-residual block (norm threshold 2 sigma), which
+  // down-weights some tags even at this noise; with the loss the warm start is checked against
+  // ceres::Covariance instead (WarmStartGivesTheSamePoseAsTheFullSearch).
+  LocalizerParams p = default_params();
+  p.loss = RobustLoss::kNone;
+  Localizer loc(w.map, {w.cam}, p);
+  for (int k = 0; k < 5; ++k) {
+    const Pose3 truth = w.rig(0.95, 0.005 * k, 1.22, 0.5 * k);  // camera-rate motion: 5 mm, 0.5 deg
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, w.map, 0.3, rng, static_cast<Time>(k) * 50'000'000);
+    const auto m = loc.localize(f);
+    ASSERT_TRUE(m);
+    if (k == 0) continue;
+    ASSERT_EQ(loc.stats().frames_warm_started, k);
+    auto project_all = [&](const Pose3& T_map_rig) {
+      Eigen::VectorXd out(8 * static_cast<int>(f.tags.size()));
+      const Pose3 T_cam_map = (T_map_rig * w.cam.T_rig_camera()).inverse();
+      for (std::size_t j = 0; j < f.tags.size(); ++j) {
+        const MapTag& t = *w.map.find(f.tags[j].id);
+        for (int c = 0; c < 4; ++c) {
+          Eigen::Vector2d px;
+          EXPECT_TRUE(w.cam.project(T_cam_map * (t.T_map_tag * tag_corner_in_tag(c, t.size_m)), &px));
+          out.segment<2>(8 * static_cast<int>(j) + 2 * c) = px;
+        }
+      }
+      return out;
+    };
+    Eigen::MatrixXd J(8 * static_cast<int>(f.tags.size()), 6);
+    const double h = 1e-6;
+    for (int d = 0; d < 6; ++d) {
+      Vector6d delta = Vector6d::Zero();
+      delta[d] = h;
+      auto perturbed = [&](double sgn) {
+        Pose3 T = m->T_map_rig;
+        T.linear() = m->T_map_rig.linear() * Eigen::AngleAxisd(sgn * delta.head<3>().norm(),
+                                                              delta.head<3>().norm() > 0 ? delta.head<3>().normalized()
+                                                                                         : Eigen::Vector3d::UnitX())
+                                                 .toRotationMatrix();
+        T.translation() += sgn * delta.tail<3>();
+        return project_all(T);
+      };
+      J.col(d) = (perturbed(1) - perturbed(-1)) / (2 * h);
+    }
+    const Matrix6d expected = p.corner_sigma_px * p.corner_sigma_px * (J.transpose() * J).inverse();
+    const double rel = (m->covariance - expected).norm() / expected.norm();
+    EXPECT_LT(rel, 0.02) << "frame " << k << "\n" << m->covariance << "\n\n" << expected;
+  }
+}
+
+// NEES of warm-started frames (one localizer, one scene, independent noise per frame). Without a
+// robust loss, so that the expectation is exactly 6 (Huber down-weights the ~5 % of residuals beyond
+// 2 sigma in the covariance too, which makes it conservative); 300 trials: standard error 0.2.
+TEST(Localizer, WarmStartCovarianceIsConsistent) {
+  WallScene w;
+  LocalizerParams p = default_params();
+  p.loss = RobustLoss::kNone;
+  Localizer loc(w.map, {w.cam}, p);
+  const Pose3 truth = w.rig(0.92, 0.03, 1.24, 3.0);
+  double nees_sum = 0;
+  int n = 0;
+  for (unsigned seed = 0; seed < 300; ++seed) {
+    std::mt19937 rng(500 + seed);
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, w.map, p.corner_sigma_px, rng,
+                                                    static_cast<Time>(seed) * 50'000'000);
+    const auto m = loc.localize(f);
+    if (!m || seed == 0) continue;
+    Vector6d e;
+    e << rot_error(m->T_map_rig, truth), truth.translation() - m->T_map_rig.translation();
+    nees_sum += e.dot(m->covariance.ldlt().solve(e));
+    ++n;
+  }
+  ASSERT_GT(n, 290);
+  EXPECT_GT(loc.stats().frames_warm_started, 290);
+  const double mean_nees = nees_sum / n;
+  std::printf("warm-started mean NEES over %d frames: %.2f (ideal 6)\n", n, mean_nees);
+  EXPECT_GT(mean_nees, 6.0 - 0.6);
+  EXPECT_LT(mean_nees, 6.0 + 0.6);
+}
+
+// A tag moved by 2 cm (~10 px here: inside consensus_px, so the warm path is taken) is rejected by
+// the post-refinement gate and barely moves the estimate.
+TEST(Localizer, WarmStartRejectsASlightlyMovedTag) {
+  WallScene w;
+  std::mt19937 rng(13);
+  const Pose3 truth = w.rig(0.9, 0.05, 1.25, 4);
+  Localizer loc(w.map, {w.cam}, default_params());
+  const DetectionFrame first = testing::observe_frame(w.cam, truth, w.map, 0.3, rng, 0);
+  ASSERT_TRUE(loc.localize(first));
+  DetectionFrame clean;
+  clean.capture_stamp = 50'000'000;
+  for (int id : {0, 1, 2}) {
+    TagObservation o;
+    ASSERT_TRUE(testing::observe_tag(w.cam, truth, *w.map.find(id), 0.3, rng, &o));
+    clean.tags.push_back(o);
+  }
+  MapTag moved = *w.map.find(3);
+  moved.T_map_tag.translation() += Eigen::Vector3d(0, 0.02, 0.0);
+  TagObservation o;
+  ASSERT_TRUE(testing::observe_tag(w.cam, truth, moved, 0.3, rng, &o));
+  DetectionFrame spoofed = clean;
+  spoofed.tags.push_back(o);
+  Localizer ref(w.map, {w.cam}, default_params());
+  const auto mc = ref.localize(clean);
+  const auto ms = loc.localize(spoofed);
+  ASSERT_TRUE(mc && ms);
+  EXPECT_EQ(loc.stats().frames_warm_started, 1);
+  EXPECT_EQ(ms->tags_used, 3);
+  EXPECT_EQ(loc.stats().tags_rejected, 1);
+  EXPECT_LT((ms->T_map_rig.translation() - mc->T_map_rig.translation()).norm(), 0.01);
+}
+
 // Oblique single-tag views (15-35 deg off the tag normal, 1.6 m): weak perspective makes the two
 // IPPE solutions fit about equally well, and they differ by roughly twice the view angle.
 Pose3 oblique_view(int i) {

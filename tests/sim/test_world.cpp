@@ -65,6 +65,51 @@ TEST(World, GridTagsLieOnTheNetAndFaceInward) {
   }
 }
 
+// Every net tag's printed square (black square plus tag36h11's white border, 10/8 of the black
+// edge) must stay inside the net: at a polygon corner an end tag placed too close would cross the
+// neighbouring panel and hide a strip of that panel's end tag (tank-loop had 16 such tags).
+// Checked against the half-planes of the convex net's edges, independently of the generator.
+void expect_printed_tags_inside_convex_net(const WorldSpec& w) {
+  const auto& poly = w.net.polygon_W_m;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (const auto& v : poly) centroid += v;
+  centroid /= static_cast<double>(poly.size());
+  int checked = 0;
+  for (const auto& t : w.tags) {
+    if (t.mount != TagMount::kNet) continue;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d c = (t.T_W_tag * (1.25 * tag_corner_in_tag(k, t.size_m))).head<2>();
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
+        Eigen::Vector2d n((b - a).y(), -(b - a).x());
+        if (n.dot(centroid - a) < 0) n = -n;
+        EXPECT_GT(n.normalized().dot(c - a), -1e-9) << "tag " << t.id << " printed corner " << k << " is outside net edge " << i;
+      }
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(World, PrintedTagsStayInsideTheNetAtCorners) {
+  // tank-loop's layout: end tags used to sit 45-50 mm from the corners with 50 mm half-width.
+  expect_printed_tags_inside_convex_net(parse_world_spec(io::YamlNode::parse_string(R"(
+tank: {length_m: 2.59, width_m: 1.70, depth_m: 0.61}
+net: {polygon_m: [[0.05, 0.05], [2.54, 0.05], [2.54, 1.65], [0.05, 1.65]], top_depth_m: 0, bottom_depth_m: 0.61}
+tag_grids:
+  - {on: net, first_id: 0, size_m: 0.08, spacing_m: 0.3, depths_m: [0.17, 0.43], facing: inward, offset_m: 0.005}
+)", "tank-loop.yaml")));
+  // A tag as long as the edge leaves no room: the edge gets none rather than one crossing the corner.
+  const WorldSpec tight = parse_world_spec(io::YamlNode::parse_string(R"(
+net: {polygon_m: [[0, 0], [0.09, 0], [0.09, 2], [0, 2]], top_depth_m: 0, bottom_depth_m: 1}
+seabed_depth_m: 5
+tag_grids:
+  - {on: net, first_id: 0, size_m: 0.08, spacing_m: 0.3, depths_m: [0.5], facing: inward, offset_m: 0.005}
+)", "tight.yaml"));
+  for (const auto& t : tight.tags) EXPECT_GT(std::abs(t.T_W_tag.translation().x() - 0.045), 0.03) << t.id;  // none on the 0.09 m edges
+  expect_printed_tags_inside_convex_net(tight);
+}
+
 TEST(World, DistanceToNet) {
   const WorldSpec w = tank_world();
   EXPECT_NEAR(distance_to_net_m(w, {1.0, 0.8, 0.3}), 0.5, 1e-12);    // 0.5 from the y = 0.3 edge
@@ -118,6 +163,7 @@ tag_grids:
   EXPECT_FALSE(w.tank.has_value());
   EXPECT_GT(w.tags.size(), 10u);
   EXPECT_NEAR(distance_to_net_m(w, {24.0, 0.0, 3.0}), 1.0, 0.06);
+  expect_printed_tags_inside_convex_net(w);
 }
 
 TEST(World, RejectsBadInput) {

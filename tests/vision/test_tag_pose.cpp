@@ -3,7 +3,10 @@
 // Monte-Carlo check that the ambiguity rule removes flipped poses.
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
+
+#include <opencv2/calib3d.hpp>
 
 #include <gtest/gtest.h>
 
@@ -53,6 +56,44 @@ TEST(TagPose, ExactCornersGiveTheConstructedPose) {
     EXPECT_GE(r.ambiguity_ratio, 0.0);
     EXPECT_LE(r.ambiguity_ratio, 1.0);
   }
+}
+
+TEST(TagPose, ExactlyMirrorSymmetricQuadsAreSolved) {
+  // A square centred on the optical axis and tilted about one of its own axes projects to an exactly
+  // mirror-symmetric quad, on which OpenCV 4.6's IPPE alone is off by a large fraction of the tag
+  // (checked below with OpenCV directly, so the workaround is exercised, not assumed).
+  const CameraModel cam = testing::pinhole_640x480();
+  double worst_raw = 0;
+  for (double tilt : {20.0, 40.0}) {
+    for (double size : {0.16, 0.08}) {
+      const Pose3 truth = testing::facing_pose(0.0, 0.0, 1.2, 0.0, tilt);
+      const TagObservation obs = observe(cam, truth, size);
+      std::vector<cv::Point3d> obj;
+      std::vector<cv::Point2d> img;
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d o = tag_corner_in_tag(i, size);
+        obj.emplace_back(o.x(), o.y(), o.z());
+        img.emplace_back(obs.corners_undistorted_px[i].x(), obs.corners_undistorted_px[i].y());
+      }
+      std::vector<cv::Mat> rv, tv;
+      cv::solvePnPGeneric(obj, img, cam.K(), cv::noArray(), rv, tv, false, cv::SOLVEPNP_IPPE_SQUARE);
+      double raw_best = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < rv.size(); ++k) {
+        std::vector<cv::Point2d> proj;
+        cv::projectPoints(obj, rv[k], tv[k], cam.K(), cv::noArray(), proj);
+        double e = 0;
+        for (int i = 0; i < 4; ++i) e += std::pow(cv::norm(proj[i] - img[i]), 2);
+        if (std::isfinite(e)) raw_best = std::min(raw_best, std::sqrt(e / 4));
+      }
+      std::printf("tilt %.0f deg, %.2f m tag: raw IPPE best RMS %.3g px\n", tilt, size, raw_best);
+      worst_raw = std::max(worst_raw, std::isfinite(raw_best) ? raw_best : 1e9);
+      const TagPoseResult r = estimate_tag_pose(obs, size, cam);
+      ASSERT_TRUE(r.accepted) << r.reason;
+      EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6) << tilt << " " << size;
+      EXPECT_LT(rotation_error_deg(r.T_camera_tag(), truth), 1e-4) << tilt << " " << size;
+    }
+  }
+  EXPECT_GT(worst_raw, 1.0);  // the degenerate case really is exercised
 }
 
 TEST(TagPose, DistortedCameraUsesUndistortedCorners) {

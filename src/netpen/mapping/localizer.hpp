@@ -19,8 +19,13 @@
 //  3. Refinement: a small Ceres problem over all consensus corners (8 residuals per tag, whitened
 //     through the distortion Jacobian, see detail.hpp) with a robust loss; a tag whose RMS after the
 //     solve exceeds `reject_px` is dropped and the solve repeated.
-//  4. Covariance: ceres::Covariance in the tangent space, 6x6 [rotation error (rad, right-multiplied),
-//     position (m)] as core/msgs.hpp documents, scaled by `covariance_scale`.
+//  4. Covariance: (J^T J)^-1 of the refinement in the tangent space, 6x6 [rotation error (rad,
+//     right-multiplied), position (m)] as core/msgs.hpp documents, scaled by `covariance_scale`; J is
+//     Ceres' robustified Jacobian at the solution (the quantity ceres::Covariance computes; see
+//     localizer.cpp for why the 6x6 inverse is done directly).
+// Warm start: with two or more tags and a recent previous estimate that every tag reproduces within
+// `consensus_px`, step 2's search would pick the previous estimate anyway, so its per-tag IPPE is
+// skipped and the refinement starts there (stats().frames_warm_started).
 // No I/O, no clock: time comes from the frame. One instance per vehicle, frames in time order.
 #include <optional>
 #include <string>
@@ -32,6 +37,9 @@
 
 namespace netpen::io {
 class YamlNode;
+}
+namespace netpen::mapping::detail {
+struct RigCornersResidual;
 }
 
 namespace netpen::mapping {
@@ -72,6 +80,8 @@ struct LocalizerStats {
   long flips_by_gravity = 0;           // ... by the gravity hint
   long flips_by_error = 0;             // ... by reprojection error alone (or both solutions agree)
   long frames_ambiguous = 0;           // single-tag frames whose flip could not be decided: no pose
+  long frames_warm_started = 0;        // localized from the previous estimate without the IPPE search
+  long frames_full_search = 0;         // localized through the IPPE hypotheses (frames_localized = sum)
 };
 
 class Localizer {
@@ -93,7 +103,10 @@ class Localizer {
   const LocalizerParams& params() const { return params_; }
 
  private:
-  struct Impl;
+  // Refinement with per-tag rejection from T0 over all `res`; updates stats and last_ on success.
+  std::optional<RigPoseMeasurement> refine_with_rejection(const std::vector<detail::RigCornersResidual>& res,
+                                                          const Pose3& T0, const DetectionFrame& frame);
+
   TagMap map_;
   std::vector<vision::CameraModel> cameras_;
   LocalizerParams params_;

@@ -70,7 +70,12 @@ void add_edge_tags(const Polygon2& poly, const io::YamlNode& grid, TagMount moun
     const Eigen::Vector2d mid = 0.5 * (a + b);
     if (!point_in_polygon(poly, mid + 1e-6 * std::max(1.0, len) * n)) n = -n;  // n now points inward
     if (!inward) n = -n;
-    const int count = static_cast<int>(std::floor((len - size) / spacing + 1e-9)) + 1;
+    // Keep each tag's printed square (black edge plus the family's white border, 10/8 for 36h11) and
+    // its stand-off clear of the neighbouring panel: at a polygon corner two end tags would otherwise
+    // intersect and hide a strip of each other (docs/mapping.md, session 3).
+    const double clearance = 0.625 * size + offset;
+    if (len < 2.0 * clearance) continue;
+    const int count = static_cast<int>(std::floor((len - 2.0 * clearance) / spacing + 1e-9)) + 1;
     for (const double z : depths) {
       for (int k = 0; k < count; ++k) {
         const double s = 0.5 * len + (k - 0.5 * (count - 1)) * spacing;

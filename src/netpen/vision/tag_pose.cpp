@@ -165,21 +165,30 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
   std::vector<TagPoseSolution> sols;
   try {
     sols = solve_ippe(object, image, obs, size_m, K);
+    if (!sols.empty()) polish_best(object, image, obs, size_m, K, &sols[0]);
     // OpenCV 4.6's IPPE breaks down on exactly mirror-symmetric quads (a square tilted about one of
-    // its own axes with the optical axis in its symmetry plane: errors of tens of px). Real corners
-    // are never exact, simulated ones can be; a 1e-6 px jitter, far below any detection noise, moves
-    // the input off the degenerate set, and the result is then judged on the original corners.
-    if (sols.empty() || sols[0].reprojection_rms_px > 1e-3) {
+    // its own axes with the optical axis in its symmetry plane: errors of px to tens of px), and
+    // returns one NaN solution for an exactly fronto-parallel one. Real corners are never exact,
+    // simulated ones can be; a 1e-4 px jitter, far below any detection noise, moves the input off the
+    // degenerate set, and the result is then judged on the original corners. A sound solution, once
+    // polished, explains the corners to about their noise, so the retry runs only when fewer than two
+    // solutions came back or the polished fit is off by more than kIppeBreakdownFraction of the tag's
+    // shortest side (1 px on a 20 px tag). It used to run whenever the fit was above 1e-3 px, i.e. on
+    // every call with noisy corners, doubling the cost without changing the answer.
+    constexpr double kIppeBreakdownFraction = 0.05;
+    constexpr double kJitterPx = 1e-4;  // 1e-6 left a 40 deg, 31 px view at 2.8 px (test)
+    if (sols.size() < 2 || sols[0].reprojection_rms_px > std::max(1e-3, kIppeBreakdownFraction * res.min_side_px)) {
       std::vector<cv::Point2d> jittered = image;
       for (std::size_t i = 0; i < jittered.size(); ++i) {
-        jittered[i] += cv::Point2d(i % 2 ? 1e-6 : -1e-6, i / 2 ? 1e-6 : -1e-6) * (1.0 + 0.37 * static_cast<double>(i));
+        jittered[i] += cv::Point2d(i % 2 ? kJitterPx : -kJitterPx, i / 2 ? kJitterPx : -kJitterPx) * (1.0 + 0.37 * static_cast<double>(i));
       }
       auto retry = solve_ippe(object, jittered, obs, size_m, K);
-      if (!retry.empty() && (sols.empty() || retry[0].reprojection_rms_px < sols[0].reprojection_rms_px)) {
+      if (!retry.empty()) polish_best(object, image, obs, size_m, K, &retry[0]);
+      if (!retry.empty() && (sols.empty() || retry.size() > sols.size() ||
+                             retry[0].reprojection_rms_px < sols[0].reprojection_rms_px)) {
         sols = std::move(retry);
       }
     }
-    if (!sols.empty()) polish_best(object, image, obs, size_m, K, &sols[0]);
   } catch (const cv::Exception& e) {
     return reject(TagPoseStatus::kSolverFailed, std::string("OpenCV: ") + e.what());
   }

@@ -1,3 +1,3 @@
 netpen_add_test(test_sim_camera_renderer
-  SOURCES test_camera_renderer.cpp test_camera_sim_params.cpp
+  SOURCES test_camera_renderer.cpp test_camera_renderer_fast_paths.cpp test_camera_sim_params.cpp
   DEPS netpen::sim netpen::vision)

@@ -1,6 +1,7 @@
 #include "netpen/sim/sensors/camera_renderer.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -36,8 +37,10 @@ constexpr double kNearPlaneM = 0.01;  // primitives are clipped to z >= this in 
 constexpr int kCoarse = 4;             // background grid step (px)
 constexpr double kTextureTexelM = 0.02;
 constexpr int kTextureSize = 256;  // tile of kTextureSize^2 texels, wraps
-constexpr std::size_t kNoiseTableSize = std::size_t{1} << 19;
+constexpr int kNormalCellsLog2 = 12;  // inverse-CDF table of the sensor's normal noise: 4096 cells
+constexpr int kNormalCells = 1 << kNormalCellsLog2;
 constexpr double kLutMaxRangeM = 80.0;
+constexpr int kMaxAntialiasSamples = 256;  // validate() bounds camera_sim.antialias_samples
 constexpr int kLutSize = 1 << 15;
 
 struct Family {
@@ -99,22 +102,23 @@ struct CameraRenderer::Impl {
   std::vector<float> bx, by, blamp;
   // Range lookup tables.
   float lut_scale = 0;  // bins per metre
-  // One entry per range bin, interleaved so a pixel's lookup touches one cache line.
-  struct LutEntry {
-    float amb, lamp, backscatter, scatter_w;  // ambient and lamp gains, veiling light, scatter weight
-  };
-  std::vector<LutEntry> lut;
+  // Four floats per range bin, interleaved so that a pixel's lookup touches one cache line: ambient and
+  // lamp gains, veiling light, forward-scatter weight.
+  static constexpr int kLutStride = 4;
+  std::vector<float> lut;
   float far_backscatter = 0, far_scatter_w = 0;
   bool forward_scatter = false;
   // Tags.
   apriltag_family_t* family = nullptr;
   void (*family_destroy)(apriltag_family_t*) = nullptr;
   int tag_total = 0;                          // cells across the tag image, white border included
-  std::vector<std::vector<float>> tag_cells;  // per tag: albedo of each cell, row-major from the top
+  std::vector<std::vector<float>> tag_cells;        // per tag: 1 = white cell, row-major from the top,
+                                                     // zero-padded to a power of two (tag_cell_mask + 1)
+  int tag_cell_mask = 0;
   std::vector<Primitive> prims;
   // Antialiasing sample offsets in the unit pixel square (rank-1 lattice), as bilinear weights of the
   // four corner rays.
-  std::vector<std::array<float, 4>> aa_weights;
+  std::array<std::vector<float>, 4> aa_weights;  // weight of corner 00, 10, 01, 11 for each sample
   // Background.
   std::optional<TankSpec> tank;
   double seabed_depth_m = 0;
@@ -122,13 +126,14 @@ struct CameraRenderer::Impl {
   // Net appearance.
   float mesh_m = 0, twine_m = 0, net_albedo = 0;
   // Sensor.
-  std::vector<float> noise;
-  std::array<float, 256> sigma_dn{};
+  std::vector<float> normal_knots;  // kNormalCells + 1 knots of the piecewise-linear inverse normal CDF
+  std::uint64_t noise_key = 0;      // from the scenario seed, mixed with every frame's seed
+  float inv_gain = 0, read_var = 0;
   bool noisy = false;
   // Frame buffers kept between frames so that render() does not fault in fresh pages every frame (this
   // makes render() non-reentrant on one renderer; the SIL renders from one thread).
   SceneBuffers scene_scratch;
-  cv::Mat blur_scratch;
+  cv::Mat blur_scratch, filter_scratch;
 
   ~Impl() {
     if (family) family_destroy(family);
@@ -140,6 +145,19 @@ struct CameraRenderer::Impl {
     const float au = static_cast<float>(fu - iu), av = static_cast<float>(fv - iv);
     const int m = kTextureSize - 1;
     const int u0 = static_cast<int>(static_cast<long long>(iu) & m), v0 = static_cast<int>(static_cast<long long>(iv) & m);
+    const int u1 = (u0 + 1) & m, v1 = (v0 + 1) & m;
+    const float* r0 = texture.ptr<float>(v0);
+    const float* r1 = texture.ptr<float>(v1);
+    return (1 - av) * ((1 - au) * r0[u0] + au * r0[u1]) + av * ((1 - au) * r1[u0] + au * r1[u1]);
+  }
+
+  // tex() in float, for the background's fast path.
+  float tex_f(float u_m, float v_m) const {
+    const float fu = u_m * (1.0f / static_cast<float>(kTextureTexelM)), fv = v_m * (1.0f / static_cast<float>(kTextureTexelM));
+    const float iu = fast_floor(fu), iv = fast_floor(fv);
+    const float au = fu - iu, av = fv - iv;
+    const int m = kTextureSize - 1;
+    const int u0 = static_cast<int>(iu) & m, v0 = static_cast<int>(iv) & m;
     const int u1 = (u0 + 1) & m, v1 = (v0 + 1) & m;
     const float* r0 = texture.ptr<float>(v0);
     const float* r1 = texture.ptr<float>(v1);
@@ -159,9 +177,9 @@ struct CameraRenderer::Impl {
       return;
     }
     const int i = lut_index(r);
-    const LutEntry& e = lut[i];
-    *rad = albedo * (e.amb + e.lamp * lamp) + e.backscatter;
-    *w = e.scatter_w;
+    const float* e = &lut[static_cast<std::size_t>(i) * kLutStride];
+    *rad = albedo * (e[0] + e[1] * lamp) + e[2];
+    *w = e[3];
   }
 
   // Nearest background hit along world ray (c, d); returns range (inf if none) and albedo.
@@ -303,14 +321,16 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
   {
     const double c = params_.attenuation_per_m;
     m.lut_scale = static_cast<float>(kLutSize / kLutMaxRangeM);
-    m.lut.resize(kLutSize);
+    m.lut.resize(static_cast<std::size_t>(kLutSize) * Impl::kLutStride);
     for (int i = 0; i < kLutSize; ++i) {
       const double r = (i + 0.5) / m.lut_scale;
       const double T = std::exp(-c * r);
       const double rr = std::max(r, params_.lamp_min_range_m);
-      m.lut[i] = {static_cast<float>(params_.ambient * T), static_cast<float>(params_.lamp_power * T * T / (rr * rr)),
-                  static_cast<float>(params_.backscatter * (1.0 - T)),
-                  static_cast<float>(1.0 - std::exp(-params_.forward_scatter_per_m * r))};
+      float* e = &m.lut[static_cast<std::size_t>(i) * Impl::kLutStride];
+      e[0] = static_cast<float>(params_.ambient * T);
+      e[1] = static_cast<float>(params_.lamp_power * T * T / (rr * rr));
+      e[2] = static_cast<float>(params_.backscatter * (1.0 - T));
+      e[3] = static_cast<float>(1.0 - std::exp(-params_.forward_scatter_per_m * r));
     }
     m.far_backscatter = c > 0 ? static_cast<float>(params_.backscatter) : 0.0f;
     m.far_scatter_w = params_.forward_scatter_per_m > 0 ? 1.0f : 0.0f;
@@ -326,7 +346,10 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
     for (int k = 0; k < n; ++k) {
       const float ox = (k + 0.5f) / n;
       const float oy = n == 1 ? 0.5f : ((k * g) % n + 0.5f) / n;
-      m.aa_weights.push_back({(1 - ox) * (1 - oy), ox * (1 - oy), (1 - ox) * oy, ox * oy});
+      m.aa_weights[0].push_back((1 - ox) * (1 - oy));
+      m.aa_weights[1].push_back(ox * (1 - oy));
+      m.aa_weights[2].push_back((1 - ox) * oy);
+      m.aa_weights[3].push_back(ox * oy);
     }
   }
 
@@ -343,11 +366,10 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
       }
       if (!(t.size_m > 0) || !std::isfinite(t.size_m)) throw std::invalid_argument("world tag size must be positive");
       image_u8_t* img = apriltag_to_image(m.family, t.id);
-      std::vector<float> cells(static_cast<std::size_t>(m.tag_total) * m.tag_total);
+      m.tag_cell_mask = static_cast<int>(std::bit_ceil(static_cast<unsigned>(m.tag_total * m.tag_total))) - 1;
+      std::vector<float> cells(static_cast<std::size_t>(m.tag_cell_mask) + 1, 0.0f);
       for (int r = 0; r < m.tag_total; ++r)
-        for (int c = 0; c < m.tag_total; ++c)
-          cells[r * m.tag_total + c] =
-              static_cast<float>(img->buf[r * img->stride + c] > 127 ? params_.tag_white : params_.tag_black);
+        for (int c = 0; c < m.tag_total; ++c) cells[r * m.tag_total + c] = img->buf[r * img->stride + c] > 127 ? 1.0f : 0.0f;
       image_u8_destroy(img);
       m.tag_cells.push_back(std::move(cells));
       Primitive p;
@@ -423,17 +445,48 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
     m.texture = acc;
   }
 
-  // Sensor noise.
+  // Sensor noise: every pixel draws its own normal from a counter-based hash of (frame key, pixel
+  // index) through a piecewise-linear inverse CDF (see sensor_row). Inside the table's range the knots
+  // are exact quantiles (found from std::erfc by bisection); the two end cells hold the tails beyond
+  // +-3.49 sigma (probability 1/4096 each) with their exact conditional mean, so the draws are bounded
+  // at +-3.9 sigma. The knots are scaled so that the variance is exactly 1.
   m.noisy = params_.gain_e_per_dn > 0 || params_.read_noise_dn > 0;
   if (m.noisy) {
-    std::mt19937_64 gen(static_cast<std::uint64_t>(params_.seed) ^ 0xA5A5A5A5ULL);
-    std::normal_distribution<float> nd(0.0f, 1.0f);
-    m.noise.resize(kNoiseTableSize);
-    for (auto& v : m.noise) v = nd(gen);
-    for (int dn = 0; dn < 256; ++dn) {
-      const double shot = params_.gain_e_per_dn > 0 ? dn / params_.gain_e_per_dn : 0.0;
-      m.sigma_dn[dn] = static_cast<float>(std::sqrt(shot + params_.read_noise_dn * params_.read_noise_dn));
+    const auto quantile = [](double u) {
+      double lo = -10, hi = 10;
+      for (int it = 0; it < 80; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < u) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
+      return 0.5 * (lo + hi);
+    };
+    std::vector<double> knot(kNormalCells + 1);
+    for (int i = 1; i < kNormalCells / 2; ++i) {
+      knot[i] = quantile(static_cast<double>(i) / kNormalCells);
+      knot[kNormalCells - i] = -knot[i];
     }
+    knot[kNormalCells / 2] = 0;
+    // Tail cell [knot0, knot1] holds the mass below knot1; its mean, (knot0 + knot1) / 2, is set to the
+    // normal's conditional mean there, -N phi(knot1).
+    const double phi1 = std::exp(-0.5 * knot[1] * knot[1]) / std::sqrt(2 * kPi);
+    knot[0] = -2.0 * kNormalCells * phi1 - knot[1];
+    knot[kNormalCells] = -knot[0];
+    double var = 0;  // of the piecewise-uniform density: each cell has mass 1/N, uniform on [a, b]
+    for (int i = 0; i < kNormalCells; ++i) {
+      const double a = knot[i], b = knot[i + 1];
+      var += (a * a + a * b + b * b) / 3.0;
+    }
+    var /= kNormalCells;
+    m.normal_knots.resize(knot.size());
+    for (std::size_t i = 0; i < knot.size(); ++i) m.normal_knots[i] = static_cast<float>(knot[i] / std::sqrt(var));
+    m.noise_key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(params_.seed)) * 0xD1B54A32D192ED03ULL) ^
+                  0xA5A5A5A5ULL;
+    m.inv_gain = params_.gain_e_per_dn > 0 ? static_cast<float>(1.0 / params_.gain_e_per_dn) : 0.0f;
+    m.read_var = static_cast<float>(params_.read_noise_dn * params_.read_noise_dn);
   }
 }
 
@@ -456,12 +509,16 @@ namespace {
 // Plane coordinates at one row of n pixel-corner rays (x, y, 1): u = hu.d / hn.d, t = hv.d / hn.d,
 // and ok = 1 where the ray meets the plane in front of the camera (den * k > 0), else 0. Where it
 // does not, u = t = 0; elsewhere they are clamped to +-limit so later float-to-int conversions stay
-// defined (limit is far outside every primitive, so no drawn pixel changes).
-NETPEN_VECTOR_CLONES void plane_coords_row(const View& v, const float* __restrict kx, const float* __restrict ky, int n, float limit,
-                      float* __restrict u, float* __restrict t, float* __restrict ok) {
+// defined (limit is far outside every primitive, so no drawn pixel changes). Returns how many of the
+// corners are not strictly inside the extent (0, s1) x (0, t1) in front of the camera (for the net's
+// interior rows; the tags ignore it).
+NETPEN_VECTOR_CLONES int plane_coords_row(const View& v, const float* __restrict kx, const float* __restrict ky, int n,
+                                          float limit, float s1, float t1, float* __restrict u, float* __restrict t,
+                                          float* __restrict ok) {
   const float a0 = v.hu[0], a1 = v.hu[1], a2 = v.hu[2];
   const float b0 = v.hv[0], b1 = v.hv[1], b2 = v.hv[2];
   const float n0 = v.hn[0], n1 = v.hn[1], n2 = v.hn[2], k = v.k;
+  int outside = 0;  // an integer sum so that the test vectorises
   for (int i = 0; i < n; ++i) {
     const float x = kx[i], y = ky[i];
     const float den = n0 * x + n1 * y + n2;
@@ -469,10 +526,14 @@ NETPEN_VECTOR_CLONES void plane_coords_row(const View& v, const float* __restric
     const float uu = std::min(std::max((a0 * x + a1 * y + a2) * inv, -limit), limit);
     const float tt = std::min(std::max((b0 * x + b1 * y + b2) * inv, -limit), limit);
     const bool good = den * k > 0;
-    u[i] = good ? uu : 0.0f;
-    t[i] = good ? tt : 0.0f;
+    const float us = good ? uu : 0.0f, ts = good ? tt : 0.0f;
+    u[i] = us;
+    t[i] = ts;
     ok[i] = good ? 1.0f : 0.0f;
+    const bool in = good & (us > 0) & (us < s1) & (ts > 0) & (ts < t1);
+    outside += in ? 0 : 1;
   }
+  return outside;
 }
 
 // Fraction of [a, b] inside [lo, hi]; inv_d = 1 / (b - a). A point when b - a is below 1e-9; exactly 1
@@ -575,6 +636,236 @@ NETPEN_VECTOR_CLONES void net_alpha_row(const float* __restrict u0, const float*
   }
 }
 
+// One row of a tag's pixels: premultiplied albedo and coverage of each of the n pixels, from the plane
+// coordinates (in cells) at the corner rows above (u0, t0, ok0) and below (u1, t1, ok1) and the corner
+// rays themselves (x0, y0 above, x1, y1 below; n + 1 each). A pixel whose four corners fall in one
+// cell, or in cells of one value, takes that value; a pixel an edge crosses is supersampled at the
+// lattice points (branch-free over the samples so that the loop vectorises).
+struct TagRow {
+  const View* v;
+  const float* cells;  // 1 = white, 0 = black; padded to cell_mask + 1 entries
+  int nt;                     // cells across
+  int cell_mask;
+  float white, black, back;
+  const float* w[4];  // sample weights of the corners 00, 10, 01, 11
+  int samples;
+};
+
+NETPEN_VECTOR_CLONES void tag_row(const TagRow& q, const float* __restrict u0, const float* __restrict t0,
+                                  const float* __restrict ok0, const float* __restrict u1,
+                                  const float* __restrict t1, const float* __restrict ok1,
+                                  const float* __restrict x0, const float* __restrict y0,
+                                  const float* __restrict x1, const float* __restrict y1, int n,
+                                  float* __restrict a_prem, float* __restrict alpha) {
+  const View& v = *q.v;
+  const float total = static_cast<float>(q.nt);
+  const int nt = q.nt;
+  const float* __restrict cells = q.cells;
+  const float* __restrict w00 = q.w[0];
+  const float* __restrict w10 = q.w[1];
+  const float* __restrict w01 = q.w[2];
+  const float* __restrict w11 = q.w[3];
+  const int ns = q.samples, cell_mask = q.cell_mask;
+  // Loop invariants in locals, so that GCC sees they do not alias the outputs.
+  const float hn0 = v.hn[0], hn1 = v.hn[1], hn2 = v.hn[2], hu0 = v.hu[0], hu1 = v.hu[1], hu2 = v.hu[2];
+  const float hv0 = v.hv[0], hv1 = v.hv[1], hv2 = v.hv[2], k = v.k;
+  const float inv_n = 1.0f / static_cast<float>(q.samples);
+  for (int i = 0; i < n; ++i) {
+    a_prem[i] = 0;
+    alpha[i] = 0;
+    const bool all_ok = ok0[i] > 0 && ok0[i + 1] > 0 && ok1[i] > 0 && ok1[i + 1] > 0;
+    if (all_ok) {
+      const float umin = std::min(std::min(u0[i], u0[i + 1]), std::min(u1[i], u1[i + 1]));
+      const float umax = std::max(std::max(u0[i], u0[i + 1]), std::max(u1[i], u1[i + 1]));
+      const float vmin = std::min(std::min(t0[i], t0[i + 1]), std::min(t1[i], t1[i + 1]));
+      const float vmax = std::max(std::max(t0[i], t0[i + 1]), std::max(t1[i], t1[i + 1]));
+      if (umax < 0 || vmax < 0 || umin >= total || vmin >= total) continue;  // outside the tag
+      const bool inside = umin >= 0 && vmin >= 0 && umax < total && vmax < total;
+      if (inside && v.front) {
+        // Inside the tag: a footprint over cells that all have one value needs no sampling (the cell
+        // edges it crosses separate equal bits).
+        const int cu0 = static_cast<int>(umin), cu1 = static_cast<int>(umax);
+        const int cv0 = static_cast<int>(vmin), cv1 = static_cast<int>(vmax);
+        const float a = cells[cv0 * nt + cu0];
+        bool uniform;
+        if (cu1 - cu0 <= 1 && cv1 - cv0 <= 1) {  // the usual case (cells larger than pixels): no loop
+          uniform = (cells[cv0 * nt + cu1] == a) & (cells[cv1 * nt + cu0] == a) & (cells[cv1 * nt + cu1] == a);
+        } else {
+          uniform = true;
+          for (int cv = cv0; cv <= cv1 && uniform; ++cv)
+            for (int cu = cu0; cu <= cu1; ++cu) uniform = uniform && cells[cv * nt + cu] == a;
+        }
+        if (uniform) {
+          a_prem[i] = a > 0 ? q.white : q.black;
+          alpha[i] = 1;
+          continue;
+        }
+      } else if (inside && fast_floor(umin) == fast_floor(umax) && fast_floor(vmin) == fast_floor(vmax)) {
+        a_prem[i] = q.back;  // the back plate
+        alpha[i] = 1;
+        continue;
+      }
+    } else if (!(ok0[i] > 0 || ok0[i + 1] > 0 || ok1[i] > 0 || ok1[i + 1] > 0)) {
+      continue;
+    }
+    // An edge crosses this pixel: supersample its rays (bilinear in the four corner rays). Coverage and
+    // cell index of each sample go to small arrays in a branch-free loop, then are counted in integers:
+    // both loops vectorise (a float sum would not without reassociation, and GCC 12 vectorises neither
+    // a lookup indexed straight from float conversions nor float-compare masks that select ints).
+    const float x00 = x0[i], x10 = x0[i + 1], x01 = x1[i], x11 = x1[i + 1];
+    const float y00 = y0[i], y10 = y0[i + 1], y01 = y1[i], y11 = y1[i + 1];
+    float cov_s[kMaxAntialiasSamples];
+    int cell_s[kMaxAntialiasSamples];
+    for (int s = 0; s < ns; ++s) {
+      const float x = w00[s] * x00 + w10[s] * x10 + w01[s] * x01 + w11[s] * x11;
+      const float y = w00[s] * y00 + w10[s] * y10 + w01[s] * y01 + w11[s] * y11;
+      const float den = hn0 * x + hn1 * y + hn2;
+      const float u = (hu0 * x + hu1 * y + hu2) / den;
+      const float w = (hv0 * x + hv1 * y + hv2) / den;
+      const bool cov = (den * k > 0) & (u >= 0) & (u < total) & (w >= 0) & (w < total);
+      // Clamped before the conversion so that rays off the tag stay defined.
+      cell_s[s] = static_cast<int>(cov ? w : 0.0f) * nt + static_cast<int>(cov ? u : 0.0f);
+      cov_s[s] = cov ? 1.0f : 0.0f;
+    }
+    // The mask is a no-op (the table is padded to a power of two); it bounds the index, which GCC
+    // needs to vectorise the lookup.
+    int hits_i = 0, whites_i = 0;
+    for (int s = 0; s < ns; ++s) {
+      hits_i += static_cast<int>(cov_s[s]);
+      whites_i += static_cast<int>(cov_s[s] * cells[cell_s[s] & cell_mask]);
+    }
+    const float hits = static_cast<float>(hits_i), whites = static_cast<float>(whites_i);
+    const float albedo_sum = v.front ? whites * q.white + (hits - whites) * q.black : hits * q.back;
+    a_prem[i] = albedo_sum * inv_n;
+    alpha[i] = hits * inv_n;
+  }
+}
+
+// Background rays from a camera strictly inside the tank: every ray leaves through exactly one face,
+// the nearest of the three it heads for (a slab exit), so the per-face bounds tests of
+// Impl::cast_background are not needed. Rays d = R (x, y, 1) in world NED from c; the tank spans
+// [0, size] on each axis. Out: range along the ray, the face (axis 0..2, x2, +1 for the far side), and
+// the hit point.
+struct SlabIn {
+  float R[9], c[3], size[3];
+};
+
+NETPEN_VECTOR_CLONES void tank_exit_row(const SlabIn& q, const float* __restrict x, const float* __restrict y, int n,
+                                        float* __restrict range, float* __restrict face, float* __restrict hx,
+                                        float* __restrict hy, float* __restrict hz) {
+  const float inf = std::numeric_limits<float>::infinity();
+  // Loop invariants in locals, so that GCC sees they do not alias the outputs.
+  const float R0 = q.R[0], R1 = q.R[1], R2 = q.R[2], R3 = q.R[3], R4 = q.R[4], R5 = q.R[5], R6 = q.R[6],
+              R7 = q.R[7], R8 = q.R[8];
+  const float c0 = q.c[0], c1 = q.c[1], c2 = q.c[2], L0 = q.size[0], L1 = q.size[1], L2 = q.size[2];
+  for (int i = 0; i < n; ++i) {
+    const float d0 = R0 * x[i] + R1 * y[i] + R2;
+    const float d1 = R3 * x[i] + R4 * y[i] + R5;
+    const float d2 = R6 * x[i] + R7 * y[i] + R8;
+    const float t0 = std::abs(d0) < 1e-12f ? inf : ((d0 > 0 ? L0 : 0.0f) - c0) / d0;
+    const float t1 = std::abs(d1) < 1e-12f ? inf : ((d1 > 0 ? L1 : 0.0f) - c1) / d1;
+    const float t2 = std::abs(d2) < 1e-12f ? inf : ((d2 > 0 ? L2 : 0.0f) - c2) / d2;
+    // The first of equal minima wins, as in cast_background's face order.
+    const bool a0 = (t0 <= t1) & (t0 <= t2), a1 = !a0 & (t1 <= t2);
+    const float t = a0 ? t0 : (a1 ? t1 : t2);
+    const float dd = a0 ? d0 : (a1 ? d1 : d2);
+    face[i] = (a0 ? 0.0f : (a1 ? 2.0f : 4.0f)) + (dd > 0 ? 1.0f : 0.0f);  // float: see composite_row
+    range[i] = t * std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    hx[i] = c0 + t * d0;
+    hy[i] = c1 + t * d1;
+    hz[i] = c2 + t * d2;
+  }
+}
+
+// Composites one row of a primitive over the frame: rad = prem G + alpha B + (1 - alpha) rad, with the
+// lamp/ambient gain G and the veiling light B of each pixel's range bin (likewise the scatter weight
+// when `wgt` is set, in the same pass). Branch-free: an uncovered pixel (alpha = 0, or bin -1: plane behind the camera)
+// is left exactly as it was. Returns whether any pixel was covered.
+template <bool kWeights>
+inline bool composite_row_impl(const float* __restrict prem, const float* __restrict alpha,
+                               const float* __restrict range, const int* __restrict bin,
+                               const float* __restrict lamp_ang, const float* __restrict lut, int n,
+                               float* __restrict rad, float* __restrict wgt) {
+  // `range > 0` is range_row's `bin >= 0` (the plane is in front), tested in float: GCC 12 does not
+  // vectorise a mask combined from float and int comparisons. The index mask is a no-op on valid bins;
+  // it bounds the index, which GCC needs to vectorise the lookup.
+  float covered = 0;
+  for (int i = 0; i < n; ++i) {
+    const float al = alpha[i], pr = prem[i];
+    const bool ok = (al > 0) & (range[i] > 0);
+    const float a = ok ? al : 0.0f, pa = ok ? pr : 0.0f;
+    const int e = 4 * (bin[i] & (kLutSize - 1));
+    const float G = lut[e] + lut[e + 1] * lamp_ang[i];
+    rad[i] = pa * G + a * lut[e + 2] + (1 - a) * rad[i];
+    if constexpr (kWeights) wgt[i] = a * lut[e + 3] + (1 - a) * wgt[i];
+    covered += a;
+  }
+  return covered > 0;
+}
+
+NETPEN_VECTOR_CLONES bool composite_row_rad(const float* __restrict prem, const float* __restrict alpha,
+                                            const float* __restrict range, const int* __restrict bin,
+                                            const float* __restrict lamp_ang, const float* __restrict lut, int n,
+                                            float* __restrict rad) {
+  return composite_row_impl<false>(prem, alpha, range, bin, lamp_ang, lut, n, rad, nullptr);
+}
+
+NETPEN_VECTOR_CLONES bool composite_row_rad_wgt(const float* __restrict prem, const float* __restrict alpha,
+                                                const float* __restrict range, const int* __restrict bin,
+                                                const float* __restrict lamp_ang, const float* __restrict lut,
+                                                int n, float* __restrict rad, float* __restrict wgt) {
+  return composite_row_impl<true>(prem, alpha, range, bin, lamp_ang, lut, n, rad, wgt);
+}
+
+inline bool composite_row(const float* prem, const float* alpha, const float* range, const int* bin,
+                          const float* lamp_ang, const float* lut, int n, float* rad, float* wgt) {
+  return wgt ? composite_row_rad_wgt(prem, alpha, range, bin, lamp_ang, lut, n, rad, wgt)
+             : composite_row_rad(prem, alpha, range, bin, lamp_ang, lut, n, rad);
+}
+
+// Sensor output without noise: DN = radiance x gain, rounded and clamped to 8 bits.
+NETPEN_VECTOR_CLONES void sensor_row_clean(const float* __restrict r, const float* __restrict g, int n,
+                                           std::uint8_t* __restrict out) {
+  for (int i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(std::min(std::max(r[i] * g[i] + 0.5f, 0.0f), 255.0f));
+}
+
+struct NoiseKey {
+  std::uint32_t k1, k2;
+};
+
+// Chris Wellons' lowbias32: a bijective 32-bit integer hash with low bias (32-bit multiplies only, so
+// it vectorises with SSE2/AVX2).
+inline std::uint32_t mix32(std::uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+// Sensor output of n pixels: DN = radiance x gain, plus shot + read noise, rounded and clamped to 8
+// bits. Pixel `first + i`'s standard normal comes from hashing its index with the frame key (two
+// keyed rounds, so frames are independent draws, not shifted copies of one another) and mapping the
+// top 12 bits to a cell of the inverse CDF, the low 20 bits to a position in it.
+NETPEN_VECTOR_CLONES void sensor_row_noisy(const float* __restrict r, const float* __restrict g, int n,
+                                           std::uint32_t first, NoiseKey key, const float* __restrict knots,
+                                           float inv_gain, float read_var, std::uint8_t* __restrict out) {
+  for (int i = 0; i < n; ++i) {
+    float v = r[i] * g[i];
+    // The DN the shot noise is computed from, clamped before the conversion (branch-free).
+    const float q = static_cast<float>(static_cast<int>(std::min(std::max(v, 0.0f), 255.0f)));
+    const float sigma = std::sqrt(q * inv_gain + read_var);
+    const std::uint32_t h = mix32(mix32((first + static_cast<std::uint32_t>(i)) ^ key.k1) + key.k2);
+    const int cell = static_cast<int>(h >> (32 - kNormalCellsLog2));
+    const float f = static_cast<float>(static_cast<int>(h & ((1u << (32 - kNormalCellsLog2)) - 1))) *
+                    (1.0f / static_cast<float>(1u << (32 - kNormalCellsLog2)));
+    const float a = knots[cell], b = knots[cell + 1];
+    v += sigma * (a + f * (b - a)) + 0.5f;
+    out[i] = static_cast<std::uint8_t>(std::min(std::max(v, 0.0f), 255.0f));
+  }
+}
+
 }  // namespace
 
 void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
@@ -592,11 +883,53 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
     cv::Mat crad(m.ch, m.cw, CV_32F), cwgt(m.ch, m.cw, CV_32F);
     float* cr = crad.ptr<float>();
     float* cg = cwgt.ptr<float>();
-    for (std::size_t i = 0; i < m.bx.size(); ++i) {
-      const Eigen::Vector3d d = R_WC * Eigen::Vector3d(m.bx[i], m.by[i], 1.0);
-      float albedo = 0;
-      const float r = m.cast_background(p, c_W, d, &albedo);
-      m.shade(albedo, r, m.blamp[i], &cr[i], &cg[i]);
+    constexpr double kInsideM = 1e-4;
+    const bool inside = m.tank && c_W.x() > kInsideM && c_W.x() < m.tank->length_m - kInsideM &&
+                        c_W.y() > kInsideM && c_W.y() < m.tank->width_m - kInsideM && c_W.z() > kInsideM &&
+                        c_W.z() < m.tank->depth_m - kInsideM;
+    if (inside) {
+      // In float, a grid row at a time: the slab exit vectorised, then the face's albedo and shading.
+      SlabIn q;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) q.R[3 * r + c] = static_cast<float>(R_WC(r, c));
+        q.c[r] = static_cast<float>(c_W[r]);
+      }
+      q.size[0] = static_cast<float>(m.tank->length_m);
+      q.size[1] = static_cast<float>(m.tank->width_m);
+      q.size[2] = static_cast<float>(m.tank->depth_m);
+      const float wall = static_cast<float>(p.wall), floor = static_cast<float>(p.floor);
+      const float surface = static_cast<float>(p.surface), contrast = static_cast<float>(p.texture_contrast);
+      std::vector<float> range(m.cw), hx(m.cw), hy(m.cw), hz(m.cw);
+      std::vector<float> face(m.cw);
+      for (int j = 0; j < m.ch; ++j) {
+        const std::size_t at = static_cast<std::size_t>(j) * m.cw;
+        tank_exit_row(q, &m.bx[at], &m.by[at], m.cw, range.data(), face.data(), hx.data(), hy.data(), hz.data());
+        for (int i = 0; i < m.cw; ++i) {
+          float albedo;
+          const int f = static_cast<int>(face[i]);
+          switch (f) {
+            case 4:  // the surface, from below
+              albedo = surface;
+              break;
+            case 5:
+              albedo = floor * (1.0f + contrast * m.tex_f(hx[i], hy[i]));
+              break;
+            default: {  // walls; the offsets decorrelate their textures
+              const int a = f >> 1, side = f & 1;
+              const float along = a == 0 ? hy[i] : hx[i] + 7.31f;
+              albedo = wall * (1.0f + contrast * m.tex_f(along + 3.0f * side, hz[i] + 1.7f * a));
+            }
+          }
+          m.shade(albedo, range[i], m.blamp[at + i], &cr[at + i], &cg[at + i]);
+        }
+      }
+    } else {
+      for (std::size_t i = 0; i < m.bx.size(); ++i) {
+        const Eigen::Vector3d d = R_WC * Eigen::Vector3d(m.bx[i], m.by[i], 1.0);
+        float albedo = 0;
+        const float r = m.cast_background(p, c_W, d, &albedo);
+        m.shade(albedo, r, m.blamp[i], &cr[i], &cg[i]);
+      }
     }
     cv::resize(crad, out->radiance, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
     if (m.forward_scatter) {
@@ -781,8 +1114,11 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
   // (W+1) x (H+1) corner-ray grid), the top one carried over from the previous row.
   const int centre_x = W / 2, centre_y = H / 2;
   std::vector<float> corner_buf(static_cast<std::size_t>(6) * (W + 1));
-  std::vector<float> alpha_row(static_cast<std::size_t>(W)), range_buf(static_cast<std::size_t>(W));
+  std::vector<float> alpha_row(static_cast<std::size_t>(W)), prem_row(static_cast<std::size_t>(W)),
+      range_buf(static_cast<std::size_t>(W));
   std::vector<int> bin_buf(static_cast<std::size_t>(W));
+  static_assert(Impl::kLutStride == 4);  // composite_row's layout
+  const float* lut = m.lut.data();
   for (std::size_t oi : order) {
     const View& v = views[oi];
     const int bw = v.x1 - v.x0 + 1, bh = v.y1 - v.y0 + 1;
@@ -793,95 +1129,39 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
     float* ub = oka + (W + 1);
     float* tb = ub + (W + 1);
     float* okb = tb + (W + 1);
-    const float k = v.k;
     const float limit = v.prim->is_tag ? 1e6f : 1e8f * m.mesh_m;
+    const float s1 = static_cast<float>(v.prim->s1), t1 = static_cast<float>(v.prim->t1);
     const auto corner_row = [&](int row, float* u, float* t, float* ok) {
       const std::size_t at = static_cast<std::size_t>(row) * (W + 1) + v.x0;
-      plane_coords_row(v, &m.kx[at], &m.ky[at], gw, limit, u, t, ok);
+      return plane_coords_row(v, &m.kx[at], &m.ky[at], gw, limit, s1, t1, u, t, ok);
     };
     bool touched = false;
-    const auto composite = [&](int x, int y, float a_prem, float alpha) {
-      const std::size_t pi = static_cast<std::size_t>(y) * W + x;
-      const float den = v.hn[0] * m.cx[pi] + v.hn[1] * m.cy[pi] + v.hn[2];
-      const float z = k / den;
-      if (!(z > 0)) return;
-      const float r = z * m.cnorm[pi];
-      const Impl::LutEntry& e = m.lut[m.lut_index(r)];
-      const float G = e.amb + e.lamp * m.lamp_ang[pi];
-      rad[pi] = a_prem * G + alpha * e.backscatter + (1 - alpha) * rad[pi];
-      if (wgt) wgt[pi] = alpha * e.scatter_w + (1 - alpha) * wgt[pi];
-      if (x == centre_x && y == centre_y && alpha > 0.5f) out->centre_range_m = r;
-      touched = true;
+    // The range along the central ray, for motion blur: the nearest surface that mostly covers it.
+    const auto centre_range = [&](int y, const float* alpha) {
+      if (y == centre_y && centre_x >= v.x0 && centre_x <= v.x1 && alpha[centre_x - v.x0] > 0.5f &&
+          bin_buf[centre_x - v.x0] >= 0) {
+        out->centre_range_m = range_buf[centre_x - v.x0];
+      }
     };
-
-    corner_row(v.y0, ua, ta, oka);
+    int outside_a = corner_row(v.y0, ua, ta, oka);
     if (v.prim->is_tag) {
-      const float total = static_cast<float>(m.tag_total);
-      const int nt = m.tag_total;
-      const std::vector<float>& cells = m.tag_cells[v.prim->tag];
-      const float back = static_cast<float>(p.tag_back);
-      const auto cell_albedo = [&](float u, float w, bool* covered) {
-        if (u >= 0 && u < total && w >= 0 && w < total) {
-          *covered = true;
-          return v.front ? cells[static_cast<int>(w) * nt + static_cast<int>(u)] : back;
-        }
-        *covered = false;
-        return 0.0f;
-      };
+      const TagRow q{&v, m.tag_cells[v.prim->tag].data(), m.tag_total, m.tag_cell_mask, static_cast<float>(p.tag_white),
+                     static_cast<float>(p.tag_black), static_cast<float>(p.tag_back),
+                     {m.aa_weights[0].data(), m.aa_weights[1].data(), m.aa_weights[2].data(), m.aa_weights[3].data()},
+                     static_cast<int>(m.aa_weights[0].size())};
+      float* alpha = alpha_row.data();
+      float* a_prem = prem_row.data();
       for (int j = 0; j < bh; ++j) {
         corner_row(v.y0 + j + 1, ub, tb, okb);
-        for (int i = 0; i < bw; ++i) {
-          const bool all_ok = oka[i] > 0 && oka[i + 1] > 0 && okb[i] > 0 && okb[i + 1] > 0;
-          if (all_ok) {
-            const float umin = std::min(std::min(ua[i], ua[i + 1]), std::min(ub[i], ub[i + 1]));
-            const float umax = std::max(std::max(ua[i], ua[i + 1]), std::max(ub[i], ub[i + 1]));
-            const float vmin = std::min(std::min(ta[i], ta[i + 1]), std::min(tb[i], tb[i + 1]));
-            const float vmax = std::max(std::max(ta[i], ta[i + 1]), std::max(tb[i], tb[i + 1]));
-            if (umax < 0 || vmax < 0 || umin >= total || vmin >= total) continue;  // outside the tag
-            if (umin >= 0 && vmin >= 0 && umax < total && vmax < total && v.front) {
-              // Inside the tag: a footprint over cells that all have one value needs no sampling (the
-              // cell edges it crosses separate equal bits).
-              const int cu0 = static_cast<int>(umin), cu1 = static_cast<int>(umax);
-              const int cv0 = static_cast<int>(vmin), cv1 = static_cast<int>(vmax);
-              const float a = cells[cv0 * nt + cu0];
-              bool uniform = true;
-              for (int cv = cv0; cv <= cv1 && uniform; ++cv)
-                for (int cu = cu0; cu <= cu1; ++cu) uniform = uniform && cells[cv * nt + cu] == a;
-              if (uniform) {
-                composite(v.x0 + i, v.y0 + j, a, 1.0f);
-                continue;
-              }
-            } else if (umin >= 0 && vmin >= 0 && umax < total && vmax < total &&
-                       fast_floor(umin) == fast_floor(umax) && fast_floor(vmin) == fast_floor(vmax)) {
-              composite(v.x0 + i, v.y0 + j, back, 1.0f);  // the back plate
-              continue;
-            }
-          } else if (!(oka[i] > 0 || oka[i + 1] > 0 || okb[i] > 0 || okb[i + 1] > 0)) {
-            continue;
-          }
-          // An edge crosses this pixel: supersample its rays.
-          const std::size_t k00 = static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0 + i;
-          const std::size_t k10 = k00 + 1, k01 = k00 + W + 1, k11 = k01 + 1;
-          float sum = 0;
-          int hits = 0;
-          for (const auto& wt : m.aa_weights) {
-            const float x = wt[0] * m.kx[k00] + wt[1] * m.kx[k10] + wt[2] * m.kx[k01] + wt[3] * m.kx[k11];
-            const float y = wt[0] * m.ky[k00] + wt[1] * m.ky[k10] + wt[2] * m.ky[k01] + wt[3] * m.ky[k11];
-            const float den = v.hn[0] * x + v.hn[1] * y + v.hn[2];
-            if (!(den * k > 0)) continue;
-            const float u = (v.hu[0] * x + v.hu[1] * y + v.hu[2]) / den;
-            const float w = (v.hv[0] * x + v.hv[1] * y + v.hv[2]) / den;
-            bool cov = false;
-            const float a = cell_albedo(u, w, &cov);
-            if (cov) {
-              sum += a;
-              ++hits;
-            }
-          }
-          if (hits == 0) continue;
-          const float inv_n = 1.0f / static_cast<float>(m.aa_weights.size());
-          composite(v.x0 + i, v.y0 + j, sum * inv_n, hits * inv_n);
-        }
+        const std::size_t k0 = static_cast<std::size_t>(v.y0 + j) * (W + 1) + v.x0, k1 = k0 + W + 1;
+        tag_row(q, ua, ta, oka, ub, tb, okb, &m.kx[k0], &m.ky[k0], &m.kx[k1], &m.ky[k1], bw, a_prem, alpha);
+        const int y = v.y0 + j;
+        const std::size_t row0 = static_cast<std::size_t>(y) * W + v.x0;
+        range_row(v, &m.cx[row0], &m.cy[row0], &m.cnorm[row0], bw, m.lut_scale, kLutSize, range_buf.data(),
+                  bin_buf.data());
+        touched |= composite_row(a_prem, alpha, range_buf.data(), bin_buf.data(), &m.lamp_ang[row0], lut, bw, rad + row0,
+                                 wgt ? wgt + row0 : nullptr);
+        centre_range(y, alpha);
         std::swap(ua, ub);
         std::swap(ta, tb);
         std::swap(oka, okb);
@@ -891,16 +1171,12 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
                            1.0f / m.mesh_m, m.twine_m};
       const float alb = m.net_albedo;
       float* alpha = alpha_row.data();
+      float* prem = prem_row.data();
       for (int j = 0; j < bh; ++j) {
-        corner_row(v.y0 + j + 1, ub, tb, okb);
+        const int outside_b = corner_row(v.y0 + j + 1, ub, tb, okb);
         // Rows that the panel's outline and the horizon do not cross take the short kernel.
-        int outside = 0;  // an integer sum so that the test vectorises
-        for (int i = 0; i < gw; ++i) {
-          const bool in = (oka[i] > 0) & (okb[i] > 0) & (ua[i] > 0) & (ub[i] > 0) & (ta[i] > 0) & (tb[i] > 0) &
-                          (ua[i] < shape.s1) & (ub[i] < shape.s1) & (ta[i] < shape.t1) & (tb[i] < shape.t1);
-          outside += in ? 0 : 1;
-        }
-        const bool interior = outside == 0;
+        const bool interior = outside_a + outside_b == 0;
+        outside_a = outside_b;
         if (interior) {
           net_alpha_row_interior(ua, ta, ub, tb, bw, shape, alpha);
         } else {
@@ -912,18 +1188,10 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
         const std::size_t row0 = static_cast<std::size_t>(y) * W + v.x0;
         range_row(v, &m.cx[row0], &m.cy[row0], &m.cnorm[row0], bw, m.lut_scale, kLutSize, range_buf.data(),
                   bin_buf.data());
-        for (int i = 0; i < bw; ++i) {
-          const float a = alpha[i];
-          const int bin = bin_buf[i];
-          if (!(a > 0) || bin < 0) continue;
-          const std::size_t pi = row0 + i;
-          const Impl::LutEntry& e = m.lut[bin];
-          const float G = e.amb + e.lamp * m.lamp_ang[pi];
-          rad[pi] = a * alb * G + a * e.backscatter + (1 - a) * rad[pi];
-          if (wgt) wgt[pi] = a * e.scatter_w + (1 - a) * wgt[pi];
-          if (v.x0 + i == centre_x && y == centre_y && a > 0.5f) out->centre_range_m = range_buf[i];
-          touched = true;
-        }
+        for (int i = 0; i < bw; ++i) prem[i] = alpha[i] * alb;
+        touched |= composite_row(prem, alpha, range_buf.data(), bin_buf.data(), &m.lamp_ang[row0], lut, bw, rad + row0,
+                                 wgt ? wgt + row0 : nullptr);
+        centre_range(y, alpha);
         std::swap(ua, ub);
         std::swap(ta, tb);
         std::swap(oka, okb);
@@ -961,9 +1229,9 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
     const std::size_t n = static_cast<std::size_t>(W) * H;
     for (std::size_t i = 0; i < n; ++i) r[i] += w[i] * (b[i] - r[i]);
   }
-  if (params_.defocus_sigma_px > 0) {
-    cv::GaussianBlur(rad, rad, cv::Size(), params_.defocus_sigma_px, 0, cv::BORDER_REPLICATE);
-  }
+  // Motion blur kernel (the exposure's path, splatted bilinearly), cut to its non-zero box.
+  cv::Mat motion;
+  cv::Point motion_anchor;
   const double blur_len = motion_blur_px(v_C, w_C, scene.centre_range_m);
   if (blur_len >= 0.5) {
     const auto& K = camera_.intrinsics();
@@ -976,7 +1244,7 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
     const int half = static_cast<int>(std::ceil(blur_len / 2)) + 1;
     cv::Mat kernel = cv::Mat::zeros(2 * half + 1, 2 * half + 1, CV_32F);
     const int steps = static_cast<int>(std::ceil(4 * blur_len)) + 1;
-    for (int s = 0; s < steps; ++s) {  // the exposure's path, splatted bilinearly
+    for (int s = 0; s < steps; ++s) {
       const double f = (s + 0.5) / steps - 0.5;
       const double x = half + f * blur_len * dir.x(), y = half + f * blur_len * dir.y();
       const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -991,7 +1259,49 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
     cv::Mat nz;
     cv::findNonZero(kernel != 0, nz);
     const cv::Rect box = cv::boundingRect(nz);
-    cv::filter2D(rad, rad, -1, kernel(box), cv::Point(half - box.x, half - box.y), 0, cv::BORDER_REPLICATE);
+    motion = kernel(box).clone();
+    motion_anchor = cv::Point(half - box.x, half - box.y);
+  }
+  // Filters write to a kept buffer that is then swapped with the radiance (OpenCV copies the source
+  // of an in-place filter first).
+  cv::Mat& out = m.filter_scratch;
+  const bool defocus = params_.defocus_sigma_px > 0;
+  if (defocus && !motion.empty() && (motion.rows == 1 || motion.cols == 1)) {
+    // A path along a pixel row or column (sway, heave, pan) is separable like the defocus Gaussian:
+    // one separable pass with the Gaussian convolved with the path (the same sums as the two filters
+    // in turn, up to float rounding, except within the kernel's reach of the image border, where
+    // the border is replicated once instead of twice).
+    const double sigma = params_.defocus_sigma_px;
+    const int ks = cvRound(sigma * 4 * 2 + 1) | 1;  // cv::GaussianBlur's size for float images
+    const cv::Mat g = cv::getGaussianKernel(ks, sigma, CV_64F);
+    const cv::Mat path = motion.reshape(1, 1);  // as a row either way
+    cv::Mat both(1, ks + path.cols - 1, CV_32F);
+    for (int n = 0; n < both.cols; ++n) {
+      double c = 0;
+      for (int i = std::max(0, n - path.cols + 1); i <= std::min(n, ks - 1); ++i) {
+        c += g.at<double>(i) * path.at<float>(n - i);
+      }
+      both.at<float>(n) = static_cast<float>(c);
+    }
+    cv::Mat gauss;
+    g.convertTo(gauss, CV_32F);
+    if (motion.rows == 1) {
+      cv::sepFilter2D(rad, out, CV_32F, both, gauss, cv::Point(ks / 2 + motion_anchor.x, ks / 2), 0,
+                      cv::BORDER_REPLICATE);
+    } else {
+      cv::sepFilter2D(rad, out, CV_32F, gauss, both, cv::Point(ks / 2, ks / 2 + motion_anchor.y), 0,
+                      cv::BORDER_REPLICATE);
+    }
+    cv::swap(rad, out);
+  } else {
+    if (defocus) {
+      cv::GaussianBlur(rad, out, cv::Size(), params_.defocus_sigma_px, 0, cv::BORDER_REPLICATE);
+      cv::swap(rad, out);
+    }
+    if (!motion.empty()) {
+      cv::filter2D(rad, out, -1, motion, motion_anchor, 0, cv::BORDER_REPLICATE);
+      cv::swap(rad, out);
+    }
   }
   ImageU8 img;
   img.width = W;
@@ -1002,22 +1312,18 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
   std::uint8_t* o = img.pixels.data();
   const std::size_t n = img.pixels.size();
   if (!m.noisy) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const float v = r[i] * g[i] + 0.5f;
-      o[i] = static_cast<std::uint8_t>(v <= 0 ? 0.0f : (v >= 255.0f ? 255.0f : v));
-    }
+    sensor_row_clean(r, g, static_cast<int>(n), o);
   } else {
-    const std::size_t mask = kNoiseTableSize - 1;
-    const std::size_t offset = static_cast<std::size_t>(frame_seed % kNoiseTableSize);
-    // An odd stride from the seed too, so that frames are not shifted copies of one another.
-    const std::size_t stride = static_cast<std::size_t>((frame_seed >> 20) % 64) * 2 + 1;
-    std::size_t idx = offset;
-    for (std::size_t i = 0; i < n; ++i) {
-      float v = r[i] * g[i];
-      const int q = v <= 0 ? 0 : (v >= 255.0f ? 255 : static_cast<int>(v));
-      v += m.sigma_dn[q] * m.noise[idx] + 0.5f;
-      idx = (idx + stride) & mask;
-      o[i] = static_cast<std::uint8_t>(v <= 0 ? 0.0f : (v >= 255.0f ? 255.0f : v));
+    // The frame's key: the frame seed mixed with the scenario's (splitmix64's finaliser).
+    std::uint64_t z = frame_seed ^ m.noise_key;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    const NoiseKey key{static_cast<std::uint32_t>(z), static_cast<std::uint32_t>(z >> 32)};
+    for (int y = 0; y < H; ++y) {
+      const std::size_t at = static_cast<std::size_t>(y) * W;
+      sensor_row_noisy(r + at, g + at, W, static_cast<std::uint32_t>(at), key, m.normal_knots.data(), m.inv_gain,
+                       m.read_var, o + at);
     }
   }
   return img;

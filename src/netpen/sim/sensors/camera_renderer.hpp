@@ -13,13 +13,20 @@
 //  * net panels: the square mesh is box-filtered analytically over each pixel's footprint, so it
 //    neither aliases far away nor loses its twine up close; panel outlines are anti-aliased the same way;
 //  * the tank (walls, floor, the surface from below) or the seabed / open water is smooth, so it is
-//    ray cast on a 4x coarser grid and upsampled with cv::resize;
+//    ray cast on a 4x coarser grid and upsampled with cv::resize (from inside the tank, a float slab
+//    exit: each ray leaves through the nearest of the three faces it heads for);
 //  * primitives are composited back to front (premultiplied coverage), in an order found from
 //    pairwise plane-side tests, so the see-through net and tags on either side of it occlude right;
 //  * optics use lookup tables over range: Beer-Lambert attenuation, lamp inverse-square falloff with
 //    a Gaussian beam, veiling-light backscatter; then forward scatter (range-weighted Gaussian),
 //    defocus (Gaussian), motion blur (a line kernel from the optical flow at the image centre over the
-//    exposure), vignetting, shot + read noise (noise from a seeded table), quantisation to 8 bits.
+//    exposure; folded into the defocus Gaussian's separable pass when it runs along a pixel row or
+//    column), vignetting, shot + read noise, quantisation to 8 bits. Each pixel's noise is its own
+//    normal draw: a keyed counter-based hash of (frame seed, pixel index) through a 4096-cell
+//    piecewise-linear inverse normal CDF (exact quantiles inside +-3.5 sigma, bounded at +-3.9 sigma,
+//    unit variance), so frames are independent, never shifted copies of one another.
+// The per-pixel work runs in branch-free row kernels that GCC vectorises (SSE2, and an AVX2 clone
+// picked at load time on x86-64 GCC builds; both give the same bytes).
 // Deterministic: the same pose, velocities and frame_seed give the same bytes.
 //
 // Limits: motion blur uses one kernel for the whole image (the flow at the image centre); forward

@@ -151,21 +151,37 @@ bool edge_line(const cv::Mat& roi_f, const Eigen::Vector2d& origin, const Eigen:
   // Bilinear samples in double precision. cv::remap would do this but rounds sample positions to
   // 1/32 px (its fixed-point interpolation tables): on an axis-aligned edge every profile has the same
   // phase, so that rounding does not average out and leaves ~0.02 px. Out-of-image samples are -1.
+  // The hot loop of the refinement (~8,000 samples per tag): plain doubles, the per-column offsets
+  // hoisted, and the bounds test done once per profile when both of its ends lie inside (a straight
+  // profile between two inside points stays inside). Same arithmetic, so the same samples.
   cv::Mat prof(rows, cols, CV_32F);
+  std::vector<double> off_x(static_cast<std::size_t>(cols)), off_y(static_cast<std::size_t>(cols));
+  for (int c = 0; c < cols; ++c) {
+    const double t = -window_px + 0.25 * c;
+    off_x[static_cast<std::size_t>(c)] = t * n.x();
+    off_y[static_cast<std::size_t>(c)] = t * n.y();
+  }
+  const auto inside = [&](double x, double y) {
+    return x >= 0.0 && y >= 0.0 && x < roi_f.cols - 1 && y < roi_f.rows - 1;
+  };
   for (int r = 0; r < rows; ++r) {
     const double alpha = 0.15 + 0.7 * (r + 0.5) / rows;
     const Eigen::Vector2d p0 = a + alpha * d - origin;
+    float* out = prof.ptr<float>(r);
+    const bool all_inside = inside(p0.x() + off_x.front(), p0.y() + off_y.front()) &&
+                            inside(p0.x() + off_x.back(), p0.y() + off_y.back());
     for (int c = 0; c < cols; ++c) {
-      const Eigen::Vector2d p = p0 + (-window_px + 0.25 * c) * n;
-      const int ix = static_cast<int>(std::floor(p.x())), iy = static_cast<int>(std::floor(p.y()));
+      const double px = p0.x() + off_x[static_cast<std::size_t>(c)];
+      const double py = p0.y() + off_y[static_cast<std::size_t>(c)];
+      const int ix = static_cast<int>(std::floor(px)), iy = static_cast<int>(std::floor(py));
       float v = -1.0f;
-      if (ix >= 0 && iy >= 0 && ix + 1 < roi_f.cols && iy + 1 < roi_f.rows) {
-        const double fx = p.x() - ix, fy = p.y() - iy;
+      if (all_inside || (ix >= 0 && iy >= 0 && ix + 1 < roi_f.cols && iy + 1 < roi_f.rows)) {
+        const double fx = px - ix, fy = py - iy;
         const float* r0 = roi_f.ptr<float>(iy) + ix;
-        const float* r1 = roi_f.ptr<float>(iy + 1) + ix;
+        const float* r1 = r0 + roi_f.step1();
         v = static_cast<float>((1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]));
       }
-      prof.at<float>(r, c) = v;
+      out[c] = v;
     }
   }
   // Polarity: the sign of the mean rise along +n over the whole edge (or the caller's hint).

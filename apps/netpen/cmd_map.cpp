@@ -284,6 +284,17 @@ void run_map(const MapOpts& o) {
                 report.odometry_links, report.keyframes_initialized_by_odometry, report.gyro_bias_rad_s.x(),
                 report.gyro_bias_rad_s.y(), report.gyro_bias_rad_s.z(),
                 report.gyro_bias_from_stationary_start ? "yes" : "no", report.relinearizations);
+    std::printf("odometry: %zu bias segments, %d stationary span(s), %d loop closure(s), %d incremental solve(s), "
+                "whitened residual RMS %.2f\n",
+                report.gyro_bias_segments.size(), report.stationary_spans, report.loop_closures,
+                report.incremental_solves, report.odometry_residual_rms);
+  }
+  if (report.odometry_rejected) {
+    std::fprintf(stderr,
+                 "netpen map: WARNING: the odometry solution was inconsistent with the tags (whitened residual "
+                 "RMS %.2f > %.2f): the map was rebuilt WITHOUT odometry and holds only the tags vision alone "
+                 "connects to the reference\n",
+                 report.odometry_residual_rms, params.odometry.max_residual_rms);
   }
   std::printf("observations: %d, invalid %d, rejected before the graph %d, after the solve %d, used %d\n",
               report.observations, report.observations_invalid, report.observations_rejected_init,

@@ -35,20 +35,30 @@ map_builder:
     max_deviation_m_s2: 0.3       # skip if |mean specific force| departs from g by more (accelerating)
     gravity_m_s2: 9.81
   odometry:                       # optional section (and every key in it): defaults as listed
-    enabled: false                # relative-pose links between consecutive keyframes from gyro + DVL dead
-                                  # reckoning; skipped when the recording has no DVL stream. Experimental:
-                                  # on the sea-cage survey the chain folds (gyro bias not estimated before
-                                  # chaining; docs/mapping.md), so it is off until that is fixed
+    enabled: true                 # relative-pose links between consecutive keyframes from gyro + DVL dead
+                                  # reckoning; skipped when the recording has no DVL stream (the tanks)
     gyro_noise_density: 1.7e-4    # rad/s/sqrt(Hz), angle random walk (Pixhawk-class MEMS)
-    gyro_bias_random_walk: 2.0e-5 # rad/s^2/sqrt(Hz)
-    gyro_bias_sigma_rad_s: 5.0e-3 # prior sigma of the (estimated, constant) gyro bias without a stationary start
-    stationary_min_s: 5.0         # a stationary start at least this long gives the bias prior (mean gyro)
-    stationary_max_speed_m_s: 0.03  # stationary = every valid DVL speed below this, from the first sample
-    stationary_trim_s: 1.0        # dropped from the end of the stationary span (motion begins before the DVL shows it)
+    gyro_bias_random_walk: 2.0e-5 # rad/s^2/sqrt(Hz); ties the bias segments (0: one constant bias)
+    gyro_bias_sigma_rad_s: 5.0e-3 # weak prior on the first bias segment (the only one without a stationary span)
+    bias_segment_s: 60.0          # the gyro bias is piecewise constant over segments this long (0: one constant bias)
+    stationary_min_s: 5.0         # a stationary span at least this long (after the trim) gives a bias prior (mean gyro)
+    stationary_max_speed_m_s: 0.03  # stationary = every valid DVL speed below this (anywhere: the survey's hold at depth)
+    stationary_trim_s: 1.0        # dropped from both ends of a span (motion begins before the DVL shows it; settling)
     dvl_noise_density: 1.8e-3     # m/s/sqrt(Hz), white velocity noise (5 mm/s per sample at 8 Hz)
     dvl_bias_m_s: 2.0e-3          # per-axis systematic velocity error (scale, misalignment); grows linearly in time
     dvl_max_gap_s: 1.0            # no link across a DVL (or IMU) dropout longer than this
     max_link_s: 600.0             # consecutive keyframes further apart in time are not linked
+    relinearize_bias_rad_s: 1.0e-4  # re-integrate the links at the solved bias while it moves more than this
+    max_relinearizations: 3
+    init_solve_every: 150         # incremental initialisation: solve the graph placed so far after this many
+                                  # keyframes placed by dead reckoning...
+    init_solve_iterations: 10     # ...with this many solver iterations
+    loop_closure_min_s: 10.0      # a chained keyframe that sees a placed tag no placed keyframe within this time
+                                  # has seen closes a loop: placed from vision, graph solved at once
+    max_residual_rms: 3.0         # consistency check: final whitened odometry residual RMS above this means the
+                                  # chain disagrees with the tags; the map is rebuilt without odometry (reported)
+    max_rejected_fraction: 0.1    # ...as it is when the pre-graph gate drops more than this fraction of the usable
+                                  # observations (a bent chain sheds the views that contradict it)
   solver:
     optimize_extrinsics: false    # refine T_rig_camera of cameras 1..N-1 (camera 0 defines the rig)
     compute_covariance: true      # tag covariance (ceres::Covariance) -> position/rotation_noise

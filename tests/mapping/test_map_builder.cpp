@@ -195,7 +195,7 @@ TEST(MapBuilderParams, DefaultFileParsesAndBadValuesAreRejected) {
 
 TEST(MapBuilderParams, OdometrySectionIsOptionalAndValidated) {
   const MapBuilderParams p = load_map_builder_params(NETPEN_CONFIG_DIR "/mapping/map-builder.yaml");
-  EXPECT_FALSE(p.odometry.enabled);  // shipped off: experimental (docs/mapping.md)
+  EXPECT_TRUE(p.odometry.enabled);  // shipped on: recordings without a DVL stream (the tanks) are unaffected
   EXPECT_EQ(p.odometry.gyro_noise_density, 1.7e-4);
   // The same file without the section: the struct's documented defaults.
   const std::string text = io::read_file(NETPEN_CONFIG_DIR "/mapping/map-builder.yaml");
@@ -207,7 +207,10 @@ TEST(MapBuilderParams, OdometrySectionIsOptionalAndValidated) {
   EXPECT_EQ(q.odometry.max_link_s, MapBuilderParams::Odometry{}.max_link_s);
   for (const std::string& line : {std::string("  odometry: {dvl_noise_density: -1}\n"),
                                   std::string("  odometry: {gyro_noise_density: .nan}\n"),
-                                  std::string("  odometry: {dvl_noise: 0.1}\n")}) {
+                                  std::string("  odometry: {dvl_noise: 0.1}\n"),
+                                  std::string("  odometry: {bias_segment_s: -1}\n"),
+                                  std::string("  odometry: {init_solve_every: 0}\n"),
+                                  std::string("  odometry: {max_residual_rms: .inf}\n")}) {
     try {
       parse_map_builder_params(
           io::YamlNode::parse_string(text.substr(0, a) + line + text.substr(b), "mb.yaml").at("map_builder"));

@@ -15,51 +15,66 @@ namespace netpen::mapping {
 namespace {
 
 // The scenario, in closed form so that the sensor streams are exact apart from the injected noise.
-// Tags on the inside of a circle of radius kTagRadius; the rig circles at kPathRadius facing
-// outward (yaw = angle on the circle), at constant depth, level. After kStill_s at rest, the angle
-// accelerates linearly over kRamp_s to the rate kRate (so the velocity is continuous), then holds it.
-constexpr int kTags = 8;
-constexpr double kTagRadius = 3.0, kPathRadius = 2.0, kDepth = 2.0, kTagSize = 0.16;
-constexpr double kStill_s = 6.0, kRamp_s = 3.0, kRate = 0.1, kMove_s = 70.0;
+// Tags on the inside of a circle of radius tag_radius; the rig circles at path_radius facing
+// outward (yaw = angle on the circle), at constant depth, level. After still_s at rest, the angle
+// accelerates linearly over ramp_s to the rate `rate` (so the velocity is continuous), then holds
+// it (still_s = ramp_s = 0: moving at that rate from the first sample on).
+struct RingConfig {
+  int tags = 8;
+  double tag_radius = 3.0, path_radius = 2.0;
+  double still_s = 6.0, ramp_s = 3.0, rate = 0.1, move_s = 70.0;
+  // Gyro bias: initial value plus a random walk of this density (rad/s/sqrt(s)).
+  Eigen::Vector3d gyro_bias{0.002, -0.001, 0.0015};
+  double gyro_bias_random_walk = 0.0;
+};
+constexpr double kDepth = 2.0, kTagSize = 0.16;
 constexpr double kCamHz = 10.0, kImuHz = 100.0, kDvlHz = 8.0;
-// Injected noise: white gyro and DVL noise given as densities, and a constant gyro bias.
+// Injected noise: white gyro and DVL noise given as densities.
 constexpr double kGyroDensity = 1.7e-4;  // rad/s/sqrt(Hz)
 constexpr double kDvlDensity = 1.8e-3;   // m/s/sqrt(Hz)
-const Eigen::Vector3d kGyroBias(0.002, -0.001, 0.0015);
+
+// The session-2 ring: 8 tags on a 3 m ring, 6 s still, constant bias.
+const RingConfig kSmallRing{};
+const Eigen::Vector3d kGyroBias = kSmallRing.gyro_bias;
+const double kStill_s = kSmallRing.still_s;
 
 // Angle a(t), rate a'(t) and a''(t).
 struct Angle {
   double a, rate, acc;
 };
-Angle angle_at(double t) {
-  const double tau = t - kStill_s;
+Angle angle_at(const RingConfig& c, double t) {
+  const double tau = t - c.still_s;
   if (tau <= 0) return {0, 0, 0};
-  if (tau < kRamp_s) return {kRate * tau * tau / (2 * kRamp_s), kRate * tau / kRamp_s, kRate / kRamp_s};
-  return {kRate * (tau - kRamp_s / 2), kRate, 0};
+  if (tau < c.ramp_s) return {c.rate * tau * tau / (2 * c.ramp_s), c.rate * tau / c.ramp_s, c.rate / c.ramp_s};
+  return {c.rate * (tau - c.ramp_s / 2), c.rate, 0};
 }
-Pose3 rig_pose(double t) {
-  const Angle g = angle_at(t);
+Pose3 rig_pose(const RingConfig& c, double t) {
+  const Angle g = angle_at(c, t);
   return make_pose(rotation_from_rpy(0, 0, g.a),
-                   Eigen::Vector3d(kPathRadius * std::cos(g.a), kPathRadius * std::sin(g.a), kDepth));
+                   Eigen::Vector3d(c.path_radius * std::cos(g.a), c.path_radius * std::sin(g.a), kDepth));
 }
 
 struct Survey {
+  RingConfig config;
   TagMap truth;
   SurveyRecording rec;
-  double duration_s = kStill_s + kMove_s;
+  double duration_s = 0;
   double distance_m = 0;
+  Eigen::Vector3d mean_gyro_bias = Eigen::Vector3d::Zero();  // time average of the injected bias
 };
 
-Survey make_ring_survey(unsigned seed) {
+Survey make_ring_survey(unsigned seed, const RingConfig& c = kSmallRing) {
   Survey s;
+  s.config = c;
+  s.duration_s = c.still_s + c.move_s;
   s.truth.bodies.push_back(MapBody{"map", true, {}});
-  for (int i = 0; i < kTags; ++i) {
-    const double a = 2 * kPi * i / kTags;
-    const Eigen::Vector3d c(kTagRadius * std::cos(a), kTagRadius * std::sin(a), kDepth);
+  for (int i = 0; i < c.tags; ++i) {
+    const double a = 2 * kPi * i / c.tags;
+    const Eigen::Vector3d centre(c.tag_radius * std::cos(a), c.tag_radius * std::sin(a), kDepth);
     MapTag t;
     t.id = i;
     t.size_m = kTagSize;
-    t.T_map_tag = testing::wall_tag_pose(c, -Eigen::Vector3d(c.x(), c.y(), 0));
+    t.T_map_tag = testing::wall_tag_pose(centre, -Eigen::Vector3d(centre.x(), centre.y(), 0));
     s.truth.bodies.front().tags.push_back(t);
   }
   std::mt19937 rng(seed);
@@ -68,23 +83,29 @@ Survey make_ring_survey(unsigned seed) {
   s.rec.cameras.push_back(cam);
   for (int i = 0; i * (1.0 / kCamHz) <= s.duration_s; ++i) {
     const double t = i / kCamHz;
-    s.rec.frames.push_back(testing::observe_frame(cam, rig_pose(t), s.truth, 0.3, rng, from_seconds(t)));
+    s.rec.frames.push_back(testing::observe_frame(cam, rig_pose(c, t), s.truth, 0.3, rng, from_seconds(t)));
   }
   const double g = 9.81;
   const double sg = kGyroDensity * std::sqrt(kImuHz), sv = kDvlDensity * std::sqrt(kDvlHz);
+  Eigen::Vector3d bias = c.gyro_bias;
+  const double s_walk = c.gyro_bias_random_walk * std::sqrt(1.0 / kImuHz);
   for (int i = 0; i * (1.0 / kImuHz) <= s.duration_s; ++i) {
     const double t = i / kImuHz;
-    const Angle a = angle_at(t);
-    const Pose3 T = rig_pose(t);
+    const Angle a = angle_at(c, t);
+    const Pose3 T = rig_pose(c, t);
     // Body rate of a pure yaw; specific force from the centripetal and tangential accelerations.
-    const Eigen::Vector3d acc_W = kPathRadius * (-a.rate * a.rate * Eigen::Vector3d(std::cos(a.a), std::sin(a.a), 0) +
-                                                 a.acc * Eigen::Vector3d(-std::sin(a.a), std::cos(a.a), 0));
+    const Eigen::Vector3d acc_W =
+        c.path_radius * (-a.rate * a.rate * Eigen::Vector3d(std::cos(a.a), std::sin(a.a), 0) +
+                         a.acc * Eigen::Vector3d(-std::sin(a.a), std::cos(a.a), 0));
     ImuSample m;
     m.stamp = from_seconds(t);
-    m.gyro_rad_s = Eigen::Vector3d(0, 0, a.rate) + kGyroBias + sg * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    m.gyro_rad_s = Eigen::Vector3d(0, 0, a.rate) + bias + sg * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     m.accel_m_s2 = T.linear().transpose() * (acc_W - Eigen::Vector3d(0, 0, g));
     s.rec.imu.push_back(m);
+    s.mean_gyro_bias += bias;
+    if (s_walk > 0) bias += s_walk * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
   }
+  s.mean_gyro_bias /= static_cast<double>(s.rec.imu.size());
   for (int i = 0; i * (1.0 / 50) <= s.duration_s; ++i) {
     const double t = i / 50.0;
     s.rec.depth.push_back(DepthSample{from_seconds(t), kDepth + 0.002 * n01(rng)});
@@ -95,18 +116,18 @@ Survey make_ring_survey(unsigned seed) {
     DvlSample d;
     d.stamp = from_seconds(t);
     d.valid = true;
-    d.velocity_m_s = Eigen::Vector3d(0, kPathRadius * angle_at(t).rate, 0) +
+    d.velocity_m_s = Eigen::Vector3d(0, c.path_radius * angle_at(c, t).rate, 0) +
                      sv * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     s.rec.dvl.push_back(d);
   }
-  s.distance_m = kPathRadius * angle_at(s.duration_s).a;
+  s.distance_m = c.path_radius * angle_at(c, s.duration_s).a;
   s.rec.reference_tag = SurveyRecording::ReferenceTag{0, s.truth.find(0)->T_map_tag};
   return s;
 }
 
 MapBuilderParams params() {
   MapBuilderParams p = load_map_builder_params(NETPEN_CONFIG_DIR "/mapping/map-builder.yaml");
-  p.odometry.enabled = true;  // off in the shipped config (experimental); these tests exercise it
+  p.odometry.enabled = true;  // as shipped; explicit because these tests exercise it
   p.default_tag_size_m = kTagSize;
   p.odometry.gyro_noise_density = kGyroDensity;
   p.odometry.dvl_noise_density = kDvlDensity;
@@ -129,7 +150,7 @@ TEST_F(OdometryTest, TagsAreNeverCoVisibleAndEveryTagIsSeen) {
     EXPECT_LE(f.tags.size(), 1u);
     for (const auto& t : f.tags) seen.insert(t.id);
   }
-  EXPECT_EQ(static_cast<int>(seen.size()), kTags);
+  EXPECT_EQ(static_cast<int>(seen.size()), kSmallRing.tags);
 }
 
 TEST_F(OdometryTest, WithoutOdometryOnlyTheReferenceTagIsMapped) {
@@ -139,7 +160,7 @@ TEST_F(OdometryTest, WithoutOdometryOnlyTheReferenceTagIsMapped) {
   const TagMap map = MapBuilder(p).build(survey_->rec, &report);
   EXPECT_EQ(map.all_tags().size(), 1u);
   EXPECT_NE(map.find(0), nullptr);
-  EXPECT_EQ(report.tags_unreached, kTags - 1);
+  EXPECT_EQ(report.tags_unreached, kSmallRing.tags - 1);
   EXPECT_EQ(report.odometry_links, 0);
   // Without a DVL stream the enabled odometry is skipped: the same map.
   SurveyRecording no_dvl = survey_->rec;
@@ -152,7 +173,7 @@ TEST_F(OdometryTest, WithoutOdometryOnlyTheReferenceTagIsMapped) {
 TEST_F(OdometryTest, WithOdometryEveryTagIsMappedWithinTheDeadReckoningBound) {
   MapBuildReport report;
   const TagMap map = MapBuilder(params()).build(survey_->rec, &report);
-  ASSERT_EQ(static_cast<int>(map.all_tags().size()), kTags);
+  ASSERT_EQ(static_cast<int>(map.all_tags().size()), kSmallRing.tags);
   EXPECT_EQ(report.tags_unreached, 0);
   EXPECT_GT(report.odometry_links, 0);
   EXPECT_GT(report.keyframes_initialized_by_odometry, 0);
@@ -166,7 +187,7 @@ TEST_F(OdometryTest, WithOdometryEveryTagIsMappedWithinTheDeadReckoningBound) {
   // T_still)) times T, acting over the distance: ~ sigma_theta D / sqrt(3). Three sigmas of that,
   // per axis, times sqrt(3) for the norm, plus the single-view tag error at 1 m (0.3 px on a
   // 0.16 m tag at ~520 px focal: well under 1 cm).
-  const double T = survey_->duration_s, D = survey_->distance_m;
+  const double T = survey_->duration_s, D = survey_->distance_m;  // NOLINT
   const double var_theta = kGyroDensity * kGyroDensity * T +
                            std::pow(kGyroDensity / std::sqrt(kStill_s - 1.0) * T, 2);
   const double sigma_p = std::sqrt(kDvlDensity * kDvlDensity * T + var_theta * D * D / 3.0);
@@ -181,6 +202,117 @@ TEST_F(OdometryTest, WithOdometryEveryTagIsMappedWithinTheDeadReckoningBound) {
   RecordProperty("bound_mm", static_cast<int>(1000 * bound_m));
   std::printf("odometry ring: worst tag error %.1f mm, bound %.1f mm, %d links, %d keyframes by odometry\n",
               1000 * worst, 1000 * bound_m, report.odometry_links, report.keyframes_initialized_by_odometry);
+}
+
+
+TEST_F(OdometryTest, InconsistentOdometryFallsBackToTheVisionOnlyMap) {
+  // A DVL reading 40 % fast (a wrong scale): the dead-reckoned lap cannot close on tag 0, the
+  // odometry residuals are far beyond their noise, and the builder keeps only what vision alone
+  // connects to the reference tag rather than a bent map, saying so in the report.
+  SurveyRecording bad = survey_->rec;
+  for (auto& d : bad.dvl) d.velocity_m_s *= 1.4;
+  MapBuildReport report;
+  const TagMap map = MapBuilder(params()).build(bad, &report);
+  std::printf("bad DVL scale: residual RMS %.2f, loop closures %d, rejected before the graph %d, tags %zu\n",
+              report.odometry_residual_rms, report.loop_closures, report.observations_rejected_init,
+              map.all_tags().size());
+  EXPECT_TRUE(report.odometry_rejected);
+  EXPECT_EQ(report.odometry_links, 0);
+  EXPECT_EQ(map.all_tags().size(), 1u);
+  // The consistent recording passes the same check.
+  MapBuildReport good;
+  MapBuilder(params()).build(survey_->rec, &good);
+  EXPECT_FALSE(good.odometry_rejected);
+  EXPECT_LT(good.odometry_residual_rms, params().odometry.max_residual_rms);
+  EXPECT_LE(good.observations_rejected_init,
+            params().odometry.max_rejected_fraction * (good.observations - good.observations_invalid));
+}
+
+// Issue #8's failure in miniature: a larger ring (32 tags, one lap of ~4.6 min), a gyro bias that
+// starts large and drifts as a random walk, and no stationary start, so nothing gives the bias
+// before the chain sets off. Chained on b = 0 for half a lap from each side of tag 0 the heading is
+// off by ~0.4 rad where the chains meet (tags metres out), and a batch that starts there folds.
+RingConfig large_ring() {
+  RingConfig c;
+  c.tags = 32;
+  c.tag_radius = 10.0;  // 1.96 m between tags: never two in view at the 1 m stand-off (asserted)
+  c.path_radius = 9.0;
+  c.still_s = 0.0;
+  c.ramp_s = 0.0;
+  c.rate = 0.25 / 9.0;  // 0.25 m/s along the path
+  c.move_s = (2 * kPi + 0.02) / c.rate;  // one lap, then tag 0 again
+  c.gyro_bias = Eigen::Vector3d(0.002, -0.001, 0.004);
+  c.gyro_bias_random_walk = 3.0e-5;  // rad/s/sqrt(s): ~0.45 mrad/s of drift over the lap
+  return c;
+}
+
+TEST(OdometryLargeRing, DriftingBiasWithoutStationaryStartMapsEveryTagWithinTheBound) {
+  const RingConfig c = large_ring();
+  const Survey s = make_ring_survey(11, c);
+  std::set<int> seen;
+  for (const auto& f : s.rec.frames) {
+    ASSERT_LE(f.tags.size(), 1u);
+    for (const auto& t : f.tags) seen.insert(t.id);
+  }
+  ASSERT_EQ(static_cast<int>(seen.size()), c.tags);
+
+  MapBuilderParams p = params();
+  p.odometry.gyro_bias_random_walk = c.gyro_bias_random_walk;
+  MapBuildReport report;
+  const TagMap map = MapBuilder(p).build(s.rec, &report);
+  EXPECT_FALSE(report.gyro_bias_from_stationary_start);
+  ASSERT_EQ(static_cast<int>(map.all_tags().size()), c.tags);
+
+  // Bound. Every tag is within half a lap (time tau = T/2, distance d = D/2) of a view of tag 0,
+  // from one side or the other; take the dead reckoning over that, with the loop closure on tag 0
+  // used for one thing only, the mean bias: the total rotation over the lap is known to within the
+  // angle random walk over T and the rotation error of the two views of tag 0 (taken as 2 degrees
+  // each for a single 0.16 m tag at 1 m, generous), so the mean bias to sigma_b = that / T. On top
+  // of it, the random walk's departure from its mean, which grows as rw^2 tau^3 / 3 in the heading
+  // over tau. Heading error acting over d: ~ sigma_theta d / sqrt 3; DVL white noise q_v^2 tau.
+  // Three sigmas per axis, times sqrt(3) for the norm, plus 1 cm for a single view.
+  const double T = s.duration_s, D = s.distance_m, tau = T / 2, d = D / 2;
+  const double view_rad = deg_to_rad(2.0);
+  const double sigma_b = std::sqrt(kGyroDensity * kGyroDensity * T + 2 * view_rad * view_rad) / T;
+  const double rw = c.gyro_bias_random_walk;
+  const double var_theta = kGyroDensity * kGyroDensity * tau + std::pow(sigma_b * tau, 2) + rw * rw * tau * tau * tau / 3;
+  const double sigma_p = std::sqrt(kDvlDensity * kDvlDensity * tau + var_theta * d * d / 3.0);
+  const double bound_m = 3.0 * std::sqrt(3.0) * sigma_p + 0.01;
+  double worst = 0, sq = 0;
+  for (const auto& t : map.all_tags()) {
+    const double e = (t.T_map_tag.translation() - s.truth.find(t.id)->T_map_tag.translation()).norm();
+    worst = std::max(worst, e);
+    sq += e * e;
+    EXPECT_LT(e, bound_m) << "tag " << t.id;
+  }
+  // Locally the map must be much better than that: neighbouring tags are one gap of dead reckoning
+  // apart (time t_gap, distance d_gap), over which the heading error is the angle random walk plus
+  // the mean-bias error plus the random walk's departure (as above, over t_gap). Their distance,
+  // which no rotation of the whole map changes, within 3 sigma x sqrt(3) plus 1 cm per view.
+  const double t_gap = T / c.tags, d_gap = D / c.tags;
+  const double var_theta_gap =
+      kGyroDensity * kGyroDensity * t_gap + std::pow(sigma_b * t_gap, 2) + rw * rw * std::pow(t_gap, 3) / 3;
+  const double sigma_gap = std::sqrt(kDvlDensity * kDvlDensity * t_gap + var_theta_gap * d_gap * d_gap / 3.0);
+  const double gap_bound_m = 3.0 * std::sqrt(3.0) * sigma_gap + 0.02;
+  double worst_gap = 0;
+  for (int i = 0; i < c.tags; ++i) {
+    const int j = (i + 1) % c.tags;
+    const double built = (map.find(j)->T_map_tag.translation() - map.find(i)->T_map_tag.translation()).norm();
+    const double truth = (s.truth.find(j)->T_map_tag.translation() - s.truth.find(i)->T_map_tag.translation()).norm();
+    worst_gap = std::max(worst_gap, std::abs(built - truth));
+    EXPECT_LT(std::abs(built - truth), gap_bound_m) << "tags " << i << "-" << j;
+  }
+  // The mean bias over the lap against the injected stream's: the loop closure gives it to sigma_b.
+  EXPECT_LT((report.gyro_bias_rad_s - s.mean_gyro_bias).cwiseAbs().maxCoeff(), 5 * sigma_b);
+  RecordProperty("worst_tag_error_mm", static_cast<int>(1000 * worst));
+  RecordProperty("bound_mm", static_cast<int>(1000 * bound_m));
+  std::printf("large ring: neighbour distance worst error %.1f mm (bound %.1f mm)\n", 1000 * worst_gap,
+              1000 * gap_bound_m);
+  std::printf("large ring: %d tags, %.0f s, worst tag error %.1f mm, RMS %.1f mm, bound %.1f mm, %d links, "
+              "bias mean (%.5f, %.5f, %.5f) rad/s, true (%.5f, %.5f, %.5f)\n",
+              c.tags, T, 1000 * worst, 1000 * std::sqrt(sq / c.tags), 1000 * bound_m, report.odometry_links,
+              report.gyro_bias_rad_s.x(), report.gyro_bias_rad_s.y(), report.gyro_bias_rad_s.z(),
+              s.mean_gyro_bias.x(), s.mean_gyro_bias.y(), s.mean_gyro_bias.z());
 }
 
 }  // namespace

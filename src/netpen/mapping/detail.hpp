@@ -234,6 +234,16 @@ struct BiasPriorResidual {
   }
 };
 
+// Random walk between consecutive piecewise-constant gyro-bias segments: (b_next - b_prev) / sigma.
+struct BiasRandomWalkResidual {
+  double inv_sigma = 1;
+  template <typename T>
+  bool operator()(const T* b_prev, const T* b_next, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = (b_next[i] - b_prev[i]) * T(inv_sigma);
+    return true;
+  }
+};
+
 // ---- pinhole helpers on ideal pixels ---------------------------------------------------------
 
 struct Pinhole {

@@ -1,6 +1,7 @@
 #include "netpen/mapping/map_builder.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -88,6 +89,13 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
     o.relinearize_bias_rad_s =
         odo->get_double("relinearize_bias_rad_s", o.relinearize_bias_rad_s, io::Range::positive());
     o.max_relinearizations = odo->get_int("max_relinearizations", o.max_relinearizations, io::Range::closed(0, 20));
+    o.bias_segment_s = odo->get_double("bias_segment_s", o.bias_segment_s, io::Range::non_negative());
+    o.init_solve_every = odo->get_int("init_solve_every", o.init_solve_every, io::Range::closed(1, 1e9));
+    o.init_solve_iterations = odo->get_int("init_solve_iterations", o.init_solve_iterations, io::Range::closed(1, 1000));
+    o.max_residual_rms = odo->get_double("max_residual_rms", o.max_residual_rms, io::Range::positive());
+    o.loop_closure_min_s = odo->get_double("loop_closure_min_s", o.loop_closure_min_s, io::Range::positive());
+    o.max_rejected_fraction =
+        odo->get_double("max_rejected_fraction", o.max_rejected_fraction, io::Range::closed(0, 1));
     odo->expect_done();
   }
 
@@ -259,44 +267,62 @@ class DeadReckoner {
   }
   bool usable() const { return imu_.size() >= 2 && dvl_.size() >= 2; }
 
-  // The IMU bias estimate from a stationary start: every valid DVL speed below max_speed from the
-  // first sample on, for at least min_s. Returns the mean gyro and the span's length.
-  // A vehicle that holds its position can still rock (waves, tether): the hold is only taken as
-  // stationary if the gyro's scatter about its mean is within twice its white noise.
-  std::optional<std::pair<Eigen::Vector3d, double>> stationary_bias(double max_speed, double min_s, double trim_s,
-                                                                     double gyro_noise_density,
-                                                                     const std::vector<DvlSample>& all_dvl) const {
-    if (all_dvl.empty() || imu_.empty()) return std::nullopt;
-    const Time start = std::max(all_dvl.front().stamp, imu_.front().stamp);
-    Time end = all_dvl.front().stamp;
-    for (const DvlSample& s : all_dvl) {
-      if (!s.valid || !s.velocity_m_s.allFinite() || !(s.velocity_m_s.norm() < max_speed)) break;
-      end = s.stamp;
+  // Gyro-bias estimates from stationary spans: runs of valid DVL samples all below max_speed,
+  // anywhere in the recording (a pilot holds still at depth before setting off; at the surface the
+  // waves rock the vehicle). Motion starts before the DVL shows it and a settling vehicle still
+  // turns slowly, so trim_s is dropped from both ends (not from the start of a span that begins
+  // with the recording: the vehicle was at rest before it). Spans shorter than min_s after the trim
+  // are not used. A vehicle that holds its position can still rock (waves, tether): a span is only
+  // taken as stationary if the gyro's scatter about its mean is within twice its white noise.
+  struct StationarySpan {
+    Time t0 = 0, t1 = 0;
+    Eigen::Vector3d mean_gyro = Eigen::Vector3d::Zero();
+    double length_s() const { return to_seconds(t1 - t0); }
+  };
+  std::vector<StationarySpan> stationary_spans(double max_speed, double min_s, double trim_s,
+                                               double gyro_noise_density,
+                                               const std::vector<DvlSample>& all_dvl) const {
+    std::vector<StationarySpan> out;
+    if (all_dvl.empty() || imu_.empty()) return out;
+    const Time trim = from_seconds(trim_s);
+    auto consider = [&](Time start, Time end, bool at_recording_start) {
+      start = at_recording_start ? std::max(start, imu_.front().stamp) : start + trim;
+      end -= trim;
+      if (to_seconds(end - start) < min_s) return;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      auto it = std::lower_bound(imu_.begin(), imu_.end(), start,
+                                 [](const ImuSample& s, Time x) { return s.stamp < x; });
+      for (auto i = it; i != imu_.end() && i->stamp <= end; ++i, ++n) sum += i->gyro_rad_s;
+      if (n < 2) return;
+      const Eigen::Vector3d mean = sum / n;
+      double scatter = 0;
+      for (auto i = it; i != imu_.end() && i->stamp <= end; ++i) scatter += (i->gyro_rad_s - mean).squaredNorm();
+      const double rate_hz = (n - 1) / to_seconds(end - start);
+      const double white_var = 3.0 * gyro_noise_density * gyro_noise_density * rate_hz;  // 3 axes
+      if (scatter / (n - 1) > 4.0 * white_var) return;
+      out.push_back(StationarySpan{start, end, mean});
+    };
+    bool in_span = false;
+    bool from_start = false;
+    Time span_start = 0, span_end = 0;
+    for (std::size_t k = 0; k < all_dvl.size(); ++k) {
+      const DvlSample& s = all_dvl[k];
+      const bool still = s.valid && s.velocity_m_s.allFinite() && s.velocity_m_s.norm() < max_speed;
+      if (still) {
+        if (!in_span) {
+          in_span = true;
+          from_start = k == 0;
+          span_start = s.stamp;
+        }
+        span_end = s.stamp;
+      } else if (in_span) {
+        in_span = false;
+        consider(span_start, span_end, from_start);
+      }
     }
-    // A slow start stays under the speed threshold for a while, and its rotation would bias the
-    // mean gyro: the end of the span is not trusted.
-    end -= from_seconds(trim_s);
-    if (to_seconds(end - start) < min_s) return std::nullopt;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (const ImuSample& s : imu_) {
-      if (s.stamp < start) continue;
-      if (s.stamp > end) break;
-      sum += s.gyro_rad_s;
-      ++n;
-    }
-    if (n < 2) return std::nullopt;
-    const Eigen::Vector3d mean = sum / n;
-    double scatter = 0;
-    for (const ImuSample& s : imu_) {
-      if (s.stamp < start) continue;
-      if (s.stamp > end) break;
-      scatter += (s.gyro_rad_s - mean).squaredNorm();
-    }
-    const double rate_hz = (n - 1) / to_seconds(end - start);
-    const double white_var = 3.0 * gyro_noise_density * gyro_noise_density * rate_hz;  // 3 axes
-    if (scatter / (n - 1) > 4.0 * white_var) return std::nullopt;
-    return std::make_pair(mean, to_seconds(end - start));
+    if (in_span) consider(span_start, span_end, from_start);
+    return out;
   }
 
   std::optional<DeadReckoning> integrate(Time t0, Time t1, const Eigen::Vector3d& bias) const {
@@ -371,27 +397,31 @@ std::pair<double, double> link_sigmas(const MapBuilderParams::Odometry& o, doubl
 }  // namespace
 
 TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out) const {
-  // The initialisation dead-reckons with the bias it is given, and a wrong bias bends the whole
-  // chain; the solve estimates the bias from the graph (each tag's run of keyframes fixes their
-  // relative rotation). So rebuild from scratch, linearised at the solved bias, while it moves.
   MapBuildReport report;
-  TagMap map = build_once(rec, &report, std::nullopt);
-  Eigen::Vector3d b_lin = report.gyro_bias_linearization_rad_s;
-  for (int i = 0; i < params_.odometry.max_relinearizations && report.odometry_links > 0 &&
-                  (report.gyro_bias_rad_s - b_lin).norm() > params_.odometry.relinearize_bias_rad_s;
-       ++i) {
-    b_lin = report.gyro_bias_rad_s;
-    MapBuildReport next;
-    map = build_once(rec, &next, b_lin);
-    next.relinearizations = i + 1;
-    report = std::move(next);
+  TagMap map = build_once(rec, &report, true);
+  // Robust fallback: an odometry solution that disagrees with the tags (a folded chain) is worse
+  // than none. Keep only what vision alone connects to the anchor, and say so.
+  // Two signs: residuals beyond their noise, or a chain so far off that the consistency gate had to
+  // drop a large share of the observations (the contradicting views never reach the residuals).
+  const int usable = report.observations - report.observations_invalid;
+  if (report.odometry_links > 0 &&
+      (report.odometry_residual_rms > params_.odometry.max_residual_rms ||
+       report.observations_rejected_init > params_.odometry.max_rejected_fraction * usable)) {
+    MapBuildReport fallback;
+    map = build_once(rec, &fallback, false);
+    fallback.odometry_rejected = true;
+    fallback.odometry_residual_rms = report.odometry_residual_rms;
+    fallback.gyro_bias_rad_s = report.gyro_bias_rad_s;
+    fallback.gyro_bias_segments = report.gyro_bias_segments;
+    fallback.stationary_spans = report.stationary_spans;
+    fallback.gyro_bias_from_stationary_start = report.gyro_bias_from_stationary_start;
+    report = std::move(fallback);
   }
   if (report_out) *report_out = std::move(report);
   return map;
 }
 
-TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report_out,
-                              const std::optional<Eigen::Vector3d>& b_lin) const {
+TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report_out, bool use_odometry) const {
   // The recording's setup facts fill in what the parameters leave open: sizes of tags the config
   // does not list, and the gauge when the config names no reference tag.
   MapBuilderParams P = params_;
@@ -536,39 +566,93 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   report.keyframes = static_cast<int>(kfs.size());
 
-  // Odometry: only with a DVL stream (and the IMU); the gyro bias from a stationary start if there
-  // is one. The bias prior's sigma covers the estimate's noise and the bias's drift over the survey.
+  // Odometry: only with a DVL stream (and the IMU). The gyro bias is piecewise constant over
+  // segments tied by its random walk; stationary spans give priors on their segments.
   const MapBuilderParams::Odometry& OP = P.odometry;
   std::optional<DeadReckoner> dr;
-  if (OP.enabled && !rec.dvl.empty()) {
+  if (use_odometry && OP.enabled && !rec.dvl.empty()) {
     dr.emplace(rec.imu, rec.dvl, OP.dvl_max_gap_s);
     if (!dr->usable()) dr.reset();
   }
-  Eigen::Vector3d bias_prior = Eigen::Vector3d::Zero();
-  double bias_sigma = OP.gyro_bias_sigma_rad_s;
+  struct BiasPrior {
+    int seg;
+    Eigen::Vector3d mean;
+    double sigma;
+  };
+  std::vector<BiasPrior> bias_priors;
+  Time seg_t0 = 0;
+  double seg_len_s = 1.0;
+  int nseg = 1;
   if (dr) {
-    const double total_s = to_seconds(rec.imu.back().stamp - rec.imu.front().stamp);
-    if (const auto sb = dr->stationary_bias(OP.stationary_max_speed_m_s, OP.stationary_min_s, OP.stationary_trim_s,
-                                            OP.gyro_noise_density, rec.dvl)) {
-      bias_prior = sb->first;
-      bias_sigma = std::sqrt(std::pow(OP.gyro_noise_density, 2) / sb->second +
-                             std::pow(OP.gyro_bias_random_walk, 2) * total_s);
-      report.gyro_bias_from_stationary_start = true;
+    seg_t0 = rec.imu.front().stamp;
+    const double total_s = std::max(to_seconds(rec.imu.back().stamp - seg_t0), 1e-3);
+    if (OP.bias_segment_s > 0 && OP.gyro_bias_random_walk > 0) {
+      nseg = std::max(1, static_cast<int>(std::ceil(total_s / OP.bias_segment_s - 1e-9)));
+    }
+    seg_len_s = total_s / nseg;
+  }
+  auto seg_of = [&](Time t) {
+    const int k = static_cast<int>(std::floor(to_seconds(t - seg_t0) / seg_len_s));
+    return std::clamp(k, 0, nseg - 1);
+  };
+  std::vector<std::array<double, 3>> bias(static_cast<std::size_t>(nseg), std::array<double, 3>{0, 0, 0});
+  std::vector<Eigen::Vector3d> b_lin(static_cast<std::size_t>(nseg), Eigen::Vector3d::Zero());
+  if (dr) {
+    const double total_s = to_seconds(rec.imu.back().stamp - seg_t0);
+    const auto spans = dr->stationary_spans(OP.stationary_max_speed_m_s, OP.stationary_min_s, OP.stationary_trim_s,
+                                            OP.gyro_noise_density, rec.dvl);
+    for (const auto& sp : spans) {
+      // The estimate's white noise, plus how far the bias wanders from the span: over the whole
+      // survey with one constant bias, within its segment with piecewise-constant ones.
+      const double wander_var = std::pow(OP.gyro_bias_random_walk, 2) * (nseg == 1 ? total_s : seg_len_s / 3.0);
+      bias_priors.push_back(BiasPrior{seg_of(sp.t0 + (sp.t1 - sp.t0) / 2), sp.mean_gyro,
+                                      std::sqrt(std::pow(OP.gyro_noise_density, 2) / sp.length_s() + wander_var)});
+    }
+    report.stationary_spans = static_cast<int>(spans.size());
+    report.gyro_bias_from_stationary_start = !spans.empty();
+    // A weak prior anchors the chain of segments when no span does (and costs nothing when one does).
+    bias_priors.push_back(BiasPrior{0, spans.empty() ? Eigen::Vector3d::Zero() : spans.front().mean_gyro,
+                                    OP.gyro_bias_sigma_rad_s});
+    // Linearisation point and initial value: the nearest span's estimate.
+    for (int k = 0; k < nseg; ++k) {
+      const Time mid = seg_t0 + from_seconds((k + 0.5) * seg_len_s);
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& sp : spans) {
+        const double d = std::abs(to_seconds(sp.t0 + (sp.t1 - sp.t0) / 2 - mid));
+        if (d < best) best = d, b_lin[static_cast<std::size_t>(k)] = sp.mean_gyro;
+      }
+      for (int i = 0; i < 3; ++i) bias[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = b_lin[static_cast<std::size_t>(k)][i];
     }
   }
-  // Linearisation point of the dead reckoning (and the initial value): the prior, or the caller's.
-  const Eigen::Vector3d bias0 = b_lin.value_or(bias_prior);
-  report.gyro_bias_linearization_rad_s = bias0;
-  std::array<double, 3> bias{bias0.x(), bias0.y(), bias0.z()};
-  std::vector<std::optional<DeadReckoning>> links(kfs.empty() ? 0 : kfs.size() - 1);
-  if (dr) {
-    for (std::size_t i = 0; i + 1 < kfs.size(); ++i) {
-      const Time ta = epochs[static_cast<std::size_t>(kfs[i])].stamp;
-      const Time tb = epochs[static_cast<std::size_t>(kfs[i + 1])].stamp;
-      if (to_seconds(tb - ta) <= OP.max_link_s) links[i] = dr->integrate(ta, tb, bias0);
+  report.gyro_bias_linearization_rad_s = b_lin.front();
+  auto bias_of = [&](int k) {
+    const auto& b = bias[static_cast<std::size_t>(k)];
+    return Eigen::Vector3d(b[0], b[1], b[2]);
+  };
+  // Dead reckoning between two epochs, integrated at its segment's linearisation point (cached
+  // until that moves).
+  struct Link {
+    DeadReckoning d;
+    int seg = 0;
+    Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
+  };
+  std::map<std::pair<int, int>, std::optional<Link>> link_cache;
+  auto link_between = [&](int ea, int eb) -> const std::optional<Link>& {
+    auto it = link_cache.find({ea, eb});
+    if (it != link_cache.end()) return it->second;
+    std::optional<Link> l;
+    const Time ta = epochs[static_cast<std::size_t>(ea)].stamp, tb = epochs[static_cast<std::size_t>(eb)].stamp;
+    if (dr && to_seconds(tb - ta) <= OP.max_link_s) {
+      const int k = seg_of(ta + (tb - ta) / 2);
+      if (auto d = dr->integrate(ta, tb, b_lin[static_cast<std::size_t>(k)])) l = Link{*d, k, b_lin[static_cast<std::size_t>(k)]};
     }
-  }
-  auto link_pose = [](const DeadReckoning& d) { return make_pose(d.dR.toRotationMatrix(), d.dp); };
+    return link_cache.emplace(std::make_pair(ea, eb), std::move(l)).first->second;
+  };
+  // The link at the current bias estimate, to first order (the preintegration's bias Jacobians).
+  auto link_pose = [&](const Link& l) {
+    const Eigen::Vector3d db = bias_of(l.seg) - l.b0;
+    return make_pose((l.d.dR * exp_q(l.d.J_R * db)).toRotationMatrix(), l.d.dp + l.d.J_p * db);
+  };
 
   std::vector<Pose3> T_rig_cam(ncam), T_cam_rig(ncam);
   for (std::size_t c = 0; c < ncam; ++c) {
@@ -583,6 +667,211 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
                                   o.ro.size_m, o.ro.ideal_px);
   };
 
+  std::vector<std::array<double, 4>> cam_q(ncam);
+  std::vector<Eigen::Vector3d> cam_p(ncam);
+  for (std::size_t c = 0; c < ncam; ++c) {
+    cam_q[c] = detail::to_qstore(T_rig_cam[c].linear());
+    cam_p[c] = T_rig_cam[c].translation();
+  }
+  auto make_residual = [&](const Obs& o) {
+    detail::TagCornersResidual r;
+    for (int i = 0; i < 4; ++i) r.p_tag[i] = tag_corner_in_tag(i, o.ro.size_m);
+    r.u_meas = o.ro.ideal_px;
+    r.W = o.ro.W;
+    const detail::Pinhole ph = detail::Pinhole::of(rec.cameras[static_cast<std::size_t>(o.ro.camera)]);
+    r.fx = ph.fx;
+    r.fy = ph.fy;
+    r.cx = ph.cx;
+    r.cy = ph.cy;
+    return r;
+  };
+  auto residual_rms_px = [&](const Obs& o) {
+    const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+    const TagVar& tv = tags.at(o.ro.id);
+    const auto c = static_cast<std::size_t>(o.ro.camera);
+    const detail::TagCornersResidual r = make_residual(o);
+    double res[8];
+    if (!r(ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data(), res)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    double s = 0;
+    for (double v : res) s += v * v;
+    return std::sqrt(s / 4.0) * P.corner_sigma_px;
+  };
+
+  int anchor_epoch = -1;
+  // One Ceres problem over the placed keyframes and tags: the observations that use_obs admits,
+  // depth and gravity priors, odometry links between consecutive keyframes of the graph (whatever
+  // their gap in time: an epoch only exists where tags are seen) with their segments' biases, the
+  // bias priors and the random walk between segments; solved in place.
+  struct GraphSolve {
+    ceres::Solver::Summary summary;
+    int used = 0, depth_priors = 0, gravity_priors = 0, odometry_links = 0;
+  };
+  auto solve_graph = [&](const std::function<bool(const Obs&)>& use_obs, int max_iterations,
+                         std::unique_ptr<ceres::Problem>* problem_out,
+                         std::vector<ceres::ResidualBlockId>* odometry_out) {
+    GraphSolve gs;
+    ceres::Problem::Options popt;
+    popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    auto problem = std::make_unique<ceres::Problem>(popt);
+    auto ordering = std::make_unique<ceres::ParameterBlockOrdering>();
+    ceres::LossFunction* loss = detail::make_loss(static_cast<detail::RobustLossKind>(P.loss), P.loss_scale);
+    std::set<int> tags_in, epochs_in;
+    std::vector<bool> cam_in(ncam, false);
+    for (int e : kfs) {
+      Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      for (int oi : ep.obs) {
+        const Obs& o = obs[static_cast<std::size_t>(oi)];
+        if (!use_obs(o)) continue;
+        TagVar& tv = tags[o.ro.id];
+        const auto c = static_cast<std::size_t>(o.ro.camera);
+        if (!problem->HasParameterBlock(ep.x.data())) problem->AddParameterBlock(ep.x.data(), 7, new detail::PoseManifold);
+        for (auto* q : {tv.q.data(), cam_q[c].data()}) {
+          if (!problem->HasParameterBlock(q)) problem->AddParameterBlock(q, 4, new detail::RightQuaternionManifold);
+        }
+        problem->AddResidualBlock(
+            new ceres::AutoDiffCostFunction<detail::TagCornersResidual, 8, 7, 4, 3, 4, 3>(
+                new detail::TagCornersResidual(make_residual(o))),
+            loss, ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data());
+        tags_in.insert(o.ro.id);
+        epochs_in.insert(e);
+        cam_in[c] = true;
+        ++gs.used;
+      }
+    }
+    if (gs.used == 0) {
+      if (loss) delete loss;
+      throw std::runtime_error("map builder: no consistent observations are left to build a map from");
+    }
+    for (int e : epochs_in) {
+      Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      ordering->AddElementToGroup(ep.x.data(), 0);
+      if (P.use_gravity_prior && ep.up_rig) {
+        auto* g = new detail::GravityResidual;
+        g->f_meas_unit = *ep.up_rig;
+        // Two unit axes orthogonal to the measured direction.
+        Eigen::Vector3d a = ep.up_rig->unitOrthogonal();
+        Eigen::Vector3d b = ep.up_rig->cross(a);
+        g->P.row(0) = a.transpose() / ep.up_sigma_rad;
+        g->P.row(1) = b.transpose() / ep.up_sigma_rad;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::GravityResidual, 2, 7>(g), nullptr,
+                                  ep.x.data());
+        ++gs.gravity_priors;
+      }
+      if (P.use_depth_prior && ep.depth_m) {
+        auto* d = new detail::DepthResidual;
+        d->depth_m = *ep.depth_m;
+        d->lever_rig_m = P.depth_sensor_in_rig_m;
+        d->inv_sigma = 1.0 / P.depth_sigma_m;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::DepthResidual, 1, 7>(d), nullptr,
+                                  ep.x.data());
+        ++gs.depth_priors;
+      }
+    }
+    if (odometry_out) odometry_out->clear();
+    if (dr) {
+      // Beyond the white noise and the in-link random walk, a piecewise-constant bias misses how far
+      // the true bias wanders from its segment's mean (~ rw^2 L / 3).
+      const double wander = nseg > 1 ? OP.gyro_bias_random_walk * std::sqrt(seg_len_s / 3.0) : 0.0;
+      int prev = -1;
+      for (int e : epochs_in) {
+        if (prev >= 0) {
+          Epoch& ea = epochs[static_cast<std::size_t>(prev)];
+          Epoch& eb = epochs[static_cast<std::size_t>(e)];
+          if (const std::optional<Link>& l = link_between(prev, e)) {
+            auto* r = new detail::OdometryResidual;
+            r->dR = l->d.dR;
+            r->dp = l->d.dp;
+            r->J_R = l->d.J_R;
+            r->J_p = l->d.J_p;
+            r->b0 = l->b0;
+            const auto [s_rot, s_pos] = link_sigmas(OP, l->d.duration_s, l->d.distance_m, wander);
+            r->inv_sigma_rot = 1.0 / s_rot;
+            r->inv_sigma_pos = 1.0 / s_pos;
+            const ceres::ResidualBlockId id = problem->AddResidualBlock(
+                new ceres::AutoDiffCostFunction<detail::OdometryResidual, 6, 7, 7, 3>(r), nullptr, ea.x.data(),
+                eb.x.data(), bias[static_cast<std::size_t>(l->seg)].data());
+            if (odometry_out) odometry_out->push_back(id);
+            ++gs.odometry_links;
+          }
+        }
+        prev = e;
+      }
+      if (gs.odometry_links > 0) {
+        for (int k = 0; k < nseg; ++k) {
+          if (!problem->HasParameterBlock(bias[static_cast<std::size_t>(k)].data())) {
+            problem->AddParameterBlock(bias[static_cast<std::size_t>(k)].data(), 3);
+          }
+        }
+        for (const BiasPrior& bp : bias_priors) {
+          auto* r = new detail::BiasPriorResidual;
+          r->mean = bp.mean;
+          r->inv_sigma = 1.0 / bp.sigma;
+          problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::BiasPriorResidual, 3, 3>(r), nullptr,
+                                    bias[static_cast<std::size_t>(bp.seg)].data());
+        }
+        // Averages of a random walk over adjacent segments of length L differ by ~ rw sqrt(2 L / 3).
+        const double s_rw = OP.gyro_bias_random_walk * std::sqrt(2.0 * seg_len_s / 3.0);
+        for (int k = 0; k + 1 < nseg; ++k) {
+          auto* r = new detail::BiasRandomWalkResidual;
+          r->inv_sigma = 1.0 / s_rw;
+          problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::BiasRandomWalkResidual, 3, 3, 3>(r),
+                                    nullptr, bias[static_cast<std::size_t>(k)].data(),
+                                    bias[static_cast<std::size_t>(k + 1)].data());
+        }
+      }
+    }
+    for (int id : tags_in) {
+      ordering->AddElementToGroup(tags[id].q.data(), 1);
+      ordering->AddElementToGroup(tags[id].p.data(), 1);
+    }
+    for (std::size_t c = 0; c < ncam; ++c) {
+      if (!cam_in[c]) continue;
+      ordering->AddElementToGroup(cam_q[c].data(), 1);
+      ordering->AddElementToGroup(cam_p[c].data(), 1);
+      if (!(P.optimize_extrinsics && c > 0)) {
+        problem->SetParameterBlockConstant(cam_q[c].data());
+        problem->SetParameterBlockConstant(cam_p[c].data());
+      }
+    }
+    if (P.reference_tag_id >= 0) {
+      if (!tags_in.count(P.reference_tag_id)) {
+        throw std::runtime_error("map builder: no consistent observation of the reference tag " +
+                                 std::to_string(P.reference_tag_id));
+      }
+      problem->SetParameterBlockConstant(tags[P.reference_tag_id].q.data());
+      problem->SetParameterBlockConstant(tags[P.reference_tag_id].p.data());
+    } else {
+      if (!epochs_in.count(anchor_epoch)) {
+        throw std::runtime_error("map builder: the anchoring first keyframe has no consistent observation");
+      }
+      problem->SetParameterBlockConstant(epochs[static_cast<std::size_t>(anchor_epoch)].x.data());
+    }
+    ceres::Solver::Options so;
+    if (gs.odometry_links > 0) {
+      // Rig poses linked to each other are no independent set: no Schur elimination of them.
+      so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    } else {
+      so.linear_solver_type = (tags_in.size() + ncam) * 6 <= 3000 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+      so.linear_solver_ordering = std::move(ordering);
+    }
+    so.max_num_iterations = max_iterations;
+    so.num_threads = P.num_threads;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    so.function_tolerance = 1e-9;
+    so.parameter_tolerance = 1e-10;
+    ceres::Solve(so, problem.get(), &gs.summary);
+    if (!gs.summary.IsSolutionUsable()) {
+      throw std::runtime_error("map builder: Ceres failed: " + gs.summary.message);
+    }
+    if (problem_out) *problem_out = std::move(problem);
+    return gs;
+  };
+
+  // 4. Initialisation, best observations first.
   // 4. Initialisation, best observations first.
   using Edge = std::pair<double, int>;  // quality, observation
   std::priority_queue<Edge> pq;
@@ -612,7 +901,6 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = T.translation()[i];
     ++report.keyframes_initialized;
   };
-  int anchor_epoch = -1;
   if (P.reference_tag_id >= 0) {
     set_tag(P.reference_tag_id, P.T_map_reference_tag);
     push_tag(P.reference_tag_id);
@@ -698,69 +986,142 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   // Of the unplaced keyframes that see an unplaced tag, those whose dead-reckoning sigma is within a
   // factor 2 of the smallest compete on observation quality (best observations first); the winner
   // is placed, its tags follow from it through the queue, and the chain is walked again.
-  while (dr && !kfs.empty()) {
-    struct Chain {
-      bool ok = false;
-      Pose3 T = Pose3::Identity();
-      double T_s = 0, d_m = 0;
-    };
-    const std::size_t K = kfs.size();
-    std::vector<Chain> fw(K), bw(K);
-    for (std::size_t i = 0; i < K; ++i) {
-      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
-      if (ep.known) {
-        fw[i] = Chain{true, pose_of(ep.x), 0, 0};
-      } else if (i > 0 && fw[i - 1].ok && links[i - 1]) {
-        fw[i] = Chain{true, fw[i - 1].T * link_pose(*links[i - 1]), fw[i - 1].T_s + links[i - 1]->duration_s,
-                      fw[i - 1].d_m + links[i - 1]->distance_m};
-      }
-    }
-    for (std::size_t i = K; i-- > 0;) {
-      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
-      if (ep.known) {
-        bw[i] = Chain{true, pose_of(ep.x), 0, 0};
-      } else if (i + 1 < K && bw[i + 1].ok && links[i]) {
-        bw[i] = Chain{true, bw[i + 1].T * link_pose(*links[i]).inverse(), bw[i + 1].T_s + links[i]->duration_s,
-                      bw[i + 1].d_m + links[i]->distance_m};
-      }
-    }
-    const double extra_bias = report.gyro_bias_from_stationary_start ? bias_sigma : OP.gyro_bias_sigma_rad_s;
+  // Incrementally: every init_solve_every placements the graph placed so far is solved, so the
+  // chain goes on from re-estimated poses and biases (a chain run on a wrong bias for the whole
+  // survey bends so far that the batch lands in a folded minimum).
+  int placed_since_solve = 0;
+  auto solve_placed = [&]() {
+    solve_graph(
+        [&](const Obs& o) {
+          const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
+          const TagVar& tv = tags[o.ro.id];
+          return ep.known && tv.known && obs_rms(o, pose_of(ep.x), pose_of(tv.q, tv.p)) < P.init_reject_px;
+        },
+        OP.init_solve_iterations, nullptr, nullptr);
+    ++report.incremental_solves;
+    placed_since_solve = 0;
+  };
+  const double wander_init = nseg > 1 ? OP.gyro_bias_random_walk * std::sqrt(seg_len_s / 3.0) : 0.0;
+  // Dead-reckoning sigma grows along a chain, so only keyframes within a few links of a placed one
+  // can be within the factor 2: each front (a placed keyframe next to an unplaced one) is walked
+  // only that far, which keeps this step linear in the survey rather than quadratic.
+  const std::size_t K = kfs.size();
+  auto known_at = [&](std::size_t i) { return epochs[static_cast<std::size_t>(kfs[i])].known; };
+  while (dr && K > 0) {
+    const double extra_bias = std::hypot(
+        report.gyro_bias_from_stationary_start ? bias_priors.front().sigma : OP.gyro_bias_sigma_rad_s, wander_init);
     struct Cand {
       std::size_t i;
       Pose3 T;
       double sigma;
       double quality;
     };
-    std::vector<Cand> cands;
-    double min_sigma = std::numeric_limits<double>::infinity();
+    // Fronts: (placed keyframe, direction).
+    std::vector<std::pair<std::size_t, int>> fronts;
     for (std::size_t i = 0; i < K; ++i) {
-      const Epoch& ep = epochs[static_cast<std::size_t>(kfs[i])];
-      if (ep.known || (!fw[i].ok && !bw[i].ok)) continue;
-      double q = -1;
-      for (int oi : ep.obs) {
-        const Obs& o = obs[static_cast<std::size_t>(oi)];
-        if (!tags[o.ro.id].known) q = std::max(q, o.quality);
+      if (!known_at(i)) continue;
+      if (i + 1 < K && !known_at(i + 1)) fronts.emplace_back(i, +1);
+      if (i > 0 && !known_at(i - 1)) fronts.emplace_back(i, -1);
+    }
+    // One step of the chain from keyframe i towards i + dir, or nullopt without a link.
+    auto step = [&](std::size_t i, int dir, const Pose3& T) -> std::optional<std::pair<Pose3, const Link*>> {
+      const std::size_t j = dir > 0 ? i + 1 : i - 1;
+      const std::optional<Link>& l = dir > 0 ? link_between(kfs[i], kfs[j]) : link_between(kfs[j], kfs[i]);
+      if (!l) return std::nullopt;
+      return std::make_pair(dir > 0 ? T * link_pose(*l) : T * link_pose(*l).inverse(), &*l);
+    };
+    double min_sigma = std::numeric_limits<double>::infinity();
+    for (const auto& [i0, dir] : fronts) {
+      if (const auto st = step(i0, dir, pose_of(epochs[static_cast<std::size_t>(kfs[i0])].x))) {
+        min_sigma = std::min(min_sigma, link_sigmas(OP, st->second->d.duration_s, st->second->d.distance_m, extra_bias).second);
       }
-      // A keyframe whose tags are all placed but that vision could not place (one ambiguous tag)
-      // is placed by dead reckoning too, after any that bring new tags.
-      q = std::max(q, 0.0);
-      const double sf = fw[i].ok ? link_sigmas(OP, fw[i].T_s, fw[i].d_m, extra_bias).second
-                                 : std::numeric_limits<double>::infinity();
-      const double sb = bw[i].ok ? link_sigmas(OP, bw[i].T_s, bw[i].d_m, extra_bias).second
-                                 : std::numeric_limits<double>::infinity();
-      cands.push_back(Cand{i, sf <= sb ? fw[i].T : bw[i].T, std::min(sf, sb), q});
-      min_sigma = std::min(min_sigma, cands.back().sigma);
+    }
+    if (!std::isfinite(min_sigma)) break;
+    std::vector<Cand> cands;
+    for (const auto& [i0, dir] : fronts) {
+      Pose3 T = pose_of(epochs[static_cast<std::size_t>(kfs[i0])].x);
+      double T_s = 0, d_m = 0;
+      for (std::size_t i = i0;;) {
+        if ((dir < 0 && i == 0) || (dir > 0 && i + 1 >= K)) break;
+        const std::size_t j = dir > 0 ? i + 1 : i - 1;
+        if (known_at(j)) break;
+        const auto st = step(i, dir, T);
+        if (!st) break;
+        T = st->first;
+        T_s += st->second->d.duration_s;
+        d_m += st->second->d.distance_m;
+        const double sigma = link_sigmas(OP, T_s, d_m, extra_bias).second;
+        if (sigma > 2.0 * min_sigma) break;
+        double q = -1;
+        for (int oi : epochs[static_cast<std::size_t>(kfs[j])].obs) {
+          const Obs& o = obs[static_cast<std::size_t>(oi)];
+          if (!tags[o.ro.id].known) q = std::max(q, o.quality);
+        }
+        // A keyframe whose tags are all placed but that vision could not place (one ambiguous tag)
+        // is placed by dead reckoning too, after any that bring new tags.
+        cands.push_back(Cand{j, T, sigma, std::max(q, 0.0)});
+        i = j;
+      }
     }
     if (cands.empty()) break;
     const Cand* best = nullptr;
     for (const Cand& c : cands) {
-      if (c.sigma <= 2.0 * min_sigma && (!best || c.quality > best->quality)) best = &c;
+      if (!best || c.quality > best->quality || (c.quality == best->quality && c.sigma < best->sigma)) best = &c;
     }
     const int e = kfs[best->i];
-    set_epoch(e, best->T);
-    ++report.keyframes_initialized_by_odometry;
+    // A loop closure: the keyframe sees a placed tag that no placed keyframe near it in time has
+    // seen (the chain comes back to it). The chain's pose has drifted by then, and the gate below
+    // would drop the tag's observations as inconsistent: place the keyframe from vision instead
+    // (the chain's pose decides the planar flip) and solve, which spreads the closure's error.
+    bool closure = false;
+    Pose3 T_place = best->T;
+    {
+      const Epoch& ep = epochs[static_cast<std::size_t>(e)];
+      std::vector<detail::RigObs> ros;
+      for (int oj : ep.obs) {
+        const Obs& k = obs[static_cast<std::size_t>(oj)];
+        const TagVar& tk = tags[k.ro.id];
+        if (!tk.known) continue;
+        bool recent = false;
+        for (int ol : tk.obs) {
+          const Epoch& el = epochs[static_cast<std::size_t>(obs[static_cast<std::size_t>(ol)].epoch)];
+          if (el.known && std::abs(to_seconds(el.stamp - ep.stamp)) < OP.loop_closure_min_s) {
+            recent = true;
+            break;
+          }
+        }
+        if (recent) continue;
+        detail::RigObs r = k.ro;
+        r.T_map_tag = pose_of(tk.q, tk.p);
+        ros.push_back(r);
+      }
+      if (!ros.empty()) {
+        ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
+        ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+        ropt.previous = best->T;
+        ropt.prev_max_rotation_rad = kPi;  // the chain may have drifted far; only the flip is asked
+        const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
+        ropt.previous.reset();
+        ropt.prev_max_rotation_rad = detail::RigSolveOptions{}.prev_max_rotation_rad;
+        const bool depth_ok =
+            !ep.depth_m || std::abs(r.T_map_rig.translation().z() +
+                                    (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() - *ep.depth_m) <
+                               kInitMaxDepthError_m;
+        if (r.ok && depth_ok) {
+          T_place = r.T_map_rig;
+          closure = true;
+        }
+      }
+    }
+    set_epoch(e, T_place);
+    if (closure) {
+      ++report.loop_closures;
+    } else {
+      ++report.keyframes_initialized_by_odometry;
+    }
     push_epoch(e);
     run_queue();
+    if (closure || ++placed_since_solve >= OP.init_solve_every) solve_placed();
   }
 
   // 4b. Re-placement by consensus, twice: each tag from whichever of its observations (either IPPE
@@ -851,190 +1212,25 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     if (!tv.known) ++report.tags_unreached;
   }
 
-  // 6-7. Batch solve, gate, solve again.
-  std::vector<std::array<double, 4>> cam_q(ncam);
-  std::vector<Eigen::Vector3d> cam_p(ncam);
-  for (std::size_t c = 0; c < ncam; ++c) {
-    cam_q[c] = detail::to_qstore(T_rig_cam[c].linear());
-    cam_p[c] = T_rig_cam[c].translation();
-  }
-  auto make_residual = [&](const Obs& o) {
-    detail::TagCornersResidual r;
-    for (int i = 0; i < 4; ++i) r.p_tag[i] = tag_corner_in_tag(i, o.ro.size_m);
-    r.u_meas = o.ro.ideal_px;
-    r.W = o.ro.W;
-    const detail::Pinhole ph = detail::Pinhole::of(rec.cameras[static_cast<std::size_t>(o.ro.camera)]);
-    r.fx = ph.fx;
-    r.fy = ph.fy;
-    r.cx = ph.cx;
-    r.cy = ph.cy;
-    return r;
-  };
-  auto residual_rms_px = [&](const Obs& o) {
-    const Epoch& ep = epochs[static_cast<std::size_t>(o.epoch)];
-    const TagVar& tv = tags.at(o.ro.id);
-    const auto c = static_cast<std::size_t>(o.ro.camera);
-    const detail::TagCornersResidual r = make_residual(o);
-    double res[8];
-    if (!r(ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data(), res)) {
-      return std::numeric_limits<double>::infinity();
-    }
-    double s = 0;
-    for (double v : res) s += v * v;
-    return std::sqrt(s / 4.0) * P.corner_sigma_px;
-  };
-
+  // 6-7. Batch solve, gate, solve again (relinearising the odometry at the solved bias).
   std::unique_ptr<ceres::Problem> problem;
-  for (int round = 0; round < 3; ++round) {
-    ceres::Problem::Options popt;
-    popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    problem = std::make_unique<ceres::Problem>(popt);
-    auto* ordering = new ceres::ParameterBlockOrdering;
-    ceres::LossFunction* loss = detail::make_loss(static_cast<detail::RobustLossKind>(P.loss), P.loss_scale);
-    std::set<int> tags_in, epochs_in;
-    std::vector<bool> cam_in(ncam, false);
-    int used = 0;
-    for (int e : kfs) {
-      Epoch& ep = epochs[static_cast<std::size_t>(e)];
-      for (int oi : ep.obs) {
-        const Obs& o = obs[static_cast<std::size_t>(oi)];
-        if (!o.keep) continue;
-        TagVar& tv = tags[o.ro.id];
-        const auto c = static_cast<std::size_t>(o.ro.camera);
-        if (!problem->HasParameterBlock(ep.x.data())) problem->AddParameterBlock(ep.x.data(), 7, new detail::PoseManifold);
-        for (auto* q : {tv.q.data(), cam_q[c].data()}) {
-          if (!problem->HasParameterBlock(q)) problem->AddParameterBlock(q, 4, new detail::RightQuaternionManifold);
-        }
-        problem->AddResidualBlock(
-            new ceres::AutoDiffCostFunction<detail::TagCornersResidual, 8, 7, 4, 3, 4, 3>(
-                new detail::TagCornersResidual(make_residual(o))),
-            loss, ep.x.data(), tv.q.data(), tv.p.data(), cam_q[c].data(), cam_p[c].data());
-        tags_in.insert(o.ro.id);
-        epochs_in.insert(e);
-        cam_in[c] = true;
-        ++used;
-      }
-    }
-    if (used == 0) {
-      delete ordering;
-      throw std::runtime_error("map builder: no consistent observations are left to build a map from");
-    }
-    report.depth_priors = report.gravity_priors = 0;
-    for (int e : epochs_in) {
-      Epoch& ep = epochs[static_cast<std::size_t>(e)];
-      ordering->AddElementToGroup(ep.x.data(), 0);
-      if (P.use_gravity_prior && ep.up_rig) {
-        auto* g = new detail::GravityResidual;
-        g->f_meas_unit = *ep.up_rig;
-        // Two unit axes orthogonal to the measured direction.
-        Eigen::Vector3d a = ep.up_rig->unitOrthogonal();
-        Eigen::Vector3d b = ep.up_rig->cross(a);
-        g->P.row(0) = a.transpose() / ep.up_sigma_rad;
-        g->P.row(1) = b.transpose() / ep.up_sigma_rad;
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::GravityResidual, 2, 7>(g), nullptr,
-                                  ep.x.data());
-        ++report.gravity_priors;
-      }
-      if (P.use_depth_prior && ep.depth_m) {
-        auto* d = new detail::DepthResidual;
-        d->depth_m = *ep.depth_m;
-        d->lever_rig_m = P.depth_sensor_in_rig_m;
-        d->inv_sigma = 1.0 / P.depth_sigma_m;
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::DepthResidual, 1, 7>(d), nullptr,
-                                  ep.x.data());
-        ++report.depth_priors;
-      }
-    }
-    // Odometry links between consecutive keyframes of the graph (whatever their gap in time: an
-    // epoch only exists where tags are seen), all sharing one gyro-bias block with its prior.
-    report.odometry_links = 0;
-    if (dr) {
-      int prev = -1;
-      for (int e : epochs_in) {
-        if (prev >= 0) {
-          Epoch& ea = epochs[static_cast<std::size_t>(prev)];
-          Epoch& eb = epochs[static_cast<std::size_t>(e)];
-          const auto d = to_seconds(eb.stamp - ea.stamp) <= OP.max_link_s
-                             ? dr->integrate(ea.stamp, eb.stamp, bias0)
-                             : std::nullopt;
-          if (d) {
-            auto* r = new detail::OdometryResidual;
-            r->dR = d->dR;
-            r->dp = d->dp;
-            r->J_R = d->J_R;
-            r->J_p = d->J_p;
-            r->b0 = bias0;
-            const auto [s_rot, s_pos] = link_sigmas(OP, d->duration_s, d->distance_m);
-            r->inv_sigma_rot = 1.0 / s_rot;
-            r->inv_sigma_pos = 1.0 / s_pos;
-            problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::OdometryResidual, 6, 7, 7, 3>(r),
-                                      nullptr, ea.x.data(), eb.x.data(), bias.data());
-            ++report.odometry_links;
-          }
-        }
-        prev = e;
-      }
-      if (report.odometry_links > 0) {
-        auto* bp = new detail::BiasPriorResidual;
-        bp->mean = bias_prior;
-        bp->inv_sigma = 1.0 / bias_sigma;
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::BiasPriorResidual, 3, 3>(bp), nullptr,
-                                  bias.data());
-      }
-    }
-    for (int id : tags_in) {
-      ordering->AddElementToGroup(tags[id].q.data(), 1);
-      ordering->AddElementToGroup(tags[id].p.data(), 1);
-    }
-    for (std::size_t c = 0; c < ncam; ++c) {
-      if (!cam_in[c]) continue;
-      ordering->AddElementToGroup(cam_q[c].data(), 1);
-      ordering->AddElementToGroup(cam_p[c].data(), 1);
-      if (!(P.optimize_extrinsics && c > 0)) {
-        problem->SetParameterBlockConstant(cam_q[c].data());
-        problem->SetParameterBlockConstant(cam_p[c].data());
-      }
-    }
-    if (P.reference_tag_id >= 0) {
-      if (!tags_in.count(P.reference_tag_id)) {
-        delete ordering;
-        throw std::runtime_error("map builder: no consistent observation of the reference tag " +
-                                 std::to_string(P.reference_tag_id));
-      }
-      problem->SetParameterBlockConstant(tags[P.reference_tag_id].q.data());
-      problem->SetParameterBlockConstant(tags[P.reference_tag_id].p.data());
-    } else {
-      if (!epochs_in.count(anchor_epoch)) {
-        delete ordering;
-        throw std::runtime_error("map builder: the anchoring first keyframe has no consistent observation");
-      }
-      problem->SetParameterBlockConstant(epochs[static_cast<std::size_t>(anchor_epoch)].x.data());
-    }
-    ceres::Solver::Options so;
-    if (report.odometry_links > 0) {
-      // Rig poses linked to each other are no independent set: no Schur elimination of them.
-      so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-      delete ordering;
-    } else {
-      so.linear_solver_type = (tags_in.size() + ncam) * 6 <= 3000 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
-      so.linear_solver_ordering.reset(ordering);
-    }
-    so.max_num_iterations = P.max_iterations;
-    so.num_threads = P.num_threads;
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
-    so.function_tolerance = 1e-9;
-    so.parameter_tolerance = 1e-10;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, problem.get(), &summary);
-    if (!summary.IsSolutionUsable()) {
-      throw std::runtime_error("map builder: Ceres failed: " + summary.message);
-    }
-    report.solver_iterations += static_cast<int>(summary.iterations.size());
-    report.final_cost = summary.final_cost;
-    report.summary = summary.BriefReport();
-    report.observations_used = used;
+  std::vector<ceres::ResidualBlockId> odometry_blocks;
+  // The initialisation chained on links corrected to first order: integrate them again at its bias.
+  if (dr) {
+    for (int k = 0; k < nseg; ++k) b_lin[static_cast<std::size_t>(k)] = bias_of(k);
+    link_cache.clear();
+  }
+  // At most 3 solves for the post-solve gate (as without odometry), plus the relinearisations.
+  for (int gate_solves = 0;;) {
+    ++gate_solves;
+    const GraphSolve gs = solve_graph([](const Obs& o) { return o.keep; }, P.max_iterations, &problem, &odometry_blocks);
+    report.solver_iterations += static_cast<int>(gs.summary.iterations.size());
+    report.final_cost = gs.summary.final_cost;
+    report.summary = gs.summary.BriefReport();
+    report.observations_used = gs.used;
+    report.depth_priors = gs.depth_priors;
+    report.gravity_priors = gs.gravity_priors;
+    report.odometry_links = gs.odometry_links;
 
     int dropped = 0;
     for (int e : kfs) {
@@ -1047,7 +1243,31 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       }
     }
     report.observations_rejected_solve += dropped;
-    if (dropped == 0) break;
+    // The links are first order in the bias about b_lin: integrate them again while it moves.
+    bool relinearize = false;
+    if (gs.odometry_links > 0 && report.relinearizations < OP.max_relinearizations) {
+      double moved = 0;
+      for (int k = 0; k < nseg; ++k) moved = std::max(moved, (bias_of(k) - b_lin[static_cast<std::size_t>(k)]).norm());
+      if (moved > OP.relinearize_bias_rad_s) {
+        for (int k = 0; k < nseg; ++k) b_lin[static_cast<std::size_t>(k)] = bias_of(k);
+        link_cache.clear();
+        ++report.relinearizations;
+        relinearize = true;
+      }
+    }
+    if (!(dropped > 0 && gate_solves < 3) && !relinearize) break;
+  }
+  // Consistency of the odometry with the tags: whitened residual RMS per component.
+  if (!odometry_blocks.empty()) {
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = odometry_blocks;
+    eo.apply_loss_function = false;
+    std::vector<double> res;
+    double cost = 0;
+    problem->Evaluate(eo, &cost, &res, nullptr, nullptr);
+    double sq = 0;
+    for (double r : res) sq += r * r;
+    report.odometry_residual_rms = res.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(res.size()));
   }
 
   // 8. Map, covariance, report.
@@ -1114,7 +1334,14 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   report.reprojection_rms_px = total_n ? std::sqrt(total_sq / total_n) : 0.0;
   for (std::size_t c = 0; c < ncam; ++c) report.camera_extrinsics.push_back(pose_of(cam_q[c], cam_p[c]));
-  if (report.odometry_links > 0) report.gyro_bias_rad_s = Eigen::Vector3d(bias[0], bias[1], bias[2]);
+  if (report.odometry_links > 0) {
+    // Time-weighted mean over the segments (all of equal length).
+    report.gyro_bias_rad_s.setZero();
+    for (int k = 0; k < nseg; ++k) {
+      report.gyro_bias_rad_s += bias_of(k) / nseg;
+      report.gyro_bias_segments.emplace_back(seg_t0 + from_seconds(k * seg_len_s), bias_of(k));
+    }
+  }
   for (int e : kfs) {
     const Epoch& ep = epochs[static_cast<std::size_t>(e)];
     if (ep.known) report.keyframe_poses.emplace_back(ep.stamp, pose_of(ep.x));

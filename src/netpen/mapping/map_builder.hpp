@@ -22,8 +22,10 @@
 //     depth sensor on rig z, IMU gravity on roll/pitch. Gauge: the reference tag held at its given
 //     pose, or the first keyframe held at its initial pose. Schur elimination of the rig poses.
 //     Odometry (when the recording has a DVL stream): a relative-pose residual between consecutive
-//     keyframes from gyro + DVL dead reckoning, with one constant gyro-bias block (prior from the
-//     stationary start); it also initialises keyframes and tags that no co-visibility reaches.
+//     keyframes from gyro + DVL dead reckoning, with a piecewise-constant gyro bias (segments tied
+//     by its random walk; priors from stationary spans); it also initialises, incrementally in
+//     step 4, keyframes and tags that no co-visibility reaches. A final consistency check of the
+//     odometry residuals falls back to the vision-only map when the chain disagrees with the tags.
 //  7. Post-solve gate: observations with corner RMS above `reject_px` are removed, solve again.
 //  8. Report per tag: observations used, reprojection RMS; tag covariance via ceres::Covariance.
 // No I/O, no threads beyond Ceres' own (num_threads), no clock.
@@ -82,7 +84,7 @@ struct MapBuilderParams {
   // recording has no DVL stream. Noise figures are those of the sensors' datasheets (the sim's
   // defaults); the link covariance grows with the integrated time and distance (docs/mapping.md).
   struct Odometry {
-    bool enabled = false;  // experimental: see docs/mapping.md (sea-cage folds without a gyro-bias estimate)
+    bool enabled = true;  // skipped anyway without a DVL stream
     double gyro_noise_density = 1.7e-4;     // rad/s/sqrt(Hz) (angle random walk)
     double gyro_bias_random_walk = 2.0e-5;  // rad/s^2/sqrt(Hz)
     double gyro_bias_sigma_rad_s = 5.0e-3;  // prior on the constant bias without a stationary start
@@ -93,8 +95,27 @@ struct MapBuilderParams {
     double dvl_bias_m_s = 2.0e-3;           // per-axis systematic velocity error (scale, alignment)
     double dvl_max_gap_s = 1.0;             // no link across a DVL (or IMU) gap longer than this
     double max_link_s = 600.0;              // keyframes further apart are not linked
-    double relinearize_bias_rad_s = 1.0e-4; // rebuild with the solved bias while it moves more than this
+    double relinearize_bias_rad_s = 1.0e-4; // re-integrate at the solved bias while it moves more than this
     int max_relinearizations = 3;
+    // The gyro bias is piecewise constant over segments of this length, consecutive segments tied by
+    // the random-walk prior from gyro_bias_random_walk (0, or a zero random walk: one constant bias).
+    double bias_segment_s = 60.0;
+    // Incremental initialisation: after this many keyframes placed by dead reckoning, the graph
+    // placed so far is solved (this many iterations) so that poses and bias are re-estimated
+    // before chaining further.
+    int init_solve_every = 150;
+    int init_solve_iterations = 10;
+    // A keyframe reached by the chain that sees a placed tag which no placed keyframe within this
+    // time has seen closes a loop: it is placed from vision (the chain only decides the planar
+    // flip) and the graph is solved at once, spreading the loop's error over the chain.
+    double loop_closure_min_s = 10.0;
+    // Consistency check: the final odometry links' whitened residual RMS above this means the
+    // chain does not agree with the tags (a folded solution); the map is then rebuilt without
+    // odometry (only what vision alone connects to the anchor) and the report says so.
+    double max_residual_rms = 3.0;
+    // ...or the pre-graph consistency gate dropping more than this fraction of the usable
+    // observations (a bent chain sheds the views that contradict it instead of showing residuals).
+    double max_rejected_fraction = 0.1;
   } odometry;
 
   bool optimize_extrinsics = false;    // cameras 1..N-1 only; camera 0 defines the rig
@@ -128,10 +149,16 @@ struct MapBuildReport {
   int gravity_priors = 0;
   int odometry_links = 0;               // relative-pose residuals in the final graph
   int keyframes_initialized_by_odometry = 0;  // placed by dead reckoning (no placed tag in view)
-  bool gyro_bias_from_stationary_start = false;
-  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  // final estimate (odometry only)
-  Eigen::Vector3d gyro_bias_linearization_rad_s = Eigen::Vector3d::Zero();  // of the final build
-  int relinearizations = 0;             // rebuilds at the solved bias
+  bool gyro_bias_from_stationary_start = false;  // at least one stationary span gave a bias prior
+  int stationary_spans = 0;
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  // final estimate, mean over segments (odometry only)
+  Eigen::Vector3d gyro_bias_linearization_rad_s = Eigen::Vector3d::Zero();  // initial linearisation (the prior)
+  std::vector<std::pair<Time, Eigen::Vector3d>> gyro_bias_segments;  // (segment start, estimate)
+  int relinearizations = 0;             // re-integrations at the solved bias
+  int incremental_solves = 0;           // step 4 solves of the graph placed so far
+  int loop_closures = 0;                // keyframes of the chain placed from a tag seen long before
+  double odometry_residual_rms = 0.0;   // whitened, per component, final links
+  bool odometry_rejected = false;       // inconsistent: the map was rebuilt without odometry
   int tags_unreached = 0;               // seen but never connected to the anchor
   double reprojection_rms_px = 0.0;
   int solver_iterations = 0;
@@ -151,9 +178,7 @@ class MapBuilder {
   const MapBuilderParams& params() const { return params_; }
 
  private:
-  // One initialisation + solve with the odometry linearised at gyro bias b_lin (default: the prior).
-  TagMap build_once(const SurveyRecording& rec, MapBuildReport* report,
-                    const std::optional<Eigen::Vector3d>& b_lin) const;
+  TagMap build_once(const SurveyRecording& rec, MapBuildReport* report, bool use_odometry) const;
   MapBuilderParams params_;
 };
 

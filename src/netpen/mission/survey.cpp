@@ -36,10 +36,23 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);
   std::vector<planning::Trajectory> legs;
   Vector4d eta_launch(sc.initial.p_W_m.x(), sc.initial.p_W_m.y(), sc.initial.p_W_m.z(), sc.initial.yaw_rad);
-  // The pilot holds still for a while before setting off, as one does on a real survey: the map
-  // builder estimates the gyro bias from this stationary start (its odometry links need it).
-  constexpr double kStationaryStart_s = 10.0;
-  double t_cursor_s = kStationaryStart_s;
+  // The pilot first descends at the launch point to the first survey depth and holds still there
+  // for a while before setting off, as one does on a real survey: the map builder estimates the
+  // gyro bias from this stationary span (its odometry links need it). Not at the surface, where a
+  // vehicle launched half out of the water touches it; the settling time lets the descent's
+  // transient die out first.
+  constexpr double kSettle_s = 5.0;
+  constexpr double kStationaryHold_s = 10.0;
+  {
+    planning::Trajectory descent(0);
+    const Vector4d eta_hold(eta_launch[0], eta_launch[1], sc.survey.depths_m.front(), eta_launch[3]);
+    descent.append(planning::make_move(planning::SegmentKind::kDescend, eta_launch, eta_hold,
+                                       planning::MotionLimits::from(sc.mission)));
+    eta_launch = eta_hold;
+    if (!descent.empty()) legs.push_back(std::move(descent));  // zero-length when launched at depth
+  }
+  // Before a leg's start its first pose is held at rest: the hold is the gap before the first loop.
+  double t_cursor_s = (legs.empty() ? 0.0 : legs.back().duration_s()) + kSettle_s + kStationaryHold_s;
   for (std::size_t i = 0; i < sc.survey.standoffs_m.size(); ++i) {
     planning::MissionParams p = sc.mission;
     p.mode = planning::MissionMode::kLoop;
@@ -63,10 +76,11 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   const sim::CameraSimParams& camera_params = env.camera_params;
   vision::TagDetector detector(sc.detector);
 
-  // ---- the pilot: PID on truth ----
+  // ---- the pilot: the scenario's controller on truth ----
+  // (The paper's PID, used here before, holds yaw in a +-9 deg, 2.2 Hz limit cycle against the
+  // thruster dynamics: no stationary hold, and a gyro swinging at +-2 rad/s through the survey.)
   const model::ThrustAllocator allocator(sc.vehicle.geometry, sc.vehicle.t200, sc.vehicle.allocation);
-  auto pilot = control::load_controller(control::resolve_controller("pid"),
-                                        control::WrenchLimiter::from_allocator(allocator));
+  auto pilot = control::load_controller(sc.controller_path, control::WrenchLimiter::from_allocator(allocator));
   sim::RateGate control_gate(sc.rates.control_hz);
   const double control_dt_s = 1.0 / sc.rates.control_hz;
   const double sweep_amp = deg_to_rad(sc.survey.yaw_sweep_deg);

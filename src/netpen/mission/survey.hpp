@@ -1,11 +1,13 @@
 #pragma once
 // The scripted mapping survey (`netpen survey`), standing in for a pilot flying the vehicle around
-// the net by hand. After a 10 s stationary hold at the launch point (the gyro-bias estimate of the
-// map builder's odometry), for each configured stand-off it plans the planner's own loop inspection at the
-// survey depths and speed, adds a sinusoidal yaw sweep so that tags are seen from several angles,
-// and flies it with the PID on the TRUE state (a person watching the vehicle steers from what they
-// see). What it records is only what the vehicle's sensors saw: detections, IMU, depth, the DVL
-// (when the scenario enables it; converted to the rig frame) and the camera calibration.
+// the net by hand. It descends at the launch point to the first survey depth and, after 5 s of
+// settling, holds still there for 10 s (a stationary span for the map builder's gyro-bias prior, at
+// depth rather than at the surface); then for each configured stand-off it plans the planner's own
+// loop inspection at the survey depths and speed, adds a sinusoidal yaw sweep so that tags are seen
+// from several angles, and flies it with the scenario's controller on the TRUE state (a person
+// watching the vehicle steers from what they see). What it records is only what the vehicle's
+// sensors saw: detections, IMU, depth, the DVL (when the scenario enables it; converted to the rig
+// frame) and the camera calibration.
 #include <atomic>
 #include <filesystem>
 #include <optional>

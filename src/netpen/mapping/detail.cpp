@@ -115,8 +115,6 @@ double rotation_distance_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B)
   return Eigen::AngleAxisd(A.transpose() * B).angle();
 }
 
-namespace {
-
 // Whitened residuals of one observation at a rig pose, as the refinement sees them.
 RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam) {
   RigCornersResidual r;
@@ -144,6 +142,8 @@ double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, doub
   for (double v : res) s += v * v;
   return std::sqrt(s / 4.0) * sigma_px;
 }
+
+namespace {
 
 struct RefineOut {
   bool ok = false;

@@ -296,6 +296,13 @@ struct RigObs {
 // Fills obs.ideal_px/W/cand from a detection; false if unusable (non-finite, degenerate, lens).
 bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs);
 
+// The refinement's residual functor for one prepared observation seen by `cam`.
+RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam);
+
+// Distorted-pixel corner RMS of one residual functor at a rig pose (to first order, through the
+// whitening); +inf if a corner is behind the camera.
+double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px);
+
 // How a single-tag frame's two-fold ambiguity was decided; kAmbiguous: it could not be, no pose.
 enum class FlipRule { kNotSingle, kPrevious, kGravity, kError, kAmbiguous };
 

@@ -34,33 +34,6 @@ bool prepare_corners(const vision::CameraModel& camera, const TagObservation& t,
   return std::abs(d1.x() * d2.y() - d1.y() * d2.x()) >= 4.0;
 }
 
-detail::RigCornersResidual make_residual(const detail::RigObs& o, const vision::CameraModel& cam) {
-  detail::RigCornersResidual r;
-  for (int i = 0; i < 4; ++i) r.p_map[i] = o.T_map_tag * tag_corner_in_tag(i, o.size_m);
-  r.u_meas = o.ideal_px;
-  r.W = o.W;
-  const Pose3 T_cam_rig = cam.T_rig_camera().inverse();
-  r.R_cam_rig = T_cam_rig.linear();
-  r.t_cam_rig = T_cam_rig.translation();
-  const auto& k = cam.intrinsics();
-  r.fx = k.fx;
-  r.fy = k.fy;
-  r.cx = k.cx;
-  r.cy = k.cy;
-  return r;
-}
-
-// Distorted-pixel corner RMS of one observation at a rig pose (to first order, see detail.hpp).
-double corner_rms_px(const detail::RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px) {
-  const auto q = detail::to_qstore(T_map_rig.linear());
-  const Eigen::Vector3d p = T_map_rig.translation();
-  double res[8];
-  if (!r(q.data(), p.data(), res)) return std::numeric_limits<double>::infinity();
-  double s = 0;
-  for (double v : res) s += v * v;
-  return std::sqrt(s / 4.0) * sigma_px;
-}
-
 struct Refined {
   bool ok = false;
   Pose3 T = Pose3::Identity();
@@ -223,8 +196,8 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     res.reserve(obs.size());
     bool all_agree = true;
     for (const auto& o : obs) {
-      res.push_back(make_residual(o, cam));
-      all_agree = all_agree && corner_rms_px(res.back(), *previous, params_.corner_sigma_px) < params_.consensus_px;
+      res.push_back(detail::make_rig_residual(o, cam));
+      all_agree = all_agree && detail::whitened_rms_px(res.back(), *previous, params_.corner_sigma_px) < params_.consensus_px;
     }
     if (all_agree) {
       if (auto m = refine_with_rejection(res, *previous, frame)) return m;
@@ -315,7 +288,7 @@ std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
     if (!r.ok) return std::nullopt;
     T = r.T;
     std::vector<bool> keep(n, false);
-    for (std::size_t j = 0; j < n; ++j) keep[j] = corner_rms_px(res[j], T, params_.corner_sigma_px) < params_.reject_px;
+    for (std::size_t j = 0; j < n; ++j) keep[j] = detail::whitened_rms_px(res[j], T, params_.corner_sigma_px) < params_.reject_px;
     settled = keep == use;
     use = keep;
     if (std::none_of(use.begin(), use.end(), [](bool b) { return b; })) return std::nullopt;
@@ -329,7 +302,7 @@ std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
   int used = 0;
   for (std::size_t j = 0; j < n; ++j) {
     if (!use[j]) continue;
-    const double e = corner_rms_px(res[j], T, params_.corner_sigma_px);
+    const double e = detail::whitened_rms_px(res[j], T, params_.corner_sigma_px);
     sum += e * e;
     ++used;
   }

@@ -42,6 +42,7 @@
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/metrics.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/sim/sensors/camera_renderer.hpp"
 #include "netpen/vision/tag_detector.hpp"
@@ -184,15 +185,7 @@ int main(int argc, char** argv) {
   const vision::CameraModel& cam = sc.cameras.front();
   const Pose3& T_B_C = cam.T_rig_camera();
 
-  mapping::TagMap true_map;
-  true_map.bodies.push_back({"map", true, {}});
-  for (const auto& t : sc.world.tags) {
-    mapping::MapTag m;
-    m.id = t.id;
-    m.size_m = t.size_m;
-    m.T_map_tag = t.T_W_tag;
-    true_map.bodies.front().tags.push_back(m);
-  }
+  const mapping::TagMap true_map = mission::true_tag_map(sc.world);
   std::optional<mapping::TagMap> built;
   Pose3 T_W_map = Pose3::Identity();
   int ref = -1;

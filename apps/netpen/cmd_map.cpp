@@ -22,6 +22,7 @@
 #include "netpen/core/tag_geometry.hpp"
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/map_builder.hpp"
+#include "netpen/mission/metrics.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mapping/tag_map.hpp"
@@ -229,15 +230,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   }
   std::printf("  builder keyframes vs truth: %ld, position RMS %.2f mm (max %.1f), rotation RMS %.3f deg\n", kf_pos.n,
               1e3 * kf_pos.rms(), 1e3 * kf_pos.max, kf_rot.rms());
-  mapping::TagMap true_map;
-  true_map.bodies.push_back({"map", true, {}});
-  for (const auto& t : sc.world.tags) {
-    mapping::MapTag m;
-    m.id = t.id;
-    m.size_m = t.size_m;
-    m.T_map_tag = t.T_W_tag;
-    true_map.bodies.front().tags.push_back(m);
-  }
+  const mapping::TagMap true_map = mission::true_tag_map(sc.world);
   localizer_eval("true", true_map, Pose3::Identity(), rec, truth, sc);
   localizer_eval("built", map, T_W_map, rec, truth, sc);
 }

@@ -115,6 +115,18 @@ double rotation_distance_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B)
   return Eigen::AngleAxisd(A.transpose() * B).angle();
 }
 
+ceres::Solver::Options rig_solver_options(int max_iterations) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = max_iterations;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.num_threads = 1;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  return so;
+}
+
 // Whitened residuals of one observation at a rig pose, as the refinement sees them.
 RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam) {
   RigCornersResidual r;
@@ -167,14 +179,7 @@ RefineOut refine(const std::vector<RigCornersResidual>& res, const std::vector<b
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3>(new RigCornersResidual(res[i])),
                              loss, q.data(), p.data());
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = opt.max_iterations;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.num_threads = 1;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  const ceres::Solver::Options so = rig_solver_options(opt.max_iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (!summary.IsSolutionUsable()) return out;

@@ -21,6 +21,7 @@
 #include <ceres/autodiff_manifold.h>
 #include <ceres/loss_function.h>
 #include <ceres/rotation.h>
+#include <ceres/solver.h>
 
 #include "netpen/core/msgs.hpp"
 #include "netpen/core/pose.hpp"
@@ -295,6 +296,10 @@ struct RigObs {
 
 // Fills obs.ideal_px/W/cand from a detection; false if unusable (non-finite, degenerate, lens).
 bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs);
+
+// Solver options of every single-rig-pose refinement (6 unknowns: dense QR, one thread, tight
+// tolerances, silent).
+ceres::Solver::Options rig_solver_options(int max_iterations);
 
 // The refinement's residual functor for one prepared observation seen by `cam`.
 RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam);

@@ -270,14 +270,7 @@ std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
     const std::vector<detail::RigCornersResidual>& res, const Pose3& T0, const DetectionFrame& frame) {
   // As detail::solve_rig_pose after its hypothesis: refine over the tags in consensus, drop those
   // above reject_px, repeat until the set settles (at most 3 rounds, then one last solve).
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = params_.max_iterations;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.num_threads = 1;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  const ceres::Solver::Options so = detail::rig_solver_options(params_.max_iterations);
   const std::size_t n = res.size();
   std::vector<bool> use(n, true);
   Pose3 T = T0;

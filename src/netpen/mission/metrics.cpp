@@ -6,6 +6,19 @@
 
 namespace netpen::mission {
 
+mapping::TagMap true_tag_map(const sim::WorldSpec& world) {
+  mapping::TagMap map;
+  map.bodies.push_back({"map", true, {}});
+  for (const auto& t : world.tags) {
+    mapping::MapTag m;
+    m.id = t.id;
+    m.size_m = t.size_m;
+    m.T_map_tag = t.T_W_tag;
+    map.bodies.front().tags.push_back(m);
+  }
+  return map;
+}
+
 void ErrorStats::add(double e) {
   ++n_;
   sum_abs_ += std::abs(e);

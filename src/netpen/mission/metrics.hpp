@@ -7,8 +7,14 @@
 #include <cstdint>
 
 #include "netpen/core/msgs.hpp"
+#include "netpen/mapping/tag_map.hpp"
+#include "netpen/sim/world.hpp"
 
 namespace netpen::mission {
+
+// Evaluation only: the world's tag placements as a one-body map in the world frame, the reference
+// that built maps and the localizer are compared against. Never handed to the onboard stack in a run.
+mapping::TagMap true_tag_map(const sim::WorldSpec& world);
 
 // Mean absolute, root-mean-square and maximum absolute value of a scalar error series.
 class ErrorStats {

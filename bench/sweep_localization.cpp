@@ -28,7 +28,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -39,6 +38,7 @@
 #include "netpen/core/pose.hpp"
 #include "netpen/core/tag_geometry.hpp"
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/mission/survey.hpp"
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mapping/tag_map.hpp"
@@ -50,23 +50,6 @@
 namespace {
 
 using namespace netpen;
-
-std::vector<Pose3> read_truth(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open (run netpen survey first)");
-  std::string line;
-  std::getline(in, line);
-  std::vector<Pose3> poses;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string cell;
-    std::vector<double> v;
-    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
-    if (v.size() != 9) throw std::runtime_error(path.string() + ": malformed row " + std::to_string(poses.size() + 2));
-    poses.push_back(make_pose(Eigen::Quaterniond(v[8], v[5], v[6], v[7]).normalized(), Eigen::Vector3d(v[2], v[3], v[4])));
-  }
-  return poses;
-}
 
 struct Errors {
   std::vector<double> pos_m, yaw_rad;
@@ -180,7 +163,7 @@ int main(int argc, char** argv) {
   mission::Scenario sc = mission::load_scenario(scenario);
   if (!localizer_path.empty()) sc.localizer = mapping::load_localizer_params(localizer_path);
   const mapping::SurveyRecording rec = mapping::read_recording(rec_dir);
-  const std::vector<Pose3> truth = read_truth(std::filesystem::path(rec_dir) / "truth_frames.csv");
+  const std::vector<Pose3> truth = mission::read_truth_frames(std::filesystem::path(rec_dir) / "truth_frames.csv");
   if (truth.size() != rec.frames.size()) throw std::runtime_error("truth_frames.csv does not match the recording");
   const vision::CameraModel& cam = sc.cameras.front();
   const Pose3& T_B_C = cam.T_rig_camera();

@@ -10,9 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -24,6 +22,7 @@
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/mission/metrics.hpp"
 #include "netpen/mission/scenario.hpp"
+#include "netpen/mission/survey.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mapping/tag_map.hpp"
 
@@ -45,20 +44,14 @@ struct TruthFrames {
   std::vector<Pose3> T_W_B;  // per frame index; empty if the survey wrote none
 };
 
-TruthFrames read_truth_frames(const std::filesystem::path& path, std::size_t frames) {
+TruthFrames truth_frames_for(const std::filesystem::path& path, std::size_t frames) {
   TruthFrames t;
-  std::ifstream in(path);
-  if (!in) return t;
-  std::string line;
-  std::getline(in, line);  // header
+  if (!std::filesystem::exists(path)) return t;
   std::vector<Pose3> poses;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string cell;
-    std::vector<double> v;
-    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
-    if (v.size() != 9) throw CommandError(path.string() + ": malformed row " + std::to_string(poses.size() + 2));
-    poses.push_back(make_pose(Eigen::Quaterniond(v[8], v[5], v[6], v[7]).normalized(), Eigen::Vector3d(v[2], v[3], v[4])));
+  try {
+    poses = mission::read_truth_frames(path);
+  } catch (const std::runtime_error& e) {
+    throw CommandError(e.what());
   }
   if (poses.size() == frames) t.T_W_B = std::move(poses);
   else std::fprintf(stderr, "netpen map: %s holds %zu poses for %zu frames; ignored\n", path.c_str(), poses.size(), frames);
@@ -175,7 +168,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     std::printf("  WARNING: %d tags have a size different from the world's: the map's scale is wrong; give the "
                 "sizes in the config (tags.sizes_m) or use the recording's tag sizes\n", size_mismatch);
   }
-  const TruthFrames truth = read_truth_frames(std::filesystem::path(o.dir) / "truth_frames.csv", rec.frames.size());
+  const TruthFrames truth = truth_frames_for(std::filesystem::path(o.dir) / "truth_frames.csv", rec.frames.size());
   if (truth.T_W_B.empty()) return;
   // Detections against the true corners (renderer + detector bias), distorted pixels.
   std::map<int, const sim::TagPlacement*> world;
@@ -292,8 +285,13 @@ void run_map(const MapOpts& o) {
   std::printf("observations: %d, invalid %d, rejected before the graph %d, after the solve %d, used %d\n",
               report.observations, report.observations_invalid, report.observations_rejected_init,
               report.observations_rejected_solve, report.observations_used);
-  std::printf("priors: depth %d, gravity %d; reprojection RMS %.3f px; solver iterations %d\n", report.depth_priors,
-              report.gravity_priors, report.reprojection_rms_px, report.solver_iterations);
+  std::printf("priors: depth %d, gravity %d, net mount %d; reprojection RMS %.3f px; solver iterations %d\n",
+              report.depth_priors, report.gravity_priors, report.net_priors, report.reprojection_rms_px,
+              report.solver_iterations);
+  if (params.net_prior.enabled && !rec.net) {
+    std::fprintf(stderr, "netpen map: WARNING: net_prior is enabled but %s states no net (setup.net): prior not used\n",
+                 (std::filesystem::path(o.dir) / "recording.yaml").c_str());
+  }
   std::printf("time: read %.2f s, build %.2f s; wrote %s\n", read_s, build_s, o.out.c_str());
   if (!o.compare_scenario.empty()) compare_with_scenario(o, map, report, rec);
 }

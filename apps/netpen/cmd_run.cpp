@@ -5,6 +5,7 @@
 #include "netpen/control/load.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/metrics.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mission/sil_runner.hpp"
 #include "netpen/mission/survey.hpp"
@@ -23,6 +24,7 @@ void register_run(CLI::App& app) {
     std::string out;
     bool no_plots = false;
     bool truth_state = false;
+    bool true_map = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("run", "Run one closed-loop mission in the software-in-the-loop simulator.");
@@ -38,12 +40,16 @@ void register_run(CLI::App& app) {
   sub->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   sub->add_flag("--truth-state", o->truth_state,
                 "evaluation only: feed the TRUE state to the mission and controller instead of the EKF estimate");
+  sub->add_flag("--true-map", o->true_map,
+                "evaluation only: localize against the world's TRUE tag poses instead of a built map (isolates the map's "
+                "error from the rest of the stack)")
+      ->excludes(sub->get_option("--map"));
   sub->callback([o] {
     const mission::Scenario sc = mission::load_scenario(o->scenario);
     const std::filesystem::path out =
         o->out.empty() ? std::filesystem::path("results") / ("run-" + sc.name) : std::filesystem::path(o->out);
     std::filesystem::create_directories(out);
-    const mapping::TagMap map = obtain_map(sc, o->map, out, o->seed);
+    const mapping::TagMap map = o->true_map ? mission::true_tag_map(sc.world) : obtain_map(sc, o->map, out, o->seed);
     mission::RunOptions ro;
     if (!o->controller.empty()) ro.controller_path = control::resolve_controller(o->controller);
     ro.seed = o->seed;
@@ -51,6 +57,7 @@ void register_run(CLI::App& app) {
     ro.out_dir = out;
     ro.write_plots = !o->no_plots;
     ro.truth_state_feedback = o->truth_state;
+    ro.map_is_truth = o->true_map;
     ro.stop_requested = install_interrupt_handler();
     const mission::RunResult r = mission::run_mission(sc, map, ro);
     print_run_summary(r.summary);

@@ -2,8 +2,6 @@
 #include <cstdio>
 #include <string>
 
-#include "netpen/io/atomic_file.hpp"
-
 #include "commands.hpp"
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mission/scenario.hpp"
@@ -37,19 +35,8 @@ void register_survey(CLI::App& app) {
     if (sc.survey.record_images) so.image_dir = std::filesystem::path(o->out) / "images";
     const mission::SurveyResult r = mission::run_survey(sc, so);
     mapping::write_recording(o->out, r.recording);
-    // Evaluation only: the true rig pose per frame, for `netpen map --compare-scenario`. It is not
-    // part of the recording format and the map builder never reads it.
-    std::string truth = "frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw\n";
-    for (std::size_t i = 0; i < r.truth_T_W_B.size() && i < r.recording.frames.size(); ++i) {
-      const Pose3& T = r.truth_T_W_B[i];
-      const Eigen::Quaterniond q(T.linear());
-      char line[320];
-      std::snprintf(line, sizeof line, "%zu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", i,
-                    static_cast<long long>(r.recording.frames[i].capture_stamp), T.translation().x(),
-                    T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
-      truth += line;
-    }
-    io::write_file_atomic(std::filesystem::path(o->out) / "truth_frames.csv", truth);
+    // Evaluation only: the true rig pose per frame, for `netpen map --compare-scenario`.
+    mission::write_truth_frames(std::filesystem::path(o->out) / "truth_frames.csv", r);
     std::printf("survey %s: %.1f s simulated, %zu frames (%ld with detections), %zu IMU, %zu depth, %zu DVL samples%s\n",
                 sc.name.c_str(), r.sim_time_s, r.recording.frames.size(), r.frames_with_detections,
                 r.recording.imu.size(), r.recording.depth.size(), r.recording.dvl.size(), r.interrupted ? " (interrupted)" : "");

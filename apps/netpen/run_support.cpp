@@ -46,9 +46,10 @@ mapping::TagMap obtain_map(const mission::Scenario& sc, const std::string& map_a
 }
 
 void print_run_summary(const nlohmann::json& s) {
-  std::printf("%s with %s (seed %llu, state from %s): %s after %.1f s%s\n", s["scenario"].get<std::string>().c_str(),
-              s["controller"].get<std::string>().c_str(), static_cast<unsigned long long>(s["seed"].get<std::uint64_t>()),
-              s["state_source"].get<std::string>().c_str(), s["fsm_final_state"].get<std::string>().c_str(),
+  std::printf("%s with %s (seed %llu, state from %s, %s tag map): %s after %.1f s%s\n",
+              s["scenario"].get<std::string>().c_str(), s["controller"].get<std::string>().c_str(),
+              static_cast<unsigned long long>(s["seed"].get<std::uint64_t>()), s["state_source"].get<std::string>().c_str(),
+              s.value("map_source", std::string("built")).c_str(), s["fsm_final_state"].get<std::string>().c_str(),
               s["sim_time_s"].get<double>(), s["interrupted"].get<bool>() ? " (interrupted)" : "");
   std::printf("  MAE x %.4f m  z %.4f m  yaw %.4f rad   localization RMSE %.4f m / %.4f rad   min net distance %.3f m\n",
               s["mae_x_m"].get<double>(), s["mae_z_m"].get<double>(), s["mae_yaw_rad"].get<double>(),

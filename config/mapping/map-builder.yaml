@@ -59,6 +59,12 @@ map_builder:
                                   # chain disagrees with the tags; the map is rebuilt without odometry (reported)
     max_rejected_fraction: 0.1    # ...as it is when the pre-graph gate drops more than this fraction of the usable
                                   # observations (a bent chain sheds the views that contradict it)
+  net_prior:                      # optional section: tags mounted on the net (recording setup.net) stay on it
+    enabled: true                 # applies only when the recording states the net (netpen survey writes it)
+    position_sigma_m: 0.05        # across the panel plane: a real net bulges and its mounts tilt
+    normal_sigma_deg: 3.0         # the tag's face normal against the panel's normal
+    max_distance_m: 0.5           # a tag is held to the nearest panel within this horizontal distance
+    depth_margin_m: 0.5           # ...and within the net's depth range widened by this
   solver:
     optimize_extrinsics: false    # refine T_rig_camera of cameras 1..N-1 (camera 0 defines the rig)
     compute_covariance: true      # tag covariance (ceres::Covariance) -> position/rotation_noise

@@ -89,7 +89,10 @@ mission:
   vertical_speed_m_s: 0.2
   return_to_launch: false
   arrival_timeout_s: 300
-  localization: {max_pose_age_s: 30.0, abort_after_lost_s: 120.0}
+  # Tags are 3.1 m apart, so at a layer change (a 3 m descent at a panel's end) no tag is in view
+  # for ~30 s; the DVL and IMU carry the estimate meanwhile, and the EKF's position covariance
+  # (max_position_cov_trace_m2, default 0.05 m^2) is the guard that matters, not the pose age.
+  localization: {max_pose_age_s: 90.0, abort_after_lost_s: 120.0}
   geofence: {min_net_distance_m: 0.5}
 
 rates: {control_hz: 50}

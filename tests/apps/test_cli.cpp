@@ -204,6 +204,20 @@ TEST(RunCli, UnknownScenarioAndMissingMapAreClearErrors) {
   EXPECT_FALSE(fs::exists(dir / "b" / "summary.json"));
 }
 
+// --true-map (evaluation only) cannot be combined with --map, and a run with it says so in the
+// summary (map_source "truth"), next to state_source.
+TEST(RunCli, TrueMapIsExclusiveAndRecordedInTheSummary) {
+  const fs::path dir = make_temp_dir("run_true_map");
+  CliRun r = run_netpen("run --scenario tank-line --true-map --map x.yaml --out '" + (dir / "a").string() + "'");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("excludes"), std::string::npos) << r.out;
+  r = run_netpen("run --scenario tank-line --true-map --no-plots --duration 1 --out '" + (dir / "b").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json s = read_json(dir / "b" / "summary.json");
+  EXPECT_EQ(s.value("map_source", ""), "truth");
+  EXPECT_EQ(s.value("state_source", ""), "estimate");
+}
+
 // Ctrl-C mid-run: the run stops at the next step, exits 130, and leaves a complete log.csv and a
 // summary.json marked interrupted. The map is the world's tag placement (a test fixture: the
 // point here is the interruption, not the localization).

@@ -1,4 +1,8 @@
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -48,6 +52,31 @@ TEST(Csv, RoundTripAndMalformedRows) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:3: column 'b'"), std::string::npos) << e.what();
   }
+}
+
+// The writer's numbers are printf's "%.9g", character for character (logs from older netpen
+// versions compare equal): random values over many magnitudes, and the special values.
+TEST(Csv, NumbersAreWrittenAsPrintfPercentNineG) {
+  const auto d = temp_dir("csv_format");
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> expo(-12, 12);
+  std::vector<double> values{0.0, -0.0, 1.0, -1.0, 0.1, 1e-300, 123456789.0, 1234567890123.0, 0.5e-5,
+                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::denorm_min()};
+  for (int i = 0; i < 2000; ++i) values.push_back(mant(rng) * std::pow(10.0, expo(rng)));
+  std::string expected = "v\n";
+  {
+    CsvWriter w(d / "f.csv", {"v"});
+    for (const double v : values) {
+      w.write_row({v});
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.9g\n", v);
+      expected += buf;
+    }
+  }
+  EXPECT_EQ(read_file(d / "f.csv"), expected);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Map builder odometry (issues #4, #8): a ring of tags that are never in view together, linked only
 // by gyro + DVL dead reckoning. Without odometry only the reference tag's component is mapped; with
 // it every tag is, within a bound derived from the noise injected into the IMU and DVL streams.
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "netpen/core/angles.hpp"
+#include "netpen/mapping/detail.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "synthetic.hpp"
 
@@ -313,6 +315,128 @@ TEST(OdometryLargeRing, DriftingBiasWithoutStationaryStartMapsEveryTagWithinTheB
               c.tags, T, 1000 * worst, 1000 * std::sqrt(sq / c.tags), 1000 * bound_m, report.odometry_links,
               report.gyro_bias_rad_s.x(), report.gyro_bias_rad_s.y(), report.gyro_bias_rad_s.z(),
               s.mean_gyro_bias.x(), s.mean_gyro_bias.y(), s.mean_gyro_bias.z());
+}
+
+// ---- net-mount prior (issue #8: the sea cage) ----------------------------------------------------
+
+// The residual against its definition: zero for a tag on the plane facing along n; a shift by
+// delta along n reads delta / sigma_pos; a tilt by theta away from n reads sin(theta) / sigma_rot
+// in norm, whatever the axis of the tilt; a shift within the plane or a twist about n reads zero.
+TEST(NetPrior, ResidualMeasuresDistanceToThePlaneAndTiltOfTheFace) {
+  detail::NetPlaneResidual r;
+  const Eigen::Vector2d n2 = Eigen::Vector2d(1.0, 2.0).normalized();
+  r.n = Eigen::Vector3d(n2.x(), n2.y(), 0.0);
+  r.d_m = 3.0;
+  r.inv_sigma_pos = 1.0 / 0.05;
+  r.inv_sigma_rot = 1.0 / std::sin(deg_to_rad(3.0));
+  const Eigen::Vector3d on_plane = 3.0 * r.n + Eigen::Vector3d(-n2.y(), n2.x(), 0.0) * 1.7 + Eigen::Vector3d(0, 0, 4.0);
+  const Pose3 T = testing::wall_tag_pose(on_plane, r.n);
+  auto eval = [&r](const Pose3& pose) {
+    const std::array<double, 4> q = detail::to_qstore(pose.linear());
+    const Eigen::Vector3d p = pose.translation();
+    Eigen::Vector4d out;
+    EXPECT_TRUE(r(q.data(), p.data(), out.data()));
+    return out;
+  };
+  EXPECT_LT(eval(T).norm(), 1e-12);
+  // Within the plane, and twisted about the normal: nothing to pay.
+  Pose3 slid = T;
+  slid.translation() += Eigen::Vector3d(-n2.y(), n2.x(), 0.0) * 0.4 + Eigen::Vector3d(0, 0, -0.3);
+  EXPECT_LT(eval(slid).norm(), 1e-12);
+  EXPECT_LT(eval(testing::wall_tag_pose(on_plane, r.n, 0.7)).norm(), 1e-12);
+  Pose3 shifted = T;
+  shifted.translation() += 0.02 * r.n;
+  EXPECT_NEAR(eval(shifted)[0], 0.02 / 0.05, 1e-9);
+  EXPECT_LT(eval(shifted).tail<3>().norm(), 1e-12);
+  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(-n2.y(), n2.x(), 0.0)}) {
+    const double theta = deg_to_rad(5.0);
+    Pose3 tilted = T;
+    tilted.linear() = Eigen::AngleAxisd(theta, axis).toRotationMatrix() * T.linear();
+    const Eigen::Vector4d e = eval(tilted);
+    EXPECT_NEAR(e[0], 0.0, 1e-12);
+    EXPECT_NEAR(e.tail<3>().norm(), std::sin(theta) / std::sin(deg_to_rad(3.0)), 1e-9);
+  }
+}
+
+// Panel association on a square net: the nearest edge by point-to-segment distance, its unit
+// normal and the plane offset, distances measured by hand.
+TEST(NetPrior, NearestPanelOfASquareNet) {
+  const Polygon2 square{{0, 0}, {4, 0}, {4, 2}, {0, 2}};
+  Eigen::Vector2d n;
+  double d = 0, dist = 0;
+  ASSERT_TRUE(detail::nearest_net_panel(square, {1.0, 0.3}, &n, &d, &dist));
+  EXPECT_NEAR(std::abs(n.y()), 1.0, 1e-12);
+  EXPECT_NEAR(n.dot(Eigen::Vector2d(2.5, 0.0)), d, 1e-12);  // any point of the edge y = 0
+  EXPECT_NEAR(dist, 0.3, 1e-12);
+  ASSERT_TRUE(detail::nearest_net_panel(square, {3.8, 1.2}, &n, &d, &dist));
+  EXPECT_NEAR(std::abs(n.x()), 1.0, 1e-12);
+  EXPECT_NEAR(n.dot(Eigen::Vector2d(4.0, 0.7)), d, 1e-12);
+  EXPECT_NEAR(dist, 0.2, 1e-12);
+  // Beyond a corner the distance is to the corner, not to the edge's line.
+  ASSERT_TRUE(detail::nearest_net_panel(square, {5.0, 3.0}, &n, &d, &dist));
+  EXPECT_NEAR(dist, std::sqrt(2.0), 1e-12);
+  EXPECT_FALSE(detail::nearest_net_panel(Polygon2{{1, 1}}, {0, 0}, &n, &d, &dist));
+}
+
+// The sea cage in miniature: the large ring with a gyro bias that wanders five times faster, so
+// that dead reckoning alone cannot hold the heading between the tags, and the net (a 32-gon whose
+// panels the tags sit on) stated in the recording. With the prior every tag must sit within a
+// bound from the prior's sigmas and the DVL noise; without it the same survey is far worse.
+TEST(NetPrior, HoldsASparseRingWhereDeadReckoningDrifts) {
+  RingConfig c = large_ring();
+  c.gyro_bias_random_walk = 1.5e-4;
+  Survey s = make_ring_survey(13, c);
+  NetSpec net;
+  const double r_vertex = c.tag_radius / std::cos(kPi / c.tags);  // tags at the panels' midpoints
+  for (int i = 0; i < c.tags; ++i) {
+    const double a = 2 * kPi * (i + 0.5) / c.tags;
+    net.polygon_W_m.emplace_back(r_vertex * std::cos(a), r_vertex * std::sin(a));
+  }
+  net.top_depth_m = 0.0;
+  net.bottom_depth_m = 10.0;
+  s.rec.net = net;
+
+  MapBuilderParams p = params();
+  p.odometry.gyro_bias_random_walk = c.gyro_bias_random_walk;
+  ASSERT_TRUE(p.net_prior.enabled) << "map-builder.yaml ships with the net prior on";
+  auto errors = [&s](const TagMap& map, double* worst_m, double* worst_rad) {
+    *worst_m = *worst_rad = 0;
+    for (const auto& t : map.all_tags()) {
+      const Pose3& truth = s.truth.find(t.id)->T_map_tag;
+      *worst_m = std::max(*worst_m, (t.T_map_tag.translation() - truth.translation()).norm());
+      *worst_rad = std::max(*worst_rad, Eigen::AngleAxisd(t.T_map_tag.linear().transpose() * truth.linear()).angle());
+    }
+  };
+  MapBuildReport with_report, without_report;
+  const TagMap with = MapBuilder(p).build(s.rec, &with_report);
+  EXPECT_EQ(with_report.net_priors, c.tags - 1);  // all but the reference tag, held anyway
+  ASSERT_EQ(static_cast<int>(with.all_tags().size()), c.tags);
+  p.net_prior.enabled = false;
+  const TagMap without = MapBuilder(p).build(s.rec, &without_report);
+  EXPECT_EQ(without_report.net_priors, 0);
+
+  // Bound with the prior: across the panel the prior's sigma; along it the DVL's white noise over
+  // half a lap (the prior says nothing along the net); the heading is held at every tag to the
+  // prior's normal sigma and a single view's 2 degrees, and acts over one gap between tags.
+  const double tau = s.duration_s / 2, d_gap = s.distance_m / c.tags;
+  const double theta = std::hypot(deg_to_rad(p.net_prior.normal_sigma_deg), deg_to_rad(2.0));
+  const double sigma = std::sqrt(std::pow(p.net_prior.position_sigma_m, 2) + kDvlDensity * kDvlDensity * tau +
+                                 theta * theta * d_gap * d_gap / 3.0);
+  const double bound_m = 3.0 * sigma + 0.01;
+  double worst_with = 0, worst_with_rad = 0, worst_without = 0, worst_without_rad = 0;
+  errors(with, &worst_with, &worst_with_rad);
+  if (!without.all_tags().empty()) errors(without, &worst_without, &worst_without_rad);
+  std::printf("net prior: worst tag error %.1f mm / %.2f deg with (bound %.1f mm), %.1f mm / %.2f deg without "
+              "(%zu tags mapped)\n",
+              1000 * worst_with, rad_to_deg(worst_with_rad), 1000 * bound_m, 1000 * worst_without,
+              rad_to_deg(worst_without_rad), without.all_tags().size());
+  EXPECT_LT(worst_with, bound_m);
+  EXPECT_LT(worst_with_rad, 3.0 * theta);
+  // The same survey without the prior: the drifting bias bends the chain (or it is rejected and
+  // only the reference tag's component is left).
+  if (static_cast<int>(without.all_tags().size()) == c.tags) {
+    EXPECT_GT(worst_without, 2.0 * worst_with);
+  }
 }
 
 }  // namespace

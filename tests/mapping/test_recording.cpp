@@ -163,6 +163,47 @@ TEST_F(RecordingTest, SetupFactsRoundTripAndAreValidated) {
 }
 
 
+// The net the tags hang on (the map builder's net-mount prior): exact round trip, and a net that
+// cannot be one is an error naming the file, line and key.
+TEST_F(RecordingTest, NetSetupRoundTripsAndIsValidated) {
+  NetSpec net;
+  net.polygon_W_m = {{0.05, 0.05}, {2.54, 0.05}, {2.54, 1.65}, {0.05, 1.65}};
+  net.top_depth_m = 0.0;
+  net.bottom_depth_m = 0.61;
+  survey_.net = net;
+  survey_.net_tag_ids = {0, 3, 12};
+  survey_.net_tag_offset_m = 0.005;
+  write_recording(dir_, survey_);
+  const SurveyRecording r = read_recording(dir_);
+  ASSERT_TRUE(r.net);
+  ASSERT_EQ(r.net->polygon_W_m.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(r.net->polygon_W_m[i], net.polygon_W_m[i]);
+  EXPECT_EQ(r.net->top_depth_m, 0.0);
+  EXPECT_EQ(r.net->bottom_depth_m, 0.61);
+  EXPECT_EQ(r.net_tag_ids, (std::vector<int>{0, 3, 12}));
+  EXPECT_EQ(r.net_tag_offset_m, 0.005);
+  // Fewer than three vertices cannot be written.
+  survey_.net->polygon_W_m.resize(2);
+  EXPECT_THROW(write_recording(dir_, survey_), std::runtime_error);
+  survey_.net.reset();
+  survey_.net_tag_ids.clear();
+  write_recording(dir_, survey_);
+  EXPECT_FALSE(read_recording(dir_).net);
+  std::ifstream in(dir_ / "recording.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string base = text.str();
+  io::write_file_atomic(dir_ / "recording.yaml",
+                        base + "setup:\n  net: {top_depth_m: 2, bottom_depth_m: 1, polygon_m: [[0, 0], [1, 0], [0, 1]]}\n");
+  EXPECT_THAT(error_reading(), HasSubstr("setup.net.bottom_depth_m: must be deeper than top_depth_m"));
+  io::write_file_atomic(dir_ / "recording.yaml",
+                        base + "setup:\n  net: {top_depth_m: 0, bottom_depth_m: 1, polygon_m: [[0, 0], [1, 0]]}\n");
+  EXPECT_THAT(error_reading(), HasSubstr("setup.net.polygon_m"));
+  io::write_file_atomic(dir_ / "recording.yaml",
+                        base + "setup:\n  net: {top_depth_m: 0, bottom_depth_m: 1, polygon_m: [[0, 0], [1, .nan], [0, 1]]}\n");
+  EXPECT_THAT(error_reading(), HasSubstr("recording.yaml:"));
+}
+
 // DVL stream (format version 2): exact round trip, bad rows named by file, line and column, and
 // version-1 recordings (no DVL) still read.
 TEST_F(RecordingTest, DvlStreamRoundTripsAndBadRowsAreClearErrors) {

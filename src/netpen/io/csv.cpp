@@ -1,6 +1,7 @@
 #include "netpen/io/csv.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -28,8 +29,17 @@ void CsvWriter::write_row(const std::vector<double>& values) {
     throw std::invalid_argument(path_.string() + ": row has " + std::to_string(values.size()) + " values, header has " +
                                 std::to_string(columns_));
   }
-  for (std::size_t i = 0; i < values.size(); ++i) std::fprintf(file_, "%s%.9g", i ? "," : "", values[i]);
-  std::fputc('\n', file_);
+  // std::to_chars(general, 9) is printf's %.9g, byte for byte, at a fraction of the cost (the SIL
+  // log writes ~2000 numbers per simulated second).
+  row_.clear();
+  char buf[32];
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) row_.push_back(',');
+    const auto r = std::to_chars(buf, buf + sizeof buf, values[i], std::chars_format::general, 9);
+    row_.append(buf, r.ptr);
+  }
+  row_.push_back('\n');
+  std::fwrite(row_.data(), 1, row_.size(), file_);
 }
 
 void CsvWriter::flush() { std::fflush(file_); }

@@ -24,6 +24,7 @@ class CsvWriter {
   std::FILE* file_ = nullptr;
   std::filesystem::path path_;
   std::size_t columns_ = 0;
+  std::string row_;  // reused row buffer
 };
 
 // Reads a numeric CSV with a header line. Throws std::runtime_error "file:line: what" on a

@@ -23,6 +23,7 @@
 #include <ceres/rotation.h>
 #include <ceres/solver.h>
 
+#include "netpen/core/geometry.hpp"
 #include "netpen/core/msgs.hpp"
 #include "netpen/core/pose.hpp"
 #include "netpen/core/tag_geometry.hpp"
@@ -183,6 +184,37 @@ struct DepthResidual {
     return true;
   }
 };
+
+// Net-mount prior: a tag fixed to a net panel lies on the panel's vertical plane {x : n.x = d}
+// (n unit, horizontal; d already includes the mounting offset) and faces along s n (s = +-1, the
+// side it was found facing). Residual [(n.p - d) / sigma_pos; (z_tag x s n) / sigma_rot]: the cross
+// product's norm is sin of the angle between the tag's face normal and the panel normal (3
+// components of rank 2). Parameters: tag rotation (4, Eigen order), tag position (3).
+struct NetPlaneResidual {
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();  // s already applied: the direction the tag faces
+  double d_m = 0;                                // plane offset along n (of the unsigned normal n_0: d = s d_0)
+  double inv_sigma_pos = 1;
+  double inv_sigma_rot = 1;
+
+  template <typename T>
+  bool operator()(const T* q_mt, const T* p_mt, T* residual) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const Eigen::Map<const Eigen::Quaternion<T>> R_mt(q_mt);
+    const Eigen::Map<const V3> t_mt(p_mt);
+    const V3 nn = n.cast<T>();
+    residual[0] = (nn.dot(t_mt) - T(d_m)) * T(inv_sigma_pos);
+    const V3 z = R_mt * V3(T(0), T(0), T(1));
+    const V3 c = z.cross(nn);
+    for (int i = 0; i < 3; ++i) residual[1 + i] = c[i] * T(inv_sigma_rot);
+    return true;
+  }
+};
+
+// The panel of `net` nearest to the horizontal position p (point-to-segment distance), as the
+// unit horizontal normal n (either orientation) and offset d with n.x = d on the panel's plane.
+// False if the net has fewer than two vertices.
+bool nearest_net_panel(const Polygon2& polygon, const Eigen::Vector2d& p, Eigen::Vector2d* n, double* d,
+                       double* distance_m);
 
 // Odometry between two rig poses a, b from dead reckoning with gyro bias b0:
 // measured dR = R_a^T R_b and dp = R_a^T (p_b - p_a), first-order in the bias correction

@@ -99,6 +99,17 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
     odo->expect_done();
   }
 
+  // Optional section; absent keys keep the documented defaults of MapBuilderParams::NetPrior.
+  if (const auto net = node.find("net_prior")) {
+    MapBuilderParams::NetPrior& n = p.net_prior;
+    n.enabled = net->get_bool("enabled", n.enabled);
+    n.position_sigma_m = net->get_double("position_sigma_m", n.position_sigma_m, io::Range::positive());
+    n.normal_sigma_deg = net->get_double("normal_sigma_deg", n.normal_sigma_deg, io::Range{0.0, 90.0, true, false});
+    n.max_distance_m = net->get_double("max_distance_m", n.max_distance_m, io::Range::positive());
+    n.depth_margin_m = net->get_double("depth_margin_m", n.depth_margin_m, io::Range::non_negative());
+    net->expect_done();
+  }
+
   const io::YamlNode solver = node.at("solver");
   p.optimize_extrinsics = solver.get_bool("optimize_extrinsics");
   p.compute_covariance = solver.get_bool("compute_covariance");
@@ -700,13 +711,14 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   };
 
   int anchor_epoch = -1;
+  const bool use_net_prior = P.net_prior.enabled && rec.net && rec.net->polygon_W_m.size() >= 2;
   // One Ceres problem over the placed keyframes and tags: the observations that use_obs admits,
   // depth and gravity priors, odometry links between consecutive keyframes of the graph (whatever
   // their gap in time: an epoch only exists where tags are seen) with their segments' biases, the
   // bias priors and the random walk between segments; solved in place.
   struct GraphSolve {
     ceres::Solver::Summary summary;
-    int used = 0, depth_priors = 0, gravity_priors = 0, odometry_links = 0;
+    int used = 0, depth_priors = 0, gravity_priors = 0, odometry_links = 0, net_priors = 0;
   };
   auto solve_graph = [&](const std::function<bool(const Obs&)>& use_obs, int max_iterations,
                          std::unique_ptr<ceres::Problem>* problem_out,
@@ -826,6 +838,42 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     for (int id : tags_in) {
       ordering->AddElementToGroup(tags[id].q.data(), 1);
       ordering->AddElementToGroup(tags[id].p.data(), 1);
+    }
+    if (use_net_prior) {
+      // Each tag is associated with the panel nearest its current estimate at every solve, so a
+      // tag first placed a little off settles onto its own panel as the chain improves.
+      const NetSpec& net = *rec.net;
+      const std::set<int> on_net(rec.net_tag_ids.begin(), rec.net_tag_ids.end());
+      const double inv_sp = 1.0 / P.net_prior.position_sigma_m;
+      const double inv_sr = 1.0 / std::sin(deg_to_rad(P.net_prior.normal_sigma_deg));
+      for (int id : tags_in) {
+        if (id == P.reference_tag_id) continue;  // held at its surveyed pose anyway
+        if (!on_net.empty() && !on_net.count(id)) continue;
+        TagVar& tv = tags[id];
+        if (tv.p.z() < net.top_depth_m - P.net_prior.depth_margin_m ||
+            tv.p.z() > net.bottom_depth_m + P.net_prior.depth_margin_m) {
+          continue;
+        }
+        Eigen::Vector2d n0;
+        double d0 = 0.0, dist = 0.0;
+        if (!detail::nearest_net_panel(net.polygon_W_m, tv.p.head<2>(), &n0, &d0, &dist) ||
+            dist > P.net_prior.max_distance_m) {
+          continue;
+        }
+        // The side the tag faces, from its estimate; a tag seen edge-on to the panel is not on it.
+        const Eigen::Vector3d z_tag = detail::from_qstore(tv.q.data()).col(2);
+        const double c = z_tag.head<2>().dot(n0);
+        if (std::abs(c) < 0.5) continue;
+        const double sgn = c > 0.0 ? 1.0 : -1.0;
+        auto* r = new detail::NetPlaneResidual;
+        r->n = Eigen::Vector3d(sgn * n0.x(), sgn * n0.y(), 0.0);
+        r->d_m = sgn * d0 + rec.net_tag_offset_m;
+        r->inv_sigma_pos = inv_sp;
+        r->inv_sigma_rot = inv_sr;
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NetPlaneResidual, 4, 4, 3>(r), nullptr,
+                                  tv.q.data(), tv.p.data());
+        ++gs.net_priors;
+      }
     }
     for (std::size_t c = 0; c < ncam; ++c) {
       if (!cam_in[c]) continue;
@@ -1230,6 +1278,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     report.observations_used = gs.used;
     report.depth_priors = gs.depth_priors;
     report.gravity_priors = gs.gravity_priors;
+    report.net_priors = gs.net_priors;
     report.odometry_links = gs.odometry_links;
 
     int dropped = 0;

@@ -118,6 +118,21 @@ struct MapBuilderParams {
     double max_rejected_fraction = 0.1;
   } odometry;
 
+  // Net-mount prior (when the recording's setup states the net): a tag on the net (the setup's
+  // net tag ids; any tag if it lists none) within max_distance_m of a net panel and inside the
+  // net's depth range is taken as fixed to that panel, its centre the setup's tag offset in front
+  // of the panel plane and its face normal along the panel's normal. With
+  // sparse tags no frame sees two, so only dead reckoning links them; the prior keeps every tag
+  // on the net the mission plans on, which bounds the chain's heading drift (docs/mapping.md).
+  // The sigmas stand for how far a real net and its tag mounts depart from the design polygon.
+  struct NetPrior {
+    bool enabled = false;
+    double position_sigma_m = 0.05;  // across the panel plane
+    double normal_sigma_deg = 3.0;   // face normal against the panel normal
+    double max_distance_m = 0.5;     // association gate: nearest panel within this (horizontal) distance
+    double depth_margin_m = 0.5;     // ...and the tag within the net's depths widened by this
+  } net_prior;
+
   bool optimize_extrinsics = false;    // cameras 1..N-1 only; camera 0 defines the rig
   bool compute_covariance = true;
   int max_iterations = 100;
@@ -147,6 +162,7 @@ struct MapBuildReport {
   int observations_used = 0;
   int depth_priors = 0;
   int gravity_priors = 0;
+  int net_priors = 0;                   // tags held to a net panel (net-mount prior)
   int odometry_links = 0;               // relative-pose residuals in the final graph
   int keyframes_initialized_by_odometry = 0;  // placed by dead reckoning (no placed tag in view)
   bool gyro_bias_from_stationary_start = false;  // at least one stationary span gave a bias prior

@@ -283,7 +283,7 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
       << "  imu: " << rec.imu.size() << "\n"
       << "  depth: " << rec.depth.size() << "\n"
       << "  dvl: " << rec.dvl.size() << "\n";
-  if (!rec.tag_sizes_m.empty() || rec.reference_tag) {
+  if (!rec.tag_sizes_m.empty() || rec.reference_tag || rec.net) {
     std::string setup = "setup:\n";
     if (!rec.tag_sizes_m.empty()) {
       setup += "  tag_sizes_m: {";
@@ -321,6 +321,42 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
       setup += ", rpy_deg: ";
       append_vec(rpy);
       setup += "}\n";
+    }
+    if (rec.net) {
+      const NetSpec& net = *rec.net;
+      bool ok = net.polygon_W_m.size() >= 3 && std::isfinite(net.top_depth_m) && std::isfinite(net.bottom_depth_m) &&
+                net.top_depth_m < net.bottom_depth_m;
+      for (const auto& v : net.polygon_W_m) ok = ok && v.allFinite();
+      if (!ok) throw std::runtime_error(dir.string() + ": invalid net (needs >= 3 finite vertices, top < bottom)");
+      setup += "  net: {top_depth_m: ";
+      append_double(setup, net.top_depth_m);
+      setup += ", bottom_depth_m: ";
+      append_double(setup, net.bottom_depth_m);
+      setup += ", polygon_m: [";
+      for (std::size_t i = 0; i < net.polygon_W_m.size(); ++i) {
+        if (i) setup += ", ";
+        setup += "[";
+        append_double(setup, net.polygon_W_m[i].x());
+        setup += ", ";
+        append_double(setup, net.polygon_W_m[i].y());
+        setup += "]";
+      }
+      setup += "]";
+      if (!rec.net_tag_ids.empty()) {
+        setup += ", tag_ids: [";
+        for (std::size_t i = 0; i < rec.net_tag_ids.size(); ++i) {
+          if (rec.net_tag_ids[i] < 0) throw std::runtime_error(dir.string() + ": invalid net tag id");
+          if (i) setup += ", ";
+          append_int(setup, rec.net_tag_ids[i]);
+        }
+        setup += "]";
+      }
+      if (!std::isfinite(rec.net_tag_offset_m)) throw std::runtime_error(dir.string() + ": invalid net tag offset");
+      setup += ", tag_offset_m: ";
+      append_double(setup, rec.net_tag_offset_m);
+      setup += "}\n";
+    } else if (!rec.net_tag_ids.empty()) {
+      throw std::runtime_error(dir.string() + ": net tag ids given without the net");
     }
     hdr << setup;
   }
@@ -365,6 +401,25 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
       r.T_map_tag = make_pose(rotation_from_rpy(rpy.x(), rpy.y(), rpy.z()), pos);
       ref->expect_done();
       rec.reference_tag = r;
+    }
+    if (const auto net = setup->find("net")) {
+      NetSpec spec;
+      spec.top_depth_m = net->get_double("top_depth_m", io::Range::closed(-1e4, 1e4));
+      spec.bottom_depth_m = net->get_double("bottom_depth_m", io::Range::closed(-1e4, 1e4));
+      if (!(spec.top_depth_m < spec.bottom_depth_m)) net->fail("bottom_depth_m", "must be deeper than top_depth_m");
+      const io::YamlNode poly = net->at("polygon_m");
+      if (!poly.is_sequence() || poly.size() < 3) poly.fail("needs a list of at least 3 [x, y] vertices");
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const std::vector<double> v = poly[i].as_doubles(2, io::Range::closed(-1e7, 1e7));
+        spec.polygon_W_m.emplace_back(v[0], v[1]);
+      }
+      if (const auto ids = net->find("tag_ids")) {
+        if (!ids->is_sequence()) ids->fail("must be a list of tag ids");
+        for (std::size_t i = 0; i < ids->size(); ++i) rec.net_tag_ids.push_back((*ids)[i].as_int(io::Range::closed(0, 2e9)));
+      }
+      rec.net_tag_offset_m = net->get_double("tag_offset_m", 0.0, io::Range::closed(-1.0, 1.0));
+      net->expect_done();
+      rec.net = spec;
     }
     setup->expect_done();
   }

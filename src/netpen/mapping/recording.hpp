@@ -16,7 +16,10 @@
 // Version 1 recordings (no DVL stream) are still read; they give an empty `dvl`.
 // recording.yaml may also carry an optional `setup:` map with facts of the installation that the
 // map needs and the sensors cannot measure: `tag_sizes_m: {id: edge_m}` (the printed sizes) and
-// `reference_tag: {id, position_m, rpy_deg}` (a tag whose pose was surveyed: the map's gauge, NED).
+// `reference_tag: {id, position_m, rpy_deg}` (a tag whose pose was surveyed: the map's gauge, NED) and
+// `net: {polygon_m: [[x, y], ...], top_depth_m, bottom_depth_m, tag_ids: [...], tag_offset_m}` (the
+// net in the map frame, the tags mounted on it and how far their centres stand in front of it: the
+// map builder's net-mount prior; tag_ids and tag_offset_m optional).
 // Stamps are integer nanoseconds; reals are written shortest-round-trip, so write -> read is exact.
 // Every file is written atomically. Reading checks the header counts against the streams, so a
 // truncated or corrupt file is a std::runtime_error naming the file and the line (or record).
@@ -26,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "netpen/core/geometry.hpp"
 #include "netpen/core/msgs.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/vision/camera_model.hpp"
@@ -50,6 +54,9 @@ struct SurveyRecording {
     Pose3 T_map_tag = Pose3::Identity();  // NED
   };
   std::optional<ReferenceTag> reference_tag;
+  std::optional<NetSpec> net;       // polygon_W_m in the map frame (NED)
+  std::vector<int> net_tag_ids;     // tags mounted on the net; empty: not stated (only with `net`)
+  double net_tag_offset_m = 0.0;    // their centres in front of the net panel (mount thickness)
 };
 
 // Throws std::runtime_error naming the file on failure.

@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -151,8 +152,17 @@ NavState nav_from_truth(const sim::TruthState& truth, const Eigen::Vector4d& sig
 void write_tum_line(std::FILE* f, double t_s, const Pose3& T_ned_frd) {
   const Pose3 T = body_pose_ned_to_enu(T_ned_frd);
   const Eigen::Quaterniond q(T.linear());
-  std::fprintf(f, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", t_s, T.translation().x(), T.translation().y(),
-               T.translation().z(), q.x(), q.y(), q.z(), q.w());
+  // std::to_chars(fixed, p) is printf's %.pf, byte for byte, without printf's per-call parsing.
+  char line[256];
+  char* out = line;
+  const std::array<double, 8> v{t_s, T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(),
+                                q.w()};
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) *out++ = ' ';
+    out = std::to_chars(out, line + sizeof line - 2, v[i], std::chars_format::fixed, i < 4 ? 6 : 9).ptr;
+  }
+  *out++ = '\n';
+  std::fwrite(line, 1, static_cast<std::size_t>(out - line), f);
 }
 
 struct FileCloser {
@@ -463,6 +473,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   s["controller_file"] = controller_path.filename().string();
   s["seed"] = seed;
   s["state_source"] = opt.truth_state_feedback ? "truth" : "estimate";
+  s["map_source"] = opt.map_is_truth ? "truth" : "built";
   s["interrupted"] = result.interrupted;
   s["mae_x_m"] = err_x.mae();
   s["mae_z_m"] = err_z.mae();

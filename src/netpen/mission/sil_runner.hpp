@@ -39,6 +39,9 @@ struct RunOptions {
   // Evaluation only: Gaussian noise added to the truth fed back (position m, yaw rad, velocity m/s,
   // yaw rate rad/s); used with truth_state_feedback to emulate estimator noise.
   Eigen::Vector4d truth_noise_sigma = Eigen::Vector4d::Zero();
+  // Evaluation only: the tag map passed in is the world's true one (netpen run --true-map), not a
+  // built map. Reported in the summary as map_source = "truth".
+  bool map_is_truth = false;
   // Evaluation only: override the steady current (m/s, in W) on top of the scenario's model.
   std::optional<Eigen::Vector3d> extra_current_W_m_s;
   const std::atomic<bool>* stop_requested = nullptr;  // Ctrl-C: finish early, marked interrupted

@@ -1,11 +1,16 @@
 #include "netpen/mission/survey.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "netpen/control/load.hpp"
 #include "netpen/core/angles.hpp"
+#include "netpen/io/atomic_file.hpp"
+#include "netpen/io/csv.hpp"
 #include "netpen/io/progress.hpp"
 #include "netpen/mission/sim_environment.hpp"
 #include "netpen/model/thruster_allocation.hpp"
@@ -25,11 +30,23 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   mapping::SurveyRecording& rec = result.recording;
   rec.cameras = sc.cameras;
   // Setup facts a crew knows from the installation: the printed tag sizes and the surveyed
-  // reference tag (the scenario's map gauge). The tag poses themselves are left to the map.
+  // reference tag (the scenario's map gauge), and the net the tags hang on (the polygon the mission
+  // plans on, for the map builder's optional net-mount prior). The tag poses are left to the map.
   for (const auto& t : sc.world.tags) rec.tag_sizes_m.emplace_back(t.id, t.size_m);
   if (sc.map_builder.reference_tag_id >= 0) {
     rec.reference_tag = mapping::SurveyRecording::ReferenceTag{sc.map_builder.reference_tag_id,
                                                                sc.map_builder.T_map_reference_tag};
+  }
+  if (sc.world.net.polygon_W_m.size() >= 3) {
+    rec.net = sc.world.net;
+    const planning::NetBoundary boundary = planning::NetBoundary::from_net_spec(sc.world.net);
+    double offset_sum = 0.0;
+    for (const auto& t : sc.world.tags) {
+      if (t.mount != sim::TagMount::kNet) continue;
+      rec.net_tag_ids.push_back(t.id);
+      offset_sum += std::abs(boundary.signed_distance_m(t.T_W_tag.translation().head<2>()));
+    }
+    if (!rec.net_tag_ids.empty()) rec.net_tag_offset_m = offset_sum / static_cast<double>(rec.net_tag_ids.size());
   }
 
   // ---- the pilot's plan: the planner's loop at each stand-off, chained ----
@@ -158,6 +175,37 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   if (!rec.image_paths.empty() && rec.image_paths.size() != rec.frames.size()) rec.image_paths.clear();
   result.sim_time_s = to_seconds(t);
   return result;
+}
+
+void write_truth_frames(const std::filesystem::path& path, const SurveyResult& survey) {
+  std::string text = "frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw\n";
+  for (std::size_t i = 0; i < survey.truth_T_W_B.size() && i < survey.recording.frames.size(); ++i) {
+    const Pose3& T = survey.truth_T_W_B[i];
+    const Eigen::Quaterniond q(T.linear());
+    char line[320];
+    std::snprintf(line, sizeof line, "%zu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", i,
+                  static_cast<long long>(survey.recording.frames[i].capture_stamp), T.translation().x(),
+                  T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
+    text += line;
+  }
+  io::write_file_atomic(path, text);
+}
+
+std::vector<Pose3> read_truth_frames(const std::filesystem::path& path) {
+  const io::CsvTable t = io::read_csv(path);  // numbers and column counts checked, file:line
+  static const std::vector<std::string> kHeader{"frame", "capture_ns", "x_m", "y_m", "z_m", "qx", "qy", "qz", "qw"};
+  if (t.header != kHeader) throw std::runtime_error(path.string() + ":1: expected the header frame,capture_ns,x_m,...,qw");
+  std::vector<Pose3> poses;
+  poses.reserve(t.rows.size());
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const std::vector<double>& v = t.rows[i];
+    const std::string where = path.string() + ":" + std::to_string(i + 2) + ": ";
+    if (v[0] != static_cast<double>(i)) throw std::runtime_error(where + "frame " + std::to_string(v[0]) + " out of sequence");
+    const Eigen::Quaterniond q(v[8], v[5], v[6], v[7]);
+    if (std::abs(q.norm() - 1.0) > 1e-6) throw std::runtime_error(where + "quaternion is not unit");
+    poses.push_back(make_pose(q.normalized(), Eigen::Vector3d(v[2], v[3], v[4])));
+  }
+  return poses;
 }
 
 }  // namespace netpen::mission

@@ -36,4 +36,12 @@ struct SurveyResult {
 
 SurveyResult run_survey(const Scenario& scenario, const SurveyOptions& options);
 
+// Evaluation only: `truth_frames.csv` beside a recording (`netpen survey` writes it, `netpen map
+// --compare-scenario` and bench/sweep_localization read it), the true T_W_B at each frame's capture:
+// frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw. Not part of the recording format; the map builder never
+// reads it. Writing is atomic; reading throws std::runtime_error "file:line: what" for a malformed
+// row, a frame index out of sequence or a non-unit quaternion.
+void write_truth_frames(const std::filesystem::path& path, const SurveyResult& survey);
+std::vector<Pose3> read_truth_frames(const std::filesystem::path& path);
+
 }  // namespace netpen::mission

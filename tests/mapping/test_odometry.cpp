@@ -348,7 +348,7 @@ TEST(NetPrior, ResidualMeasuresDistanceToThePlaneAndTiltOfTheFace) {
   shifted.translation() += 0.02 * r.n;
   EXPECT_NEAR(eval(shifted)[0], 0.02 / 0.05, 1e-9);
   EXPECT_LT(eval(shifted).tail<3>().norm(), 1e-12);
-  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(-n2.y(), n2.x(), 0.0)}) {
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(-n2.y(), n2.x(), 0.0)}) {
     const double theta = deg_to_rad(5.0);
     Pose3 tilted = T;
     tilted.linear() = Eigen::AngleAxisd(theta, axis).toRotationMatrix() * T.linear();

@@ -37,20 +37,17 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
     rec.reference_tag = mapping::SurveyRecording::ReferenceTag{sc.map_builder.reference_tag_id,
                                                                sc.map_builder.T_map_reference_tag};
   }
-  if (sc.world.net.polygon_W_m.size() >= 3) {
-    rec.net = sc.world.net;
-    const planning::NetBoundary boundary = planning::NetBoundary::from_net_spec(sc.world.net);
-    double offset_sum = 0.0;
-    for (const auto& t : sc.world.tags) {
-      if (t.mount != sim::TagMount::kNet) continue;
-      rec.net_tag_ids.push_back(t.id);
-      offset_sum += std::abs(boundary.signed_distance_m(t.T_W_tag.translation().head<2>()));
-    }
-    if (!rec.net_tag_ids.empty()) rec.net_tag_offset_m = offset_sum / static_cast<double>(rec.net_tag_ids.size());
+  const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);  // validated
+  rec.net = sc.world.net;
+  double offset_sum = 0.0;
+  for (const auto& t : sc.world.tags) {
+    if (t.mount != sim::TagMount::kNet) continue;
+    rec.net_tag_ids.push_back(t.id);
+    offset_sum += std::abs(net.signed_distance_m(t.T_W_tag.translation().head<2>()));
   }
+  if (!rec.net_tag_ids.empty()) rec.net_tag_offset_m = offset_sum / static_cast<double>(rec.net_tag_ids.size());
 
   // ---- the pilot's plan: the planner's loop at each stand-off, chained ----
-  const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);
   std::vector<planning::Trajectory> legs;
   Vector4d eta_launch(sc.initial.p_W_m.x(), sc.initial.p_W_m.y(), sc.initial.p_W_m.z(), sc.initial.yaw_rad);
   // The pilot first descends at the launch point to the first survey depth and holds still there

@@ -11,6 +11,9 @@
 //                     the closed loop's view in config/scenarios/tank-line.yaml (issue #8): its world,
 //                     camera file and camera_sim effects, the vehicle on its pass 0.5 m off the net at
 //                     0.3 m depth, swaying at 0.1 m/s, between two tag columns (4 tags in view)
+//   detect/tank_line_stream   the closed loop's front end as the scenario configures it (its
+//                     `detector:` section: ROI tracking, contrast pre-filter, sub-pixel edges), per
+//                     frame over 20 frames of that pass (5 mm apart at 20 Hz), played back and forth
 #include <algorithm>
 #include <filesystem>
 #include <vector>
@@ -128,6 +131,7 @@ struct TankLine {
   CameraSimParams params;
   Pose3 T_W_C;
   Eigen::Vector3d v_C, w_C;
+  vision::TagDetectorParams detector;
 };
 
 const TankLine& tank_line() {
@@ -139,7 +143,8 @@ const TankLine& tank_line() {
                parse_camera_sim_params(root.at("camera_sim")),
                Pose3::Identity(),
                Eigen::Vector3d::Zero(),
-               Eigen::Vector3d::Zero()};
+               Eigen::Vector3d::Zero(),
+               vision::parse_tag_detector_params(root.at("detector"))};
     // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at x = 1.445: halfway
     // between the tag columns at x = 1.295 and 1.595, so the two columns (4 tags) are in view.
     Pose3 T_W_B = Pose3::Identity();
@@ -206,7 +211,33 @@ void BM_DetectTankLine(benchmark::State& state) {
 BENCHMARK(BM_RenderTankLine)->Name("BM_Render/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_SceneTankLine)->Name("BM_Scene/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 BENCHMARK(BM_SensorTankLine)->Name("BM_Sensor/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+// The stream as the SIL runs it: TagDetector::track with the scenario's detector section.
+void BM_DetectTankLineStream(benchmark::State& state) {
+  const TankLine& tl = tank_line();
+  const CameraRenderer r(tl.world, tl.camera, tl.params);
+  std::vector<ImageU8> frames;
+  for (int k = 0; k < 20; ++k) {
+    Pose3 T = tl.T_W_C;
+    T.translation() += Eigen::Vector3d(0.005 * k, 0.0, 0.0);  // along the net (world x) at 0.1 m/s, 20 Hz
+    frames.push_back(r.render(T, tl.v_C, tl.w_C, tl.params.frame_seed(static_cast<std::uint64_t>(k))));
+  }
+  vision::TagDetector det(tl.detector);
+  std::size_t found = 0, n = 0;
+  long full = 0;
+  for (auto _ : state) {
+    const std::size_t i = n++ % 38;  // 0..19, then 18..1: back and forth, no jump
+    vision::DetectionStats stats;
+    const auto obs = det.track(frames[i < 20 ? i : 38 - i], &tl.camera, &stats);
+    found += obs.size();
+    full += stats.full_frame ? 1 : 0;
+    benchmark::DoNotOptimize(obs.data());
+  }
+  state.counters["tags"] = n ? static_cast<double>(found) / static_cast<double>(n) : 0.0;
+  state.counters["full"] = n ? static_cast<double>(full) / static_cast<double>(n) : 0.0;
+}
+
 BENCHMARK(BM_DetectTankLine)->Name("BM_Detect/tank_line")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
+BENCHMARK(BM_DetectTankLineStream)->Name("BM_Detect/tank_line_stream")->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 BENCHMARK_CAPTURE(BM_Render, clear, CameraSimParams::clear_water(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 BENCHMARK_CAPTURE(BM_Render, harbour, harbour(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);
 BENCHMARK_CAPTURE(BM_Scene, all, harbour(), true, true)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", min_of);

@@ -3,6 +3,9 @@
 #include <array>
 #include <random>
 
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/covariance.h>
+#include <ceres/problem.h>
 #include <opencv2/calib3d.hpp>
 
 #include <gmock/gmock.h>
@@ -11,6 +14,7 @@
 #include "netpen/core/angles.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/detail.hpp"
 #include "netpen/mapping/localizer.hpp"
 #include "synthetic.hpp"
 
@@ -199,8 +203,8 @@ TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
     worst_p = std::max(worst_p, (a->T_map_rig.translation() - b->T_map_rig.translation()).norm());
     worst_r = std::max(worst_r, rot_error(a->T_map_rig, b->T_map_rig).norm());
     EXPECT_EQ(a->tags_used, b->tags_used);
-    // The full search's covariance is ceres::Covariance (DENSE_SVD); the warm start's is (J^T J)^-1
-    // from Ceres' Jacobian: the same quantity.
+    // Both paths end in detail::refine_rig_pose, from different starting poses: the same optimum
+    // gives the same covariance (RefinementCovarianceIsCeresCovariance checks what it is).
     if (k > 0) {
       EXPECT_LT((a->covariance - b->covariance).norm(), 1e-5 * b->covariance.norm()) << k;
     }
@@ -214,6 +218,56 @@ TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
   EXPECT_LT(worst_r, 1e-6);
 }
 
+// With the robust loss: the reported covariance (warm start and full search alike) against
+// ceres::Covariance (DENSE_SVD, loss applied) of the same residuals at the reported pose, built here
+// from the detections. 1 px corner noise, so that Huber's loss is active on some tags.
+TEST(Localizer, RefinementCovarianceIsCeresCovariance) {
+  WallScene w;
+  std::mt19937 rng(5);
+  const LocalizerParams p = default_params();
+  ASSERT_EQ(p.loss, RobustLoss::kHuber);
+  Localizer loc(w.map, {w.cam}, p);
+  for (int k = 0; k < 4; ++k) {
+    const Pose3 truth = w.rig(0.95, 0.005 * k, 1.22, 0.5 * k);
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, w.map, 1.0, rng, static_cast<Time>(k) * 50'000'000);
+    const auto m = loc.localize(f);
+    ASSERT_TRUE(m) << k;
+    ASSERT_EQ(m->tags_used, static_cast<int>(f.tags.size())) << k;
+    auto q = detail::to_qstore(m->T_map_rig.linear());
+    Eigen::Vector3d t = m->T_map_rig.translation();
+    ceres::Problem problem;
+    problem.AddParameterBlock(q.data(), 4, new detail::RightQuaternionManifold);
+    problem.AddParameterBlock(t.data(), 3);
+    for (const TagObservation& tag : f.tags) {
+      detail::RigObs o;
+      o.T_map_tag = w.map.find(tag.id)->T_map_tag;
+      o.size_m = w.map.find(tag.id)->size_m;
+      ASSERT_TRUE(detail::prepare_rig_corners(w.cam, tag, p.corner_sigma_px, &o));
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::RigCornersResidual, 8, 4, 3>(
+                                   new detail::RigCornersResidual(detail::make_rig_residual(o, w.cam))),
+                               new ceres::HuberLoss(p.loss_scale), q.data(), t.data());
+    }
+    ceres::Covariance::Options copt;
+    copt.algorithm_type = ceres::DENSE_SVD;
+    copt.apply_loss_function = true;
+    ceres::Covariance cov(copt);
+    const std::vector<std::pair<const double*, const double*>> blocks{
+        {q.data(), q.data()}, {q.data(), t.data()}, {t.data(), t.data()}};
+    ASSERT_TRUE(cov.Compute(blocks, &problem));
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qp, pp;
+    cov.GetCovarianceBlockInTangentSpace(q.data(), q.data(), qq.data());
+    cov.GetCovarianceBlockInTangentSpace(q.data(), t.data(), qp.data());
+    cov.GetCovarianceBlockInTangentSpace(t.data(), t.data(), pp.data());
+    Matrix6d expected;
+    expected << qq, qp, qp.transpose(), pp;
+    expected *= p.covariance_scale;
+    EXPECT_LT((m->covariance - expected).norm(), 1e-6 * expected.norm()) << "frame " << k << "\n"
+                                                                         << m->covariance << "\n\n" << expected;
+  }
+  EXPECT_EQ(loc.stats().frames_full_search, 1);
+  EXPECT_EQ(loc.stats().frames_warm_started, 3);
+}
+
 // The covariance against an independent derivation: sigma^2 (J^T J)^-1 with J the central-difference
 // Jacobian of the DISTORTED reprojection (CameraModel::project, no whitening, no Ceres) with respect
 // to the right-multiplied rotation vector and the position, at the returned pose. The localizer
@@ -223,8 +277,8 @@ TEST(Localizer, WarmStartCovarianceMatchesAnIndependentJacobian) {
   WallScene w;
   std::mt19937 rng(8);
   // No robust loss: the loss acts on each tag's 8-residual block (norm threshold 2 sigma), which
-  // down-weights some tags even at this noise; with the loss the warm start is checked against
-  // ceres::Covariance instead (WarmStartGivesTheSamePoseAsTheFullSearch).
+  // down-weights some tags even at this noise; with the loss the refinement is checked against
+  // ceres::Covariance instead (RefinementCovarianceIsCeresCovariance).
   LocalizerParams p = default_params();
   p.loss = RobustLoss::kNone;
   Localizer loc(w.map, {w.cam}, p);

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <limits>
+#include <memory>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/covariance.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -91,6 +92,10 @@ ceres::LossFunction* make_loss(RobustLossKind kind, double scale) {
 }
 
 bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs) {
+  return prepare_rig_corners(camera, t, sigma_px, obs) && tag_pose_candidates(camera, t, obs->size_m, &obs->cand);
+}
+
+bool prepare_rig_corners(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs) {
   for (int i = 0; i < 4; ++i) {
     if (!t.corners_px[i].allFinite() || !t.corners_undistorted_px[i].allFinite()) return false;
   }
@@ -102,8 +107,7 @@ bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t,
   // A tag smaller than a few pixels, or with collapsed corners, gives no usable pose.
   const Eigen::Vector2d d1 = obs->ideal_px[2] - obs->ideal_px[0];
   const Eigen::Vector2d d2 = obs->ideal_px[3] - obs->ideal_px[1];
-  if (std::abs(d1.x() * d2.y() - d1.y() * d2.x()) < 4.0) return false;
-  return tag_pose_candidates(camera, t, obs->size_m, &obs->cand);
+  return std::abs(d1.x() * d2.y() - d1.y() * d2.x()) >= 4.0;
 }
 
 double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig) {
@@ -164,43 +168,46 @@ struct RefineOut {
 };
 
 RefineOut refine(const std::vector<RigCornersResidual>& res, const std::vector<bool>& use, const Pose3& T0,
-                 const RigSolveOptions& opt, bool covariance) {
+                 const RigSolveOptions& opt, const ceres::Solver::Options& so) {
   RefineOut out;
   auto q = to_qstore(T0.linear());
   Eigen::Vector3d p = T0.translation();
+  // The manifold and the loss outlive the problem (declared first); the problem owns the costs.
+  RightQuaternionManifold manifold;
+  std::unique_ptr<ceres::LossFunction> loss(make_loss(opt.loss, opt.loss_scale));
   ceres::Problem::Options popt;
-  popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  popt.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
-  problem.AddParameterBlock(q.data(), 4, new RightQuaternionManifold);
+  problem.AddParameterBlock(q.data(), 4, &manifold);
   problem.AddParameterBlock(p.data(), 3);
-  ceres::LossFunction* loss = make_loss(opt.loss, opt.loss_scale);
+  using Cost = ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3>;
+  std::vector<ceres::ResidualBlockId> blocks;
   for (std::size_t i = 0; i < res.size(); ++i) {
     if (!use[i]) continue;
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3>(new RigCornersResidual(res[i])),
-                             loss, q.data(), p.data());
+    blocks.push_back(problem.AddResidualBlock(new Cost(new RigCornersResidual(res[i])), loss.get(), q.data(), p.data()));
   }
-  const ceres::Solver::Options so = rig_solver_options(opt.max_iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (!summary.IsSolutionUsable()) return out;
   out.T = make_pose(from_qstore(q.data()), p);
   if (!out.T.matrix().allFinite()) return out;
-  if (covariance) {
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.apply_loss_function = true;
-    ceres::Covariance cov(copt);
-    std::vector<std::pair<const double*, const double*>> blocks{{q.data(), q.data()}, {q.data(), p.data()},
-                                                                {p.data(), p.data()}};
-    if (!cov.Compute(blocks, &problem)) return out;
-    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qp, pp;
-    cov.GetCovarianceBlockInTangentSpace(q.data(), q.data(), qq.data());
-    cov.GetCovarianceBlockInTangentSpace(q.data(), p.data(), qp.data());
-    cov.GetCovarianceBlockInTangentSpace(p.data(), p.data(), pp.data());
-    out.cov.topLeftCorner<3, 3>() = qq;
-    out.cov.topRightCorner<3, 3>() = qp;
-    out.cov.bottomLeftCorner<3, 3>() = qp.transpose();
-    out.cov.bottomRightCorner<3, 3>() = pp;
+  if (opt.compute_covariance) {
+    Matrix6d H = Matrix6d::Zero();
+    for (ceres::ResidualBlockId b : blocks) {
+      Eigen::Matrix<double, 8, 3, Eigen::RowMajor> Jq, Jp;
+      double* jac[2] = {Jq.data(), Jp.data()};
+      double cost = 0;
+      if (!problem.EvaluateResidualBlock(b, /*apply_loss_function=*/true, &cost, nullptr, jac)) return out;
+      Eigen::Matrix<double, 8, 6> J;
+      J << Jq, Jp;
+      H.noalias() += J.transpose() * J;
+    }
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(H);
+    if (eig.info() != Eigen::Success) return out;
+    const Vector6d lambda = eig.eigenvalues();
+    if (!(lambda(0) > 1e-14 * lambda(5))) return out;
+    out.cov = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
     if (!out.cov.allFinite()) return out;
   }
   out.ok = true;
@@ -310,11 +317,34 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
 
   std::vector<bool> use(n, false);
   for (std::size_t j = 0; j < n; ++j) use[j] = whitened_rms_px(res[j], hyps[best].T, opt.sigma_px) < opt.consensus_px;
-  Pose3 T = hyps[best].T;
+  const RigSolveResult r = refine_rig_pose(res, use, hyps[best].T, opt);
+  if (!r.ok) return result;
+  const Pose3& T = r.T_map_rig;
+  if (other_branch && rotation_distance_rad(T.linear(), other_branch->linear()) <
+                          rotation_distance_rad(T.linear(), hyps[best].T.linear())) {
+    // The refinement slid into the other branch's basin: under this much noise the chosen branch is
+    // not a separate minimum, so the data cannot support the choice. No pose rather than a guess.
+    result.flip = FlipRule::kAmbiguous;
+    return result;
+  }
+  const FlipRule flip = result.flip;
+  result = r;
+  result.flip = flip;
+  return result;
+}
+
+RigSolveResult refine_rig_pose(const std::vector<RigCornersResidual>& res, std::vector<bool> use, const Pose3& T0,
+                               const RigSolveOptions& opt) {
+  RigSolveResult result;
+  const std::size_t n = res.size();
+  result.used.assign(n, false);
+  if (use.size() != n) return result;
+  const ceres::Solver::Options so = rig_solver_options(opt.max_iterations);
+  Pose3 T = T0;
   RefineOut r;
   bool settled = false;
   for (int round = 0; round < 3 && !settled; ++round) {
-    r = refine(res, use, T, opt, opt.compute_covariance);
+    r = refine(res, use, T, opt, so);
     if (!r.ok) return result;
     T = r.T;
     std::vector<bool> keep(n, false);
@@ -324,30 +354,23 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     if (std::none_of(use.begin(), use.end(), [](bool b) { return b; })) return result;
   }
   if (!settled) {
-    r = refine(res, use, T, opt, opt.compute_covariance);
+    r = refine(res, use, T, opt, so);
     if (!r.ok) return result;
     T = r.T;
   }
-  if (other_branch && rotation_distance_rad(T.linear(), other_branch->linear()) <
-                          rotation_distance_rad(T.linear(), hyps[best].T.linear())) {
-    // The refinement slid into the other branch's basin: under this much noise the chosen branch is
-    // not a separate minimum, so the data cannot support the choice. No pose rather than a guess.
-    result.flip = FlipRule::kAmbiguous;
-    return result;
-  }
-  result.covariance = r.cov;
   double sum = 0;
   int count = 0;
   for (std::size_t j = 0; j < n; ++j) {
     if (!use[j]) continue;
     const double e = whitened_rms_px(res[j], T, opt.sigma_px);
-    sum += e * e * 4.0;
-    count += 4;
+    sum += e * e;
+    ++count;
   }
   result.ok = true;
   result.T_map_rig = T;
-  result.used = use;
-  result.used_count = count / 4;
+  result.covariance = r.cov;
+  result.used = std::move(use);
+  result.used_count = count;
   result.rms_px = count ? std::sqrt(sum / count) : 0.0;
   return result;
 }

@@ -328,6 +328,9 @@ struct RigObs {
 
 // Fills obs.ideal_px/W/cand from a detection; false if unusable (non-finite, degenerate, lens).
 bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs);
+// The corner part of prepare_rig_obs (ideal_px, W, id; finite corners, lens whitening, a quad that
+// is not degenerate), without the per-tag IPPE candidates (a warm-started frame does not need them).
+bool prepare_rig_corners(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs);
 
 // Solver options of every single-rig-pose refinement (6 unknowns: dense QR, one thread, tight
 // tolerances, silent).
@@ -372,6 +375,17 @@ struct RigSolveResult {
 
 RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<vision::CameraModel>& cameras,
                               const RigSolveOptions& opt);
+
+// solve_rig_pose's last step, from a starting pose: Ceres refinement over the residuals in `use`
+// (opt's loss, iterations), then every residual above opt.reject_px is dropped and the rest solved
+// again until the set settles (at most 3 rounds, then one last solve). Covariance (when
+// opt.compute_covariance): (J^T J)^-1 in the tangent space [dtheta (right), dp], J the robustified
+// Jacobian at the solution from Problem::EvaluateResidualBlock — the quantity ceres::Covariance
+// (DENSE_SVD, loss applied) returns, whose set-up costs more than this 6-unknown solve; a
+// reciprocal condition number below 1e-14 (its default) is rank deficient: not ok. ok = false also
+// when a solve fails or no residual is left. used/used_count/rms_px as in RigSolveResult.
+RigSolveResult refine_rig_pose(const std::vector<RigCornersResidual>& res, std::vector<bool> use, const Pose3& T0,
+                               const RigSolveOptions& opt);
 
 // Angle between the rig's predicted specific-force direction and up_rig.
 double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig);

@@ -1,14 +1,6 @@
 #include "netpen/mapping/localizer.hpp"
 
-#include <algorithm>
-#include <limits>
-#include <memory>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
-#include <ceres/autodiff_cost_function.h>
-#include <ceres/problem.h>
-#include <ceres/solver.h>
 
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
@@ -18,82 +10,22 @@ namespace netpen::mapping {
 
 namespace {
 
-// The corner part of detail::prepare_rig_obs (finite corners, lens whitening, degenerate quads),
-// without the per-tag IPPE: a warm-started frame does not need the tag's own pose candidates.
-bool prepare_corners(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, detail::RigObs* o) {
-  for (int i = 0; i < 4; ++i) {
-    if (!t.corners_px[i].allFinite() || !t.corners_undistorted_px[i].allFinite()) return false;
-  }
-  o->ideal_px = t.corners_undistorted_px;
-  o->id = t.id;
-  for (int i = 0; i < 4; ++i) {
-    if (!detail::corner_whitening(camera, o->ideal_px[i], sigma_px, &o->W[i])) return false;
-  }
-  const Eigen::Vector2d d1 = o->ideal_px[2] - o->ideal_px[0];
-  const Eigen::Vector2d d2 = o->ideal_px[3] - o->ideal_px[1];
-  return std::abs(d1.x() * d2.y() - d1.y() * d2.x()) >= 4.0;
-}
-
-struct Refined {
-  bool ok = false;
-  Pose3 T = Pose3::Identity();
-  Matrix6d cov = Matrix6d::Identity();
-};
-
-// Ceres refinement of the rig pose over the used observations, and its covariance.
-//
-// Covariance: the same quantity ceres::Covariance (DENSE_SVD, loss applied) returns for this
-// problem, (J^T J)^-1 in the tangent space [dtheta (right), dp], with J the robustified Jacobian at
-// the solution. J comes from Ceres (Problem::EvaluateResidualBlock, manifold and loss applied); only
-// the 6x6 inverse is done here with Eigen, because ceres::Covariance's set-up (block structure,
-// sparse bookkeeping, an SVD through its generic path) cost more than the whole solve of this
-// 6-unknown problem. As with DENSE_SVD's default, a reciprocal condition number below 1e-14 is a
-// rank-deficient problem: no covariance, no pose.
-Refined refine(const std::vector<detail::RigCornersResidual>& res, const std::vector<bool>& use, const Pose3& T0,
-               const LocalizerParams& params, const ceres::Solver::Options& so) {
-  Refined out;
-  auto q = detail::to_qstore(T0.linear());
-  Eigen::Vector3d p = T0.translation();
-  ceres::Problem::Options popt;
-  // The manifold and the loss outlive the problem (declared first); the problem owns the costs.
-  detail::RightQuaternionManifold manifold;
-  std::unique_ptr<ceres::LossFunction> loss(
-      detail::make_loss(static_cast<detail::RobustLossKind>(params.loss), params.loss_scale));
-  popt.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
-  problem.AddParameterBlock(q.data(), 4, &manifold);
-  problem.AddParameterBlock(p.data(), 3);
-  using Cost = ceres::AutoDiffCostFunction<detail::RigCornersResidual, 8, 4, 3>;
-  std::vector<ceres::ResidualBlockId> blocks;
-  for (std::size_t i = 0; i < res.size(); ++i) {
-    if (!use[i]) continue;
-    blocks.push_back(problem.AddResidualBlock(new Cost(new detail::RigCornersResidual(res[i])), loss.get(), q.data(),
-                                              p.data()));
-  }
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return out;
-  out.T = make_pose(detail::from_qstore(q.data()), p);
-  if (!out.T.matrix().allFinite()) return out;
-  Matrix6d H = Matrix6d::Zero();
-  for (ceres::ResidualBlockId b : blocks) {
-    Eigen::Matrix<double, 8, 3, Eigen::RowMajor> Jq, Jp;
-    double* jac[2] = {Jq.data(), Jp.data()};
-    double cost = 0;
-    if (!problem.EvaluateResidualBlock(b, /*apply_loss_function=*/true, &cost, nullptr, jac)) return out;
-    Eigen::Matrix<double, 8, 6> J;
-    J << Jq, Jp;
-    H.noalias() += J.transpose() * J;
-  }
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(H);
-  if (eig.info() != Eigen::Success) return out;
-  const Vector6d lambda = eig.eigenvalues();
-  if (!(lambda(0) > 1e-14 * lambda(5))) return out;
-  out.cov = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  if (!out.cov.allFinite()) return out;
-  out.ok = true;
-  return out;
+// The search's and the refinement's options, from the localizer's parameters.
+detail::RigSolveOptions rig_solve_options(const LocalizerParams& p, const Eigen::Vector3d& up_rig,
+                                          const std::optional<Pose3>& previous) {
+  detail::RigSolveOptions opt;
+  opt.loss = static_cast<detail::RobustLossKind>(p.loss);
+  opt.loss_scale = p.loss_scale;
+  opt.sigma_px = p.corner_sigma_px;
+  opt.consensus_px = p.consensus_px;
+  opt.reject_px = p.reject_px;
+  opt.max_iterations = p.max_iterations;
+  opt.prev_max_rotation_rad = deg_to_rad(p.prev_max_rotation_deg);
+  opt.max_tilt_rad = deg_to_rad(p.max_tilt_deg);
+  opt.up_rig = up_rig;
+  opt.min_flip_chi2_gap = p.min_flip_chi2_gap;
+  opt.previous = previous;
+  return opt;
 }
 
 }  // namespace
@@ -168,7 +100,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     o.camera = frame.camera_index;
     o.T_map_tag = mt->T_map_tag;
     o.size_m = mt->size_m;
-    if (!prepare_corners(cam, t, params_.corner_sigma_px, &o)) {
+    if (!detail::prepare_rig_corners(cam, t, params_.corner_sigma_px, &o)) {
       ++stats_.observations_invalid;
       continue;
     }
@@ -218,20 +150,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     ++stats_.frames_failed;
     return std::nullopt;
   }
-  detail::RigSolveOptions opt;
-  opt.loss = static_cast<detail::RobustLossKind>(params_.loss);
-  opt.loss_scale = params_.loss_scale;
-  opt.sigma_px = params_.corner_sigma_px;
-  opt.consensus_px = params_.consensus_px;
-  opt.reject_px = params_.reject_px;
-  opt.max_iterations = params_.max_iterations;
-  opt.prev_max_rotation_rad = deg_to_rad(params_.prev_max_rotation_deg);
-  opt.max_tilt_rad = deg_to_rad(params_.max_tilt_deg);
-  opt.up_rig = up_rig_;
-  opt.min_flip_chi2_gap = params_.min_flip_chi2_gap;
-  opt.previous = previous;
-  // The search's own pose and covariance are replaced by refine_with_rejection's below only for
-  // multi-tag frames; single-tag frames keep solve_rig_pose's whole decision.
+  const detail::RigSolveOptions opt = rig_solve_options(params_, up_rig_, previous);
   const detail::RigSolveResult r = detail::solve_rig_pose(cand_obs, cameras_, opt);
   if (cand_obs.size() == 1) ++stats_.single_tag_frames;
   if (r.flip == detail::FlipRule::kAmbiguous) {
@@ -268,48 +187,20 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
 
 std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
     const std::vector<detail::RigCornersResidual>& res, const Pose3& T0, const DetectionFrame& frame) {
-  // As detail::solve_rig_pose after its hypothesis: refine over the tags in consensus, drop those
-  // above reject_px, repeat until the set settles (at most 3 rounds, then one last solve).
-  const ceres::Solver::Options so = detail::rig_solver_options(params_.max_iterations);
-  const std::size_t n = res.size();
-  std::vector<bool> use(n, true);
-  Pose3 T = T0;
-  Refined r;
-  bool settled = false;
-  for (int round = 0; round < 3 && !settled; ++round) {
-    r = refine(res, use, T, params_, so);
-    if (!r.ok) return std::nullopt;
-    T = r.T;
-    std::vector<bool> keep(n, false);
-    for (std::size_t j = 0; j < n; ++j) keep[j] = detail::whitened_rms_px(res[j], T, params_.corner_sigma_px) < params_.reject_px;
-    settled = keep == use;
-    use = keep;
-    if (std::none_of(use.begin(), use.end(), [](bool b) { return b; })) return std::nullopt;
-  }
-  if (!settled) {
-    r = refine(res, use, T, params_, so);
-    if (!r.ok) return std::nullopt;
-    T = r.T;
-  }
-  double sum = 0;
-  int used = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    if (!use[j]) continue;
-    const double e = detail::whitened_rms_px(res[j], T, params_.corner_sigma_px);
-    sum += e * e;
-    ++used;
-  }
-  stats_.tags_used += used;
-  stats_.tags_rejected += static_cast<long>(n) - used;
+  const detail::RigSolveResult r =
+      detail::refine_rig_pose(res, std::vector<bool>(res.size(), true), T0, rig_solve_options(params_, up_rig_, std::nullopt));
+  if (!r.ok) return std::nullopt;
+  stats_.tags_used += r.used_count;
+  stats_.tags_rejected += static_cast<long>(res.size()) - r.used_count;
   ++stats_.frames_localized;
   ++stats_.frames_warm_started;
   RigPoseMeasurement m;
   m.capture_stamp = frame.capture_stamp;
   m.delivery_stamp = frame.delivery_stamp;
-  m.T_map_rig = T;
-  m.covariance = r.cov * params_.covariance_scale;
-  m.tags_used = used;
-  m.reprojection_rms_px = used ? std::sqrt(sum / used) : 0.0;
+  m.T_map_rig = r.T_map_rig;
+  m.covariance = r.covariance * params_.covariance_scale;
+  m.tags_used = r.used_count;
+  m.reprojection_rms_px = r.rms_px;
   last_ = m;
   return m;
 }

@@ -22,7 +22,7 @@
 //  4. Covariance: (J^T J)^-1 of the refinement in the tangent space, 6x6 [rotation error (rad,
 //     right-multiplied), position (m)] as core/msgs.hpp documents, scaled by `covariance_scale`; J is
 //     Ceres' robustified Jacobian at the solution (the quantity ceres::Covariance computes; see
-//     localizer.cpp for why the 6x6 inverse is done directly).
+//     detail::refine_rig_pose for why the 6x6 inverse is done directly).
 // Warm start: with two or more tags and a recent previous estimate that every tag reproduces within
 // `consensus_px`, step 2's search would pick the previous estimate anyway, so its per-tag IPPE is
 // skipped and the refinement starts there (stats().frames_warm_started).
@@ -103,7 +103,7 @@ class Localizer {
   const LocalizerParams& params() const { return params_; }
 
  private:
-  // Refinement with per-tag rejection from T0 over all `res`; updates stats and last_ on success.
+  // detail::refine_rig_pose from T0 over all `res`; updates stats and last_ on success.
   std::optional<RigPoseMeasurement> refine_with_rejection(const std::vector<detail::RigCornersResidual>& res,
                                                           const Pose3& T0, const DetectionFrame& frame);
 

@@ -592,11 +592,12 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   };
   std::vector<BiasPrior> bias_priors;
   Time seg_t0 = 0;
+  double total_s = 0.0;  // of the IMU stream
   double seg_len_s = 1.0;
   int nseg = 1;
   if (dr) {
     seg_t0 = rec.imu.front().stamp;
-    const double total_s = std::max(to_seconds(rec.imu.back().stamp - seg_t0), 1e-3);
+    total_s = std::max(to_seconds(rec.imu.back().stamp - seg_t0), 1e-3);
     if (OP.bias_segment_s > 0 && OP.gyro_bias_random_walk > 0) {
       nseg = std::max(1, static_cast<int>(std::ceil(total_s / OP.bias_segment_s - 1e-9)));
     }
@@ -609,7 +610,6 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   std::vector<std::array<double, 3>> bias(static_cast<std::size_t>(nseg), std::array<double, 3>{0, 0, 0});
   std::vector<Eigen::Vector3d> b_lin(static_cast<std::size_t>(nseg), Eigen::Vector3d::Zero());
   if (dr) {
-    const double total_s = to_seconds(rec.imu.back().stamp - seg_t0);
     const auto spans = dr->stationary_spans(OP.stationary_max_speed_m_s, OP.stationary_min_s, OP.stationary_trim_s,
                                             OP.gyro_noise_density, rec.dvl);
     for (const auto& sp : spans) {
@@ -635,7 +635,6 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       for (int i = 0; i < 3; ++i) bias[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = b_lin[static_cast<std::size_t>(k)][i];
     }
   }
-  report.gyro_bias_linearization_rad_s = b_lin.front();
   auto bias_of = [&](int k) {
     const auto& b = bias[static_cast<std::size_t>(k)];
     return Eigen::Vector3d(b[0], b[1], b[2]);
@@ -920,7 +919,6 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   };
 
   // 4. Initialisation, best observations first.
-  // 4. Initialisation, best observations first.
   using Edge = std::pair<double, int>;  // quality, observation
   std::priority_queue<Edge> pq;
   auto push_epoch = [&](int e) {
@@ -972,6 +970,13 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   ropt.reject_px = P.init_reject_px;
   ropt.max_iterations = 10;
   ropt.compute_covariance = false;
+  // The rig-pose options for one keyframe: its IMU gravity hint, if it has one, gates the tilt.
+  auto rig_options_for = [&](const Epoch& ep) {
+    detail::RigSolveOptions o = ropt;
+    o.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
+    o.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+    return o;
+  };
   auto run_queue = [&]() {
   while (!pq.empty()) {
     const int oi = pq.top().second;
@@ -1014,9 +1019,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       // one small tag's planar flip, taken wrongly, would turn everything chained after it.
       // (The first keyframe of all, placed from the reference tag, has no chain to wait for.)
       if (dr && ros.size() < 2 && report.keyframes_initialized > 0) continue;
-      ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
-      ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
-      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
+      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, rig_options_for(ep));
       if (!r.ok) continue;  // retried when another of its tags is placed
       // The depth sensor vetoes a placement far from its reading (a misread id seen alone).
       if (ep.depth_m && std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
@@ -1144,13 +1147,10 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
         ros.push_back(r);
       }
       if (!ros.empty()) {
-        ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
-        ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
-        ropt.previous = best->T;
-        ropt.prev_max_rotation_rad = kPi;  // the chain may have drifted far; only the flip is asked
-        const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
-        ropt.previous.reset();
-        ropt.prev_max_rotation_rad = detail::RigSolveOptions{}.prev_max_rotation_rad;
+        detail::RigSolveOptions o = rig_options_for(ep);
+        o.previous = best->T;
+        o.prev_max_rotation_rad = kPi;  // the chain may have drifted far; only the flip is asked
+        const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, o);
         const bool depth_ok =
             !ep.depth_m || std::abs(r.T_map_rig.translation().z() +
                                     (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() - *ep.depth_m) <
@@ -1224,11 +1224,9 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
         ros.push_back(r);
       }
       if (dr && ros.size() < 2) continue;  // as above: the chain holds it
-      ropt.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
-      ropt.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
-      ropt.previous = pose_of(ep.x);
-      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, ropt);
-      ropt.previous.reset();
+      detail::RigSolveOptions o = rig_options_for(ep);
+      o.previous = pose_of(ep.x);
+      const detail::RigSolveResult r = detail::solve_rig_pose(ros, rec.cameras, o);
       const bool depth_ok =
           !ep.depth_m || std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
                                   *ep.depth_m) < kInitMaxDepthError_m;

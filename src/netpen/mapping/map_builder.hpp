@@ -168,7 +168,6 @@ struct MapBuildReport {
   bool gyro_bias_from_stationary_start = false;  // at least one stationary span gave a bias prior
   int stationary_spans = 0;
   Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  // final estimate, mean over segments (odometry only)
-  Eigen::Vector3d gyro_bias_linearization_rad_s = Eigen::Vector3d::Zero();  // initial linearisation (the prior)
   std::vector<std::pair<Time, Eigen::Vector3d>> gyro_bias_segments;  // (segment start, estimate)
   int relinearizations = 0;             // re-integrations at the solved bias
   int incremental_solves = 0;           // step 4 solves of the graph placed so far

@@ -44,16 +44,41 @@ find_package(Threads REQUIRED)
 set(NETPEN_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(NETPEN_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
 
+# Include views: the layering, enforced by the compiler. Every module's headers are reachable only
+# through a view folder that holds one link, build/include-views/NAME/netpen/NAME -> src/netpen/NAME,
+# and a target's include path holds its own view and, through target_link_libraries, the views of
+# the modules it links. So a module that includes the header of a module it does not link (onboard
+# including a sim/ header, say) fails to compile: "netpen/sim/plant.hpp: No such file or directory".
+# Relative includes that climb out of a module ("../sim/plant.hpp") would go around the views, so
+# configuring fails on any.
+set(NETPEN_VIEW_ROOT ${CMAKE_BINARY_DIR}/include-views)
+function(netpen_include_view name out_var)
+  set(view ${NETPEN_VIEW_ROOT}/${name})
+  file(MAKE_DIRECTORY ${view}/netpen)
+  if(NOT IS_SYMLINK ${view}/netpen/${name})
+    file(CREATE_LINK ${NETPEN_SOURCE_DIR}/src/netpen/${name} ${view}/netpen/${name} SYMBOLIC)
+  endif()
+  file(GLOB_RECURSE module_files ${NETPEN_SOURCE_DIR}/src/netpen/${name}/*.hpp ${NETPEN_SOURCE_DIR}/src/netpen/${name}/*.cpp)
+  foreach(f ${module_files})
+    file(STRINGS ${f} climbing REGEX "^[ \t]*#[ \t]*include[ \t]*\"\\.\\./")
+    if(climbing)
+      message(FATAL_ERROR "${f}: an include climbs out of its module (${climbing}); include \"netpen/MODULE/...\" and link the module")
+    endif()
+  endforeach()
+  set(${out_var} ${view} PARENT_SCOPE)
+endfunction()
+
 # netpen_add_library(NAME SOURCES ... DEPS ...): one library target per folder under src/netpen.
 function(netpen_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  netpen_include_view(${name} view)
   if(ARG_SOURCES)
     add_library(netpen_${name} ${ARG_SOURCES})
-    target_include_directories(netpen_${name} PUBLIC ${NETPEN_SOURCE_DIR}/src)
+    target_include_directories(netpen_${name} PUBLIC ${view})
     target_link_libraries(netpen_${name} PUBLIC ${ARG_DEPS} PRIVATE netpen_options)
-  else()  # a module with headers only (or not yet written)
+  else()  # a module with headers only
     add_library(netpen_${name} INTERFACE)
-    target_include_directories(netpen_${name} INTERFACE ${NETPEN_SOURCE_DIR}/src)
+    target_include_directories(netpen_${name} INTERFACE ${view})
     target_link_libraries(netpen_${name} INTERFACE ${ARG_DEPS})
   endif()
   add_library(netpen::${name} ALIAS netpen_${name})
@@ -68,6 +93,8 @@ add_subdirectory(src/netpen/mapping)
 add_subdirectory(src/netpen/estimation)
 add_subdirectory(src/netpen/planning)
 add_subdirectory(src/netpen/control)
+add_subdirectory(src/netpen/onboard)
+add_subdirectory(src/netpen/replay)
 add_subdirectory(src/netpen/mission)
 add_subdirectory(apps/netpen)
 

@@ -2,7 +2,7 @@
 // turbidity. For each cell, `frames` renders with different noise seeds and a small pose jitter;
 // reports the detection rate of the tag and the error of its IPPE pose (vision::estimate_tag_pose,
 // accepted poses only) against the truth. Writes the table between the sweep markers of
-// docs/vision.md and the plot docs/img/vision_sweep.png.
+// docs/camera-sim.md and the plot docs/img/vision_sweep.png.
 //   sweep_vision [--frames N] [--docs DIR]   (DIR defaults to the source tree's docs/)
 #include <algorithm>
 #include <cmath>
@@ -218,8 +218,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sweep_vision: plot failed: %s\n", plot_error.c_str());
   }
 
-  // Splice the table into docs/vision.md between the markers (or append it).
-  const std::filesystem::path doc_path = docs / "vision.md";
+  // Splice the table into docs/camera-sim.md between the markers (or append it).
+  const std::filesystem::path doc_path = docs / "camera-sim.md";
   std::string doc;
   if (std::filesystem::exists(doc_path)) doc = io::read_file(doc_path);
   const auto b = doc.find("<!-- sweep:begin");

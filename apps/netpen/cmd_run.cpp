@@ -25,6 +25,7 @@ void register_run(CLI::App& app) {
     bool no_plots = false;
     bool truth_state = false;
     bool true_map = false;
+    bool record_sensors = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("run", "Run one closed-loop mission in the software-in-the-loop simulator.");
@@ -44,12 +45,16 @@ void register_run(CLI::App& app) {
                 "evaluation only: localize against the world's TRUE tag poses instead of a built map (isolates the map's "
                 "error from the rest of the stack)")
       ->excludes(sub->get_option("--map"));
+  sub->add_flag("--record-sensors", o->record_sensors,
+                "also record the onboard stack's inputs to OUT/sensors/ for `netpen replay` (it reproduces OUT/onboard.csv)");
   sub->callback([o] {
     const mission::Scenario sc = mission::load_scenario(o->scenario);
     const std::filesystem::path out =
         o->out.empty() ? std::filesystem::path("results") / ("run-" + sc.name) : std::filesystem::path(o->out);
     std::filesystem::create_directories(out);
-    const mapping::TagMap map = o->true_map ? mission::true_tag_map(sc.world) : obtain_map(sc, o->map, out, o->seed);
+    std::filesystem::path map_path;
+    const mapping::TagMap map =
+        o->true_map ? mission::true_tag_map(sc.sim.world) : obtain_map(sc, o->map, out, o->seed, &map_path);
     mission::RunOptions ro;
     if (!o->controller.empty()) ro.controller_path = control::resolve_controller(o->controller);
     ro.seed = o->seed;
@@ -58,10 +63,13 @@ void register_run(CLI::App& app) {
     ro.write_plots = !o->no_plots;
     ro.truth_state_feedback = o->truth_state;
     ro.map_is_truth = o->true_map;
+    ro.map_path = map_path;
+    ro.record_sensors = o->record_sensors;
     ro.stop_requested = install_interrupt_handler();
     const mission::RunResult r = mission::run_mission(sc, map, ro);
     print_run_summary(r.summary);
-    std::printf("outputs: %s/{summary.json,log.csv,truth.tum,estimate.tum,plots/}\n", out.c_str());
+    std::printf("outputs: %s/{summary.json,log.csv,onboard.csv,truth.tum,estimate.tum,plots/%s}\n", out.c_str(),
+                o->record_sensors ? ",sensors/" : "");
     if (r.interrupted) throw CommandError("interrupted: partial results written to " + out.string(), 130);
   });
 }

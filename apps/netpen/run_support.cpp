@@ -28,18 +28,23 @@ mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesyste
 }
 
 mapping::TagMap obtain_map(const mission::Scenario& sc, const std::string& map_arg, const std::filesystem::path& out,
-                           std::optional<std::uint64_t> seed) {
+                           std::optional<std::uint64_t> seed, std::filesystem::path* used_path) {
+  std::filesystem::path unused;
+  std::filesystem::path& used = used_path ? *used_path : unused;
   if (!map_arg.empty()) {
     if (!std::filesystem::exists(map_arg)) {
       throw CommandError(map_arg + ": tag map not found; build one with `netpen survey --scenario " + sc.name +
                          " --out REC && netpen map REC --out " + map_arg + "`");
     }
+    used = map_arg;
     return mapping::load_tag_map(map_arg);
   }
   if (sc.map_path) {
     if (!std::filesystem::exists(*sc.map_path)) throw CommandError(sc.map_path->string() + ": the scenario's tag map is missing");
+    used = *sc.map_path;
     return mapping::load_tag_map(*sc.map_path);
   }
+  used = out / "map.yaml";
   std::fprintf(stderr, "no --map given: flying the survey and building the tag map first (%s)\n",
                (out / "map.yaml").c_str());
   return survey_and_map(sc, out / "survey", out / "map.yaml", seed);

@@ -12,9 +12,10 @@
 namespace netpen::app {
 
 // The tag map for a run: the given file (a missing file is an error), else the scenario's map, else
-// a fresh survey + map build saved as out/survey/ and out/map.yaml (announced on stderr).
+// a fresh survey + map build saved as out/survey/ and out/map.yaml (announced on stderr). `used_path`
+// (optional) receives the file the map was read from or saved to.
 mapping::TagMap obtain_map(const mission::Scenario& sc, const std::string& map_arg, const std::filesystem::path& out,
-                           std::optional<std::uint64_t> seed);
+                           std::optional<std::uint64_t> seed, std::filesystem::path* used_path = nullptr);
 
 // Surveys and maps: writes out/survey/ and map_path; prints a one-line report.
 mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesystem::path& survey_dir,

@@ -4,3 +4,5 @@ netpen_add_test(test_integration_survey_map SOURCES test_survey_map.cpp DEPS net
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_SETUP tank_line_map)
 netpen_add_test(test_integration_tank_line SOURCES test_tank_line.cpp DEPS netpen::mission LABELS integration
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)
+netpen_add_test(test_integration_replay SOURCES test_replay.cpp DEPS netpen::mission netpen::replay LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -1,16 +1,16 @@
 #pragma once
-// SilRunner: the software-in-the-loop closed loop. A deterministic multi-rate scheduler on an
-// integer nanosecond clock, stepping at the plant rate:
-//   plant (RK4)          plant.rate_hz, 1 kHz default
-//   IMU / depth / DVL    sensors.* rates (200 / 50 / 10 Hz)
-//   camera               camera_sim.rate_hz (20 Hz); rendered and detected at capture, delivered to
-//                        the onboard stack at capture + latency + processing delay
-//   EKF                  on every sensor message (the IMU rate)
-//   mission + control    rates.control_hz (50 Hz)
-// The onboard components (detector, localizer, EKF, mission FSM, controller, allocator) receive only
-// sensor messages. Truth is used only by the simulator and by the metrics, which live here.
-// Wall-clock timing is measured for the report only; it never feeds back into the simulation, so a
-// run with the same scenario and seed is byte-identical apart from the `timing` object.
+// run_mission: one closed-loop SIL mission = the simulator (SimEnvironment: truth plant, sensors,
+// camera renderer) + the onboard stack (onboard::NavigationStack, configured only from the
+// scenario's onboard profile and the tag map) + observers (observers.hpp: metrics, logs, plots,
+// progress, the sensor log for `netpen replay`). A deterministic multi-rate loop on an integer
+// nanosecond clock, stepping at the plant rate:
+//   plant (RK4)          sim.plant.rate_hz, 1 kHz default
+//   IMU / depth / DVL    sim.sensors.* rates (200 / 50 / 10 Hz) -> stack.add_imu/depth/dvl
+//   camera               sim.camera_sim.rate_hz (20 Hz): rendered at capture, detected by the
+//                        stack's front end, delivered at capture + latency + processing delay
+//   stack.tick(t)        every plant step: due poses -> EKF; mission + control at stack.control_hz
+// Truth reaches only the simulator and the observers. Wall-clock timing is measured for the report
+// only; a run with the same scenario, seed and map is byte-identical apart from the `timing` object.
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/observers.hpp"
 #include "netpen/mission/scenario.hpp"
 
 namespace netpen::mission {
@@ -44,25 +45,12 @@ struct RunOptions {
   bool map_is_truth = false;
   // Evaluation only: override the steady current (m/s, in W) on top of the scenario's model.
   std::optional<Eigen::Vector3d> extra_current_W_m_s;
+  // The map's file (for the sensor log's copy; empty: the map is saved from memory).
+  std::filesystem::path map_path;
+  // Also record the stack's inputs to out_dir/sensors/ for `netpen replay` (and write
+  // out_dir/onboard.csv, the stack's outputs the replay reproduces).
+  bool record_sensors = false;
   const std::atomic<bool>* stop_requested = nullptr;  // Ctrl-C: finish early, marked interrupted
-};
-
-// One logged control step, kept in memory for figures (the experiment overlays controllers).
-struct LogSample {
-  double t_s = 0.0;
-  Vector4d eta_true = Vector4d::Zero();
-  Vector4d eta_est = Vector4d::Zero();
-  Vector4d eta_ref = Vector4d::Zero();
-  double err_x_m = 0.0, err_y_m = 0.0, err_z_m = 0.0, err_yaw_rad = 0.0;
-  bool measured = false;  // counted in the path-frame metrics (FollowNet)
-  int fsm_state = 0;
-  ThrusterCommands commands{};
-  // Evaluation of the estimate fed to the mission and controller (NaN while it is invalid):
-  // position error (estimate - truth, W), body-velocity error (B), and the estimate's position
-  // covariance (W), for the EKF studies (NEES, error curves).
-  Eigen::Vector3d pos_err_W_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  Eigen::Vector3d vel_err_B_m_s = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  Eigen::Matrix3d pos_cov_W_m2 = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct RunResult {

@@ -1,7 +1,7 @@
 #pragma once
 // Parameters of the simulated camera: timing, water optics, lighting, blur, sensor noise and the
 // appearance of the scene. Parsed from a scenario's `camera_sim:` section (documented in
-// docs/vision.md). Every effect can be switched off;
+// docs/camera-sim.md). Every effect can be switched off;
 // CameraSimParams::clear_water() is the all-off reference used by the accuracy tests.
 //
 // Radiance is relative: a white Lambertian surface lit with irradiance 1 and seen through clear water

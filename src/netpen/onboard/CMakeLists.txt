@@ -1,0 +1,6 @@
+# onboard: the navigation stack (vision front end + navigator: EKF, mission FSM, controller,
+# allocation) and its profile (what the vehicle believes). Never depends on sim: the include views
+# (top-level CMakeLists.txt) make a sim/ header unreachable from here.
+netpen_add_library(onboard
+  SOURCES profile.cpp scenario_profile.cpp navigation_stack.cpp step_log.cpp
+  DEPS netpen::vision netpen::mapping netpen::estimation netpen::planning netpen::control netpen::model netpen::io)

@@ -1,0 +1,215 @@
+#include "netpen/onboard/navigation_stack.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "netpen/control/load.hpp"
+#include "netpen/planning/net_boundary.hpp"
+
+namespace netpen::onboard {
+namespace {
+
+// Brackets a stage for the observer (no-op without one).
+class StageScope {
+ public:
+  StageScope(StageObserver* o, Stage s) : o_(o), s_(s) {
+    if (o_) o_->enter(s_);
+  }
+  ~StageScope() {
+    if (o_) o_->leave(s_);
+  }
+  StageScope(const StageScope&) = delete;
+  StageScope& operator=(const StageScope&) = delete;
+
+ private:
+  StageObserver* o_;
+  Stage s_;
+};
+
+void validate(const StackParams& p) {
+  if (!(p.control_hz > 0.0) || !std::isfinite(p.control_hz)) throw std::invalid_argument("stack.control_hz must be > 0");
+  if (!(p.gravity_hint_time_constant_s >= 0.0) || !std::isfinite(p.gravity_hint_time_constant_s)) {
+    throw std::invalid_argument("stack.gravity_hint_time_constant_s must be >= 0");
+  }
+  if (!(p.saturation_time_constant_s > 0.0) || !std::isfinite(p.saturation_time_constant_s)) {
+    throw std::invalid_argument("stack.saturation_time_constant_s must be > 0");
+  }
+  if (!(p.saturation_level > 0.0 && p.saturation_level <= 1.0)) {
+    throw std::invalid_argument("stack.saturation_level must be in (0, 1]");
+  }
+  if (p.max_pending_frames < 1) throw std::invalid_argument("stack.max_pending_frames must be >= 1");
+}
+
+}  // namespace
+
+// ---- VisionFrontEnd ----------------------------------------------------------------------------
+
+VisionFrontEnd::VisionFrontEnd(const OnboardProfile& profile, const mapping::TagMap& map)
+    : cameras_(profile.cameras), detector_(profile.detector), localizer_(map, profile.cameras, profile.localizer) {
+  if (cameras_.empty()) throw std::invalid_argument("onboard profile has no camera");
+}
+
+DetectionFrame VisionFrontEnd::detect(const ImageFrame& image) {
+  DetectionFrame f;
+  f.capture_stamp = image.capture_stamp;
+  f.delivery_stamp = image.delivery_stamp;
+  f.camera_index = image.camera_index;
+  if (image.camera_index < 0 || static_cast<std::size_t>(image.camera_index) >= cameras_.size()) return f;
+  const vision::CameraModel& cam = cameras_[static_cast<std::size_t>(image.camera_index)];
+  if (image.image.width != cam.intrinsics().width_px || image.image.height != cam.intrinsics().height_px) return f;
+  f.tags = detector_.track(image.image, &cam);
+  return f;
+}
+
+std::optional<RigPoseMeasurement> VisionFrontEnd::localize(const DetectionFrame& frame,
+                                                           const Eigen::Vector3d& gravity_hint_rig_m_s2) {
+  localizer_.set_gravity_hint(gravity_hint_rig_m_s2);
+  return localizer_.localize(frame);
+}
+
+// ---- Navigator -----------------------------------------------------------------------------------
+
+Navigator::Navigator(const OnboardProfile& profile, std::unique_ptr<control::Controller> controller)
+    : params_(profile.stack),
+      ekf_(profile.ekf),
+      mission_(planning::NetBoundary::from_net_spec(profile.net), profile.mission, profile.tank),
+      allocator_(profile.vehicle.geometry, profile.vehicle.t200, profile.vehicle.allocation),
+      controller_(std::move(controller)),
+      control_period_(0),
+      control_dt_s_(0.0),
+      gravity_hint_(0.0, 0.0, -profile.ekf.gravity_m_s2) {
+  validate(params_);
+  if (!controller_) throw std::invalid_argument("Navigator needs a controller");
+  control_period_ = period_from_hz(params_.control_hz);
+  control_dt_s_ = 1.0 / params_.control_hz;
+}
+
+void Navigator::add_imu(const ImuSample& m) {
+  {
+    StageScope s(observer_, Stage::kEkf);
+    ekf_.add_imu(m);
+  }
+  // Gravity hint: the specific force in the rig frame, low-passed. A non-finite sample is skipped
+  // (the EKF counts it); the hint keeps its last good value.
+  if (!m.accel_m_s2.allFinite()) return;
+  const estimation::EkfParams& ep = ekf_.params();
+  const Eigen::Vector3d f_rig =
+      ep.rig_pose.T_body_rig.linear().transpose() * (ep.imu.T_body_imu.linear() * m.accel_m_s2);
+  const double tau = params_.gravity_hint_time_constant_s;
+  if (!has_gravity_ || tau == 0.0) {
+    gravity_hint_ = f_rig;
+  } else {
+    const double dt = to_seconds(m.stamp - gravity_stamp_);
+    if (dt > 0.0) gravity_hint_ += (1.0 - std::exp(-dt / tau)) * (f_rig - gravity_hint_);
+  }
+  has_gravity_ = true;
+  gravity_stamp_ = m.stamp;
+}
+
+void Navigator::add_depth(const DepthSample& m) {
+  StageScope s(observer_, Stage::kEkf);
+  ekf_.add_depth(m);
+}
+
+void Navigator::add_dvl(const DvlSample& m) {
+  StageScope s(observer_, Stage::kEkf);
+  ekf_.add_dvl(m);
+}
+
+void Navigator::add_pose(const RigPoseMeasurement& pose) {
+  ++stats_.poses_queued;
+  if (!pending_.empty() && pose.delivery_stamp < pending_.back().delivery) ++stats_.poses_out_of_order;
+  if (static_cast<int>(pending_.size()) >= params_.max_pending_frames) {
+    pending_.pop_front();
+    ++stats_.poses_dropped_queue_full;
+  }
+  pending_.push_back({pose.delivery_stamp, pose});
+}
+
+void Navigator::fuse_due_poses(Time now) {
+  while (!pending_.empty() && pending_.front().delivery <= now) {
+    const Pending p = std::move(pending_.front());
+    pending_.pop_front();
+    {
+      StageScope s(observer_, Stage::kEkf);
+      ekf_.add_rig_pose(p.pose);
+    }
+    ++stats_.poses_delivered;
+    last_pose_stamp_ = p.pose.capture_stamp;
+  }
+}
+
+const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
+  fuse_due_poses(now);
+  if (now < next_control_) return nullptr;
+  // Skip whole periods if the caller jumped ahead, keeping the grid aligned to 0.
+  next_control_ += control_period_ * ((now - next_control_) / control_period_ + 1);
+
+  ControlStep step;
+  step.stamp = now;
+  {
+    StageScope s(observer_, Stage::kEkf);
+    step.nav = state();
+  }
+  if (state_override) step.nav = *state_override;
+  step.last_pose_stamp = state_override ? now : last_pose_stamp_;
+
+  planning::MissionInput in;
+  in.now = now;
+  in.nav = step.nav;
+  in.last_pose_stamp = step.last_pose_stamp;
+  in.thruster_saturation_fraction = saturation_ema_;
+  {
+    StageScope s(observer_, Stage::kMission);
+    step.mission = mission_.step(in);
+  }
+  {
+    StageScope s(observer_, Stage::kControl);
+    if (step.mission.reference_valid && step.nav.valid) {
+      step.control = controller_->compute(step.nav, step.mission.reference, control_dt_s_);
+      step.tau_B = step.control.tau_B;
+    } else {
+      controller_->reset();
+      ++stats_.controller_resets;
+    }
+    step.commands = allocator_.allocate(step.tau_B);
+  }
+  for (double c : step.commands) step.saturated = step.saturated || std::abs(c) >= params_.saturation_level;
+  // Euler step of the moving average (memory saturation_time_constant_s), as the FSM's guard reads it.
+  const double alpha = std::min(1.0, control_dt_s_ / params_.saturation_time_constant_s);
+  saturation_ema_ += alpha * ((step.saturated ? 1.0 : 0.0) - saturation_ema_);
+  step.saturation_fraction = saturation_ema_;
+  ++stats_.control_steps;
+  last_ = std::move(step);
+  return &*last_;
+}
+
+// ---- NavigationStack -----------------------------------------------------------------------------
+
+NavigationStack::NavigationStack(const OnboardProfile& profile, const mapping::TagMap& map,
+                                 std::unique_ptr<control::Controller> controller)
+    : front_end_(profile, map), navigator_(profile, std::move(controller)) {}
+
+DetectionFrame NavigationStack::detect(const ImageFrame& image) {
+  StageScope s(observer_, Stage::kDetect);
+  return front_end_.detect(image);
+}
+
+std::optional<RigPoseMeasurement> NavigationStack::add_detections(const DetectionFrame& frame) {
+  std::optional<RigPoseMeasurement> pose;
+  {
+    StageScope s(observer_, Stage::kLocalize);
+    pose = front_end_.localize(frame, navigator_.gravity_hint_rig_m_s2());
+  }
+  if (pose) navigator_.add_pose(*pose);
+  return pose;
+}
+
+std::unique_ptr<control::Controller> make_controller(const OnboardProfile& profile,
+                                                     const std::filesystem::path& override_path) {
+  const std::filesystem::path path = override_path.empty() ? profile.controller_path : override_path;
+  const model::ThrustAllocator allocator(profile.vehicle.geometry, profile.vehicle.t200, profile.vehicle.allocation);
+  return control::load_controller(path, control::WrenchLimiter::from_allocator(allocator));
+}
+
+}  // namespace netpen::onboard

@@ -1,0 +1,52 @@
+#include "netpen/onboard/step_log.hpp"
+
+#include <array>
+#include <charconv>
+
+namespace netpen::onboard {
+namespace {
+
+void put(std::string& out, double v) {
+  std::array<char, 32> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  out.append(buf.data(), r.ptr);
+  out.push_back(',');
+}
+
+void put(std::string& out, long long v) {
+  std::array<char, 24> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  out.append(buf.data(), r.ptr);
+  out.push_back(',');
+}
+
+}  // namespace
+
+const std::string& control_step_csv_header() {
+  static const std::string h =
+      "t_ns,fsm_state,reference_valid,nav_valid,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,u_m_s,v_m_s,w_m_s,r_rad_s,"
+      "pos_cov_trace_m2,x_ref_m,y_ref_m,z_ref_m,yaw_ref_rad,tau_x_n,tau_y_n,tau_z_n,tau_n_nm,cmd1,cmd2,cmd3,cmd4,"
+      "cmd5,cmd6,saturation_fraction,last_pose_ns\n";
+  return h;
+}
+
+void append_control_step_csv(std::string& out, const ControlStep& s) {
+  put(out, static_cast<long long>(s.stamp));
+  put(out, static_cast<long long>(s.mission.state));
+  put(out, static_cast<long long>(s.mission.reference_valid));
+  put(out, static_cast<long long>(s.nav.valid));
+  const Eigen::Vector3d rpy = rpy_from_rotation(s.nav.q_WB.toRotationMatrix());
+  for (int i = 0; i < 3; ++i) put(out, s.nav.p_WB_m(i));
+  for (int i = 0; i < 3; ++i) put(out, rpy(i));
+  const Vector4d nu = s.nav.nu();
+  for (int i = 0; i < 4; ++i) put(out, nu(i));
+  put(out, s.nav.covariance.block<3, 3>(0, 0).trace());
+  for (int i = 0; i < 4; ++i) put(out, s.mission.reference.eta_d(i));
+  for (int i = 0; i < 4; ++i) put(out, s.tau_B(i));
+  for (double c : s.commands) put(out, c);
+  put(out, s.saturation_fraction);
+  put(out, static_cast<long long>(s.last_pose_stamp));
+  out.back() = '\n';
+}
+
+}  // namespace netpen::onboard

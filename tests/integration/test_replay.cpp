@@ -1,0 +1,118 @@
+// The onboard boundary, proven: a SIL run records its stack's inputs (netpen run --record-sensors),
+// and replaying that log through a fresh onboard::NavigationStack (replay module: no simulator)
+// reproduces the run's onboard outputs byte for byte: every control step's state, mission state,
+// reference, wrench and thruster commands (onboard.csv) and the estimate trajectory (estimate.tum).
+// A damaged log (one IMU sample removed) must give different outputs, so the comparison can fail.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "netpen/control/load.hpp"
+#include "netpen/mapping/tag_map.hpp"
+#include "netpen/mission/scenario.hpp"
+#include "netpen/mission/sil_runner.hpp"
+#include "netpen/onboard/navigation_stack.hpp"
+#include "netpen/onboard/scenario_profile.hpp"
+#include "netpen/replay/replay.hpp"
+
+namespace netpen {
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw std::runtime_error(p.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("netpen-replay-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+replay::ReplayResult replay_log(const replay::ReplayLog& log, const std::filesystem::path& out) {
+  const onboard::OnboardProfile profile = onboard::load_scenario_profile(log.scenario_path);
+  const mapping::TagMap map = mapping::load_tag_map(log.map_path);
+  onboard::NavigationStack stack(profile, map, onboard::make_controller(profile, log.controller_path));
+  replay::ReplayOptions ro;
+  ro.out_dir = out;
+  return replay::run_replay(log, stack, ro);
+}
+
+TEST(Replay, ReproducesTheSilRunsOnboardOutputsExactly) {
+  if (!std::filesystem::exists(NETPEN_INTEGRATION_MAP)) {
+    GTEST_FAIL() << NETPEN_INTEGRATION_MAP << " is missing: ctest makes it first (fixture tank_line_map)";
+  }
+  const std::filesystem::path out = fresh_dir("sil");
+  const mission::Scenario sc = mission::load_scenario(std::string(NETPEN_CONFIG_DIR) + "/scenarios/tank-line.yaml");
+  const mapping::TagMap map = mapping::load_tag_map(NETPEN_INTEGRATION_MAP);
+  mission::RunOptions o;
+  o.controller_path = control::resolve_controller("nfc");
+  o.seed = 3;
+  o.duration_s = 25.0;  // past the descent and approach: FollowNet with tags in view
+  o.show_progress = false;
+  o.write_plots = false;
+  o.out_dir = out;
+  o.map_path = NETPEN_INTEGRATION_MAP;
+  o.record_sensors = true;
+  const mission::RunResult run = mission::run_mission(sc, map, o);
+  ASSERT_FALSE(run.interrupted);
+  // The run must have exercised the whole stack, or the equality below proves little.
+  ASSERT_GT(run.summary["localizer"]["frames_localized"].get<long>(), 100) << run.summary.dump(2);
+  ASSERT_GT(run.summary["errors"]["samples"].get<long>(), 100) << run.summary.dump(2);
+
+  const replay::ReplayLog log = replay::read_replay_log(out / "sensors");
+  ASSERT_GT(log.recording.imu.size(), 4000u);
+  ASSERT_GT(log.recording.frames.size(), 400u);
+  const std::filesystem::path rep = fresh_dir("replay");
+  const replay::ReplayResult r = replay_log(log, rep);
+
+  const std::string sil_csv = slurp(out / "onboard.csv");
+  EXPECT_EQ(r.control_steps, run.summary["stack"]["control_steps"].get<long>());
+  EXPECT_EQ(r.onboard_csv.size(), sil_csv.size());
+  EXPECT_TRUE(r.onboard_csv == sil_csv) << "onboard.csv differs between the SIL run and its replay";
+  EXPECT_TRUE(slurp(rep / "onboard.csv") == sil_csv);
+  EXPECT_TRUE(slurp(rep / "estimate.tum") == slurp(out / "estimate.tum"));
+  EXPECT_EQ(r.summary["fsm_final_state"], run.summary["fsm_final_state"]);
+  EXPECT_EQ(r.summary["localizer"], run.summary["localizer"]);
+
+  // One IMU sample fewer in the middle of the log: the outputs must change.
+  replay::ReplayLog damaged = log;
+  damaged.recording.imu.erase(damaged.recording.imu.begin() + static_cast<long>(damaged.recording.imu.size() / 2));
+  const replay::ReplayResult d = replay_log(damaged, {});
+  EXPECT_FALSE(d.onboard_csv == sil_csv) << "a damaged log replayed identically: the comparison cannot fail";
+
+  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(rep);
+}
+
+TEST(Replay, RejectsAMissingOrDamagedLog) {
+  const std::filesystem::path d = fresh_dir("bad");
+  try {
+    replay::read_replay_log(d);
+    FAIL() << "an empty folder was read as a log";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("replay.yaml: not found"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream f(d / "replay.yaml");
+    f << "tick_period_ns: 1000000\nend_ns: -5\nmap: map.yaml\n";
+  }
+  try {
+    replay::read_replay_log(d);
+    FAIL() << "a negative end was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("replay.yaml:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("end_ns"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(d);
+}
+
+}  // namespace
+}  // namespace netpen

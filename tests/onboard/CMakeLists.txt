@@ -1,0 +1,1 @@
+netpen_add_test(test_onboard_navigation_stack SOURCES test_navigation_stack.cpp DEPS netpen::onboard)

@@ -1,43 +1,30 @@
 #pragma once
-// Scenario loading. A scenario YAML (config/scenarios/NAME.yaml) composes every section a run
-// needs; each section is parsed by its own module's parser:
+// Scenario loading. A scenario (config/scenarios/NAME.yaml) names one onboard profile (what the
+// vehicle believes: onboard::OnboardProfile, config/onboard/) and one simulated world (what is true:
+// sim::SimWorld, config/worlds/), and adds what only a simulated run has:
 //   name, description, seed, duration_s
-//   vehicle: path            model::load_vehicle_params
-//   camera: path             vision::load_camera_file
-//   controller: path         control (default; --controller overrides)
-//   estimator: path          estimation::load_ekf_params
-//   world:                   sim::parse_world_spec   (its `net:` via io::parse_net_spec)
-//   current:, disturbances:  sim
-//   sensors:                 sim (imu, depth, dvl)
-//   camera_sim:              sim::parse_camera_sim_params
-//   detector:                vision::parse_tag_detector_params
-//   localizer:               mapping
-//   mission:                 planning::parse_mission_params
-//   rates:, initial_state:   mission (this module)
+//   onboard: path          onboard::load_onboard_profile
+//   world: path            sim::load_sim_world
+//   mission: map           optional: replaces the profile's mission section (the task flown)
+//   map: path              optional default tag map (else the profile's)
+//   initial_state:         the TRUE start pose (this module)
+//   evaluation:            detection dropouts, metric options (this module)
+//   survey:                the scripted mapping pass (this module)
+// The two halves are loaded from different files and never share an object: the simulator builds
+// its plant, sensors and renderer from `sim`, the onboard stack only from `onboard`.
 //
-// Subcommands that need only a few sections (render, plan) use open_scenario() and parse what they
-// need; `netpen run` uses the full loader, which also rejects unknown top-level keys.
+// Subcommands that need only a few sections use open_scenario() and parse what they need;
+// `netpen run` uses the full loader, which also rejects unknown top-level keys.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "netpen/estimation/ekf_params.hpp"
 #include "netpen/io/config_paths.hpp"
 #include "netpen/io/yaml_node.hpp"
-#include "netpen/mapping/localizer.hpp"
-#include "netpen/mapping/map_builder.hpp"
-#include "netpen/model/vehicle_params.hpp"
-#include "netpen/planning/mission_params.hpp"
-#include "netpen/sim/disturbances.hpp"
-#include "netpen/sim/ocean_current.hpp"
-#include "netpen/sim/plant.hpp"
-#include "netpen/sim/sensors/camera_sim_params.hpp"
-#include "netpen/sim/sensors/nav_sensors.hpp"
-#include "netpen/sim/world.hpp"
-#include "netpen/vision/camera_model.hpp"
-#include "netpen/vision/tag_detector.hpp"
+#include "netpen/onboard/profile.hpp"
+#include "netpen/sim/sim_world.hpp"
 
 namespace netpen::mission {
 
@@ -54,12 +41,6 @@ inline ScenarioDocument open_scenario(const std::string& name_or_path) {
   const std::string name = root.get_string("name", path.stem().string());
   return {path, root, name};
 }
-
-// `rates:` (Hz). The plant rate comes from `plant:`; camera from `camera_sim:`; IMU, depth, DVL
-// from `sensors:`. Only the control rate and the logging decimation are the runner's own.
-struct RunnerRates {
-  double control_hz = 50.0;
-};
 
 // `initial_state:` the true pose the vehicle starts from (at the surface, usually).
 struct InitialState {
@@ -94,26 +75,10 @@ struct Scenario {
   std::uint64_t seed = 1;
   double duration_s = 60.0;
 
-  std::filesystem::path vehicle_path;
-  model::VehicleParams vehicle;
-  std::filesystem::path camera_path;
-  std::vector<vision::CameraModel> cameras;  // cameras[0] is the one rendered and used
-  std::filesystem::path controller_path;  // default controller; --controller overrides
-  std::filesystem::path estimator_path;
-  estimation::EkfParams ekf;
-  std::optional<std::filesystem::path> map_path;  // default tag map (relative to the scenario)
+  onboard::OnboardProfile onboard;  // belief: the only configuration the onboard stack is given
+  sim::SimWorld sim;                // truth: the simulator's plant, sensors, camera and world
 
-  sim::WorldSpec world;
-  sim::PlantParams plant;
-  sim::OceanCurrentParams current;
-  sim::DisturbanceParams disturbances;
-  sim::SensorParams sensors;
-  sim::CameraSimParams camera_sim;
-  vision::TagDetectorParams detector;
-  mapping::LocalizerParams localizer;
-  mapping::MapBuilderParams map_builder;
-  planning::MissionParams mission;
-  RunnerRates rates;
+  std::optional<std::filesystem::path> map_path;  // default tag map (scenario's, else the profile's)
   InitialState initial;
   EvaluationOptions evaluation;
   SurveyParams survey;

@@ -1,0 +1,106 @@
+#pragma once
+// OnboardProfile: everything the vehicle BELIEVES, loaded from one onboard profile file
+// (config/onboard/NAME.yaml). It is the whole configuration of onboard::NavigationStack and of the
+// offline map builder, and it never reads the simulated world: the net polygon the mission plans
+// on is the design polygon a crew has, the tag sizes are the printed ones, the reference tag's pose
+// is the surveyed one, the vehicle and camera are the nominal model and the calibration.
+//
+// Profile keys (paths are relative to the profile file; docs/onboard.md documents every key):
+//   name                   optional, defaults to the file stem
+//   vehicle: path          model::load_vehicle_params   (nominal: allocator, controller limiter)
+//   camera: path           vision::load_camera_file     (the calibration, cameras[0])
+//   controller: path       control::load_controller     (the default; `--controller` overrides)
+//   estimator: path        estimation::load_ekf_params
+//   localizer: path|map    mapping::load/parse_localizer_params
+//   map_builder: path|map  mapping::load/parse_map_builder_params
+//   map_setup:             optional: {tag_size_m, tag_sizes_m: {id: m}, reference_tag: {id, position_m,
+//                          rpy_deg}, net_tag_ids: [...], net_tag_offset_m}: installation facts for the map
+//   map: path              optional default tag map
+//   detector: map          vision::parse_tag_detector_params
+//   net: map               io::parse_net_spec: the design net (NED, the map frame)
+//   tank: map              optional io::parse_tank_spec: walls the geofence keeps clear of (absent at sea)
+//   mission: map           planning::parse_mission_params
+//   stack: map             optional onboard::parse_stack_params (the stack's own glue)
+// Throws io::ConfigError "file:line: key: message" on any invalid, missing or unknown key.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "netpen/core/geometry.hpp"
+#include "netpen/estimation/ekf_params.hpp"
+#include "netpen/mapping/localizer.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/model/vehicle_params.hpp"
+#include "netpen/planning/mission_params.hpp"
+#include "netpen/vision/camera_model.hpp"
+#include "netpen/vision/tag_detector.hpp"
+
+namespace netpen::io {
+class YamlNode;
+}
+
+namespace netpen::onboard {
+
+// The stack's own tunables: the glue between the components (`stack:` section).
+struct StackParams {
+  // Mission FSM + controller + allocation rate (Hz). The navigator runs them on the first tick at
+  // or after each 1/control_hz instant.
+  double control_hz = 50.0;
+  // The localizer's gravity hint is the accelerometer's specific force through a first-order
+  // low-pass with this time constant (s), so that vehicle accelerations and IMU noise do not tilt
+  // it (mapping/localizer.hpp asks for a low-passed reading). 0 = the raw latest sample.
+  double gravity_hint_time_constant_s = 0.5;
+  // The FSM's saturation guard reads the recent fraction of control steps with any thruster
+  // command at or beyond saturation_level: an exponential moving average with this memory (s).
+  double saturation_time_constant_s = 1.0;
+  double saturation_level = 0.999;
+  // Detection frames waiting for their delivery stamp; when full, the oldest is dropped (counted).
+  int max_pending_frames = 64;
+};
+
+// Facts of the installation that the map needs and the sensors cannot measure (`map_setup:`).
+struct MapSetup {
+  double tag_size_m = 0.0;                          // every tag's printed edge unless listed; 0 = unset
+  std::vector<std::pair<int, double>> tag_sizes_m;  // id -> printed black-square edge (m)
+  struct ReferenceTag {
+    int id = -1;
+    Pose3 T_map_tag = Pose3::Identity();  // surveyed pose (NED map frame)
+  };
+  std::optional<ReferenceTag> reference_tag;
+  std::vector<int> net_tag_ids;  // tags the crew mounted on the net (the map builder's net prior)
+  double net_tag_offset_m = 0.0; // their centres in front of the net panel
+};
+
+struct OnboardProfile {
+  std::filesystem::path path;
+  std::string name;
+
+  std::filesystem::path vehicle_path;
+  model::VehicleParams vehicle;              // nominal model: allocation and the controller's limiter
+  std::filesystem::path camera_path;
+  std::vector<vision::CameraModel> cameras;  // calibration; cameras[i] serves camera_index i
+  std::filesystem::path controller_path;
+  std::filesystem::path estimator_path;
+  estimation::EkfParams ekf;
+  vision::TagDetectorParams detector;
+  mapping::LocalizerParams localizer;
+  mapping::MapBuilderParams map_builder;     // tag sizes and reference tag already applied from map_setup
+  MapSetup map_setup;
+  std::optional<std::filesystem::path> map_path;
+
+  NetSpec net;                               // the design net the mission plans on
+  std::optional<TankSpec> tank;              // the geofence's walls; absent at sea
+  planning::MissionParams mission;
+  StackParams stack;
+};
+
+StackParams parse_stack_params(const io::YamlNode& node);
+
+// NAME resolves to config/onboard/NAME.yaml; a path is taken as it is.
+OnboardProfile load_onboard_profile(const std::string& name_or_path);
+// From an already-open YAML map (a profile file's root).
+OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesystem::path& path);
+
+}  // namespace netpen::onboard

@@ -68,6 +68,7 @@ add_subdirectory(src/netpen/mapping)
 add_subdirectory(src/netpen/estimation)
 add_subdirectory(src/netpen/planning)
 add_subdirectory(src/netpen/control)
+add_subdirectory(src/netpen/onboard)
 add_subdirectory(src/netpen/mission)
 add_subdirectory(apps/netpen)
 

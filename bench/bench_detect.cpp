@@ -109,9 +109,9 @@ struct TankLineFrames {
 const TankLineFrames& tank_line() {
   static const TankLineFrames tl = [] {
     using namespace netpen;
-    const std::filesystem::path dir = std::filesystem::path(NETPEN_CONFIG_DIR) / "scenarios";
-    const io::YamlNode root = io::YamlNode::load_file(dir / "tank-line.yaml");
-    TankLineFrames t{vision::load_camera_file(dir / root.get_string("camera")), {}};
+    // tank-line's simulated world (config/worlds/tank.yaml): its world, true camera and renderer.
+    const io::YamlNode root = io::YamlNode::load_file(std::filesystem::path(NETPEN_CONFIG_DIR) / "worlds" / "tank.yaml");
+    TankLineFrames t{vision::load_camera_file(root.get_path("camera")), {}};
     const sim::CameraSimParams params = sim::parse_camera_sim_params(root.at("camera_sim"));
     const sim::CameraRenderer r(sim::parse_world_spec(root.at("world")), t.camera, params);
     // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at 0.3 m depth, swaying

@@ -136,15 +136,17 @@ struct TankLine {
 
 const TankLine& tank_line() {
   static const TankLine tl = [] {
-    const std::filesystem::path dir = std::filesystem::path(NETPEN_CONFIG_DIR) / "scenarios";
-    const io::YamlNode root = io::YamlNode::load_file(dir / "tank-line.yaml");
+    // tank-line's world (truth: world, camera, renderer) and its onboard profile (the detector).
+    const std::filesystem::path dir = std::filesystem::path(NETPEN_CONFIG_DIR);
+    const io::YamlNode root = io::YamlNode::load_file(dir / "worlds" / "tank.yaml");
+    const io::YamlNode onboard = io::YamlNode::load_file(dir / "onboard" / "tank.yaml");
     TankLine t{parse_world_spec(root.at("world")),
-               vision::load_camera_file(dir / root.get_string("camera")),
+               vision::load_camera_file(root.get_path("camera")),
                parse_camera_sim_params(root.at("camera_sim")),
                Pose3::Identity(),
                Eigen::Vector3d::Zero(),
                Eigen::Vector3d::Zero(),
-               vision::parse_tag_detector_params(root.at("detector"))};
+               vision::parse_tag_detector_params(onboard.at("detector"))};
     // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at x = 1.445: halfway
     // between the tag columns at x = 1.295 and 1.595, so the two columns (4 tags) are in view.
     Pose3 T_W_B = Pose3::Identity();

@@ -161,23 +161,23 @@ int main(int argc, char** argv) {
     return 2;
   }
   mission::Scenario sc = mission::load_scenario(scenario);
-  if (!localizer_path.empty()) sc.localizer = mapping::load_localizer_params(localizer_path);
+  if (!localizer_path.empty()) sc.onboard.localizer = mapping::load_localizer_params(localizer_path);
   const mapping::SurveyRecording rec = mapping::read_recording(rec_dir);
   const std::vector<Pose3> truth = mission::read_truth_frames(std::filesystem::path(rec_dir) / "truth_frames.csv");
   if (truth.size() != rec.frames.size()) throw std::runtime_error("truth_frames.csv does not match the recording");
-  const vision::CameraModel& cam = sc.cameras.front();
+  const vision::CameraModel& cam = sc.sim.cameras.front();  // renders; the localizer gets the same model
   const Pose3& T_B_C = cam.T_rig_camera();
 
-  const mapping::TagMap true_map = mission::true_tag_map(sc.world);
+  const mapping::TagMap true_map = mission::true_tag_map(sc.sim.world);
   std::optional<mapping::TagMap> built;
   Pose3 T_W_map = Pose3::Identity();
   int ref = -1;
   if (!map_path.empty()) {
     built = mapping::load_tag_map(map_path);
-    ref = sc.map_builder.reference_tag_id;
+    ref = sc.onboard.map_builder.reference_tag_id;
     const mapping::MapTag* mref = ref >= 0 ? built->find(ref) : nullptr;
     const sim::TagPlacement* tref = nullptr;
-    for (const auto& t : sc.world.tags) {
+    for (const auto& t : sc.sim.world.tags) {
       if (t.id == ref) tref = &t;
     }
     if (!mref || !tref) throw std::runtime_error("the map does not hold the scenario's reference tag");
@@ -185,9 +185,9 @@ int main(int argc, char** argv) {
     // The map's own error, split in each true tag's frame: in-plane vs along-normal position, and
     // rotation about the normal vs tilt (what limits a map of small tags is usually the tilt).
     std::vector<double> in_plane, normal, twist, tilt, pos_clean, rot_clean;
-    const std::vector<bool> corner = corner_tags(sc.world);
-    for (std::size_t k = 0; k < sc.world.tags.size(); ++k) {
-      const auto& t = sc.world.tags[k];
+    const std::vector<bool> corner = corner_tags(sc.sim.world);
+    for (std::size_t k = 0; k < sc.sim.world.tags.size(); ++k) {
+      const auto& t = sc.sim.world.tags[k];
       const mapping::MapTag* m = built->find(t.id);
       if (!m) continue;
       const Pose3 est = T_W_map * m->T_map_tag;
@@ -213,17 +213,17 @@ int main(int argc, char** argv) {
   if (const char* fr = std::getenv("SWEEP_RECHECK")) {
     // Re-render one frame at the true pose and detect with and without sub-pixel refinement.
     const std::size_t i = static_cast<std::size_t>(std::atol(fr));
-    const sim::CameraRenderer renderer(sc.world, cam, sc.camera_sim);
+    const sim::CameraRenderer renderer(sc.sim.world, cam, sc.sim.camera_sim);
     const ImageU8 image = renderer.render(truth[i] * T_B_C, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1);
     const Pose3 T_C_W = (truth[i] * T_B_C).inverse();
     for (bool refine : {false, true}) {
-      vision::TagDetectorParams dp = sc.detector;
+      vision::TagDetectorParams dp = sc.onboard.detector;
       dp.subpixel_refine = refine;
       for (double dec : {2.0, 1.0}) {
         dp.decimate = dec;
         const vision::TagDetector det(dp);
         for (const auto& d : det.detect(image, &cam)) {
-          for (const auto& t : sc.world.tags) {
+          for (const auto& t : sc.sim.world.tags) {
             if (t.id != d.id) continue;
             std::printf("refine %d decimate %.0f id %d:", refine ? 1 : 0, dec, d.id);
             for (int c = 0; c < 4; ++c) {
@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
       const Pose3 T_C_W = (truth[i] * T_B_C).inverse();
       for (const auto& d : rec.frames[i].tags) {
         const sim::TagPlacement* tp = nullptr;
-        for (const auto& t : sc.world.tags) {
+        for (const auto& t : sc.sim.world.tags) {
           if (t.id == d.id) tp = &t;
         }
         if (!tp) continue;
@@ -306,16 +306,16 @@ int main(int argc, char** argv) {
                                      {"turbid", sim::WaterType::kTurbid}};
   std::set<int> is_corner;
   {
-    const auto c = corner_tags(sc.world);
+    const auto c = corner_tags(sc.sim.world);
     for (std::size_t k = 0; k < c.size(); ++k) {
-      if (c[k]) is_corner.insert(sc.world.tags[k].id);
+      if (c[k]) is_corner.insert(sc.sim.world.tags[k].id);
     }
   }
   std::vector<Row> rows;
-  const double dt = 1.0 / sc.camera_sim.rate_hz;
+  const double dt = 1.0 / sc.sim.camera_sim.rate_hz;
   for (const Water& w : waters) {
     if (only_map || (clear_only && w.type != sim::WaterType::kClear)) continue;
-    sim::CameraSimParams p = sc.camera_sim;
+    sim::CameraSimParams p = sc.sim.camera_sim;
     if (w.type != sim::WaterType::kClear) {
       p.water_type = w.type;
       p.attenuation_per_m = sim::attenuation_for_water_type(w.type);
@@ -323,11 +323,11 @@ int main(int argc, char** argv) {
       p.forward_scatter_sigma_px = 2.0;
       p.forward_scatter_per_m = 0.25 * p.attenuation_per_m;
     }
-    const sim::CameraRenderer renderer(sc.world, cam, p);
-    const vision::TagDetector detector(sc.detector);
-    mapping::Localizer loc_true(true_map, {cam}, sc.localizer);
+    const sim::CameraRenderer renderer(sc.sim.world, cam, p);
+    const vision::TagDetector detector(sc.onboard.detector);
+    mapping::Localizer loc_true(true_map, {cam}, sc.onboard.localizer);
     std::optional<mapping::Localizer> loc_built;
-    if (built) loc_built.emplace(*built, std::vector<vision::CameraModel>{cam}, sc.localizer);
+    if (built) loc_built.emplace(*built, std::vector<vision::CameraModel>{cam}, sc.onboard.localizer);
     Row row;
     row.water = w.name;
     row.attenuation = p.attenuation_per_m;
@@ -346,7 +346,7 @@ int main(int argc, char** argv) {
       f.camera_index = 0;
       f.tags = detector.detect(image, &cam);
       ++row.frames;
-      const int vis = visible_tags(sc.world, cam, T_W_C);
+      const int vis = visible_tags(sc.sim.world, cam, T_W_C);
       row.tags_visible += vis;
       row.frames_visible += vis > 0 ? 1 : 0;
       for (const auto& t : f.tags) row.tags_detected += true_map.find(t.id) ? 1 : 0;

@@ -89,10 +89,10 @@ RunFigures figures_of(const mission::RunResult& r, double settle_s) {
 mission::Scenario variant_scenario(const mission::Scenario& base, const Variant& v, double dropout_start_s) {
   mission::Scenario sc = base;
   if (v.latency_s >= 0.0) {
-    sc.camera_sim.latency_s = v.latency_s;
-    sc.camera_sim.processing_delay_s = 0.0;
+    sc.sim.camera_sim.latency_s = v.latency_s;
+    sc.sim.camera_sim.processing_delay_s = 0.0;
   }
-  sc.sensors.dvl.enabled = v.dvl;
+  sc.sim.sensors.dvl.enabled = v.dvl;
   sc.evaluation.detection_dropouts_s.clear();
   if (v.dropout) sc.evaluation.detection_dropouts_s.push_back({dropout_start_s, kDropoutLength_s});
   return sc;
@@ -302,10 +302,10 @@ void run_study(const StudyOptions& o) {
   const mapping::TagMap map = obtain_map(base, map_arg, out, std::nullopt);
   const auto* stop = install_interrupt_handler();
 
-  const double scenario_latency_s = base.camera_sim.latency_s + base.camera_sim.processing_delay_s;
-  const Variant nominal{"accuracy", -1.0, base.sensors.dvl.enabled, false};
-  const Variant lat0{"latency_0ms", 0.0, base.sensors.dvl.enabled, false};
-  const Variant lat150{"latency_150ms", 0.150, base.sensors.dvl.enabled, false};
+  const double scenario_latency_s = base.sim.camera_sim.latency_s + base.sim.camera_sim.processing_delay_s;
+  const Variant nominal{"accuracy", -1.0, base.sim.sensors.dvl.enabled, false};
+  const Variant lat0{"latency_0ms", 0.0, base.sim.sensors.dvl.enabled, false};
+  const Variant lat150{"latency_150ms", 0.150, base.sim.sensors.dvl.enabled, false};
   const Variant drop_dvl{"dropout_dvl", -1.0, true, true};
   const Variant drop_nodvl{"dropout_no_dvl", -1.0, false, true};
   struct Job {
@@ -366,8 +366,8 @@ void run_study(const StudyOptions& o) {
   j["duration_s"] = o.duration_s;
   j["settle_s"] = o.settle_s;
   j["scenario_camera_latency_s"] = scenario_latency_s;
-  j["scenario_dvl_enabled"] = base.sensors.dvl.enabled;
-  j["output_rate_hz"] = base.rates.control_hz;
+  j["scenario_dvl_enabled"] = base.sim.sensors.dvl.enabled;
+  j["output_rate_hz"] = base.onboard.stack.control_hz;
   j["ekf_resets_total"] = resets;
   j["accuracy"] = {{"seeds", o.accuracy_seeds},
                    {"fused_rmse_m", number_or_null(acc_fused)},
@@ -410,7 +410,7 @@ void run_study(const StudyOptions& o) {
   if (!o.no_plots) write_plots(out, with, without, bounds, l0, l150);
 
   std::printf("\nEKF study, %s, %.0f s runs (metrics after %.0f s), estimate output at %.0f Hz\n", base.name.c_str(),
-              o.duration_s, o.settle_s, base.rates.control_hz);
+              o.duration_s, o.settle_s, base.onboard.stack.control_hz);
   std::printf("  %-52s %10s\n", "figure", "value");
   std::printf("  %-52s %8.4f m\n", "fused position RMSE (scenario, after settling)", acc_fused);
   std::printf("  %-52s %8.4f m\n", "fused position RMSE (whole run, summary.json)", acc_sfused);

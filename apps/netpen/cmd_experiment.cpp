@@ -57,7 +57,7 @@ std::vector<std::string> split_list(const std::string& s) {
 nlohmann::json map_accuracy(const mapping::TagMap& map, const mission::Scenario& sc) {
   double sum_sq = 0.0, sum_rot_sq = 0.0, max_err = 0.0;
   int n = 0;
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {
     const mapping::MapTag* m = map.find(t.id);
     if (!m) continue;
     const double e = (m->T_map_tag.translation() - t.T_W_tag.translation()).norm();
@@ -67,7 +67,7 @@ nlohmann::json map_accuracy(const mapping::TagMap& map, const mission::Scenario&
     max_err = std::max(max_err, e);
     ++n;
   }
-  return {{"tags_in_world", sc.world.tags.size()},
+  return {{"tags_in_world", sc.sim.world.tags.size()},
           {"tags_mapped", n},
           {"position_rms_m", n ? std::sqrt(sum_sq / n) : 0.0},
           {"position_max_m", max_err},
@@ -109,7 +109,7 @@ void register_experiment(CLI::App& app) {
                                                : obtain_map(sc, o->map, out, std::nullopt);
     const nlohmann::json map_acc = map_accuracy(map, sc);
     std::printf("   map: %d/%d tags, position RMS %.2f mm (max %.2f mm), orientation RMS %.3f deg (against truth)\n",
-                map_acc["tags_mapped"].get<int>(), static_cast<int>(sc.world.tags.size()),
+                map_acc["tags_mapped"].get<int>(), static_cast<int>(sc.sim.world.tags.size()),
                 1e3 * map_acc["position_rms_m"].get<double>(), 1e3 * map_acc["position_max_m"].get<double>(),
                 map_acc["orientation_rms_deg"].get<double>());
 
@@ -187,7 +187,7 @@ void register_experiment(CLI::App& app) {
     std::vector<mission::LabelledRun> runs;
     for (std::size_t i = 0; i < labels.size(); ++i) runs.push_back({labels[i], &first_samples[i]});
     const planning::OffsetPath path =
-        planning::offset_inward(planning::NetBoundary::from_net_spec(sc.world.net), sc.mission.standoff_m);
+        planning::offset_inward(planning::NetBoundary::from_net_spec(sc.onboard.net), sc.onboard.mission.standoff_m);
     mission::write_comparison_plots(out / "figures", sc, path, runs);
 
     // The table.

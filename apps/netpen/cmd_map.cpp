@@ -69,7 +69,7 @@ struct Rms {
 // T_W_map (identity for the true map).
 void localizer_eval(const char* label, const mapping::TagMap& map, const Pose3& T_W_map,
                     const mapping::SurveyRecording& rec, const TruthFrames& truth, const mission::Scenario& sc) {
-  mapping::Localizer loc(map, rec.cameras, sc.localizer);
+  mapping::Localizer loc(map, rec.cameras, sc.onboard.localizer);
   Rms pos, yaw, rot;
   std::array<Rms, 4> by_tags;
   std::vector<double> perr;
@@ -109,7 +109,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   std::printf("-- evaluation against scenario %s (world truth; not used to build the map)\n", sc.name.c_str());
   // The alignment tag: the builder's gauge, else the scenario's, else the best-observed tag.
   int ref = report.reference_tag_id;
-  if (ref < 0 || !map.find(ref)) ref = sc.map_builder.reference_tag_id;
+  if (ref < 0 || !map.find(ref)) ref = sc.onboard.map_builder.reference_tag_id;
   if (ref < 0 || !map.find(ref)) {
     int best = -1;
     for (const auto& t : map.all_tags()) {
@@ -117,7 +117,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     }
   }
   const sim::TagPlacement* ref_true = nullptr;
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {
     if (t.id == ref) ref_true = &t;
   }
   if (!ref_true || !map.find(ref)) throw CommandError("compare: no tag common to the map and scenario " + sc.name);
@@ -125,7 +125,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   Rms pos, rot;
   std::vector<std::pair<double, int>> worst;
   int size_mismatch = 0;
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {
     const mapping::MapTag* m = map.find(t.id);
     if (!m) continue;
     if (std::abs(m->size_m - t.size_m) > 1e-9) ++size_mismatch;
@@ -141,7 +141,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     // (small after the rigid fit) and a scale problem (small only with scale) from a bent map.
     Eigen::Matrix3Xd A(3, pos.n), B(3, pos.n);
     long k = 0;
-    for (const auto& t : sc.world.tags) {
+    for (const auto& t : sc.sim.world.tags) {
       if (const mapping::MapTag* m = map.find(t.id)) {
         A.col(k) = m->T_map_tag.translation();
         B.col(k) = t.T_W_tag.translation();
@@ -158,7 +158,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   }
   std::printf("  map vs truth, aligned on tag %d: %ld of %zu tags, position RMS %.2f mm (max %.2f mm), orientation RMS "
               "%.3f deg (max %.3f deg)\n",
-              ref, pos.n, sc.world.tags.size(), 1e3 * pos.rms(), 1e3 * pos.max, rot.rms(), rot.max);
+              ref, pos.n, sc.sim.world.tags.size(), 1e3 * pos.rms(), 1e3 * pos.max, rot.rms(), rot.max);
   std::printf("  worst tags:");
   for (std::size_t i = 0; i < std::min<std::size_t>(5, worst.size()); ++i) {
     std::printf(" %d (%.1f mm)", worst[i].second, 1e3 * worst[i].first);
@@ -172,7 +172,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   if (truth.T_W_B.empty()) return;
   // Detections against the true corners (renderer + detector bias), distorted pixels.
   std::map<int, const sim::TagPlacement*> world;
-  for (const auto& t : sc.world.tags) world[t.id] = &t;
+  for (const auto& t : sc.sim.world.tags) world[t.id] = &t;
   Rms corner, radial;
   double radial_sum = 0;
   std::vector<double> errs;
@@ -223,7 +223,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   }
   std::printf("  builder keyframes vs truth: %ld, position RMS %.2f mm (max %.1f), rotation RMS %.3f deg\n", kf_pos.n,
               1e3 * kf_pos.rms(), 1e3 * kf_pos.max, kf_rot.rms());
-  const mapping::TagMap true_map = mission::true_tag_map(sc.world);
+  const mapping::TagMap true_map = mission::true_tag_map(sc.sim.world);
   localizer_eval("true", true_map, Pose3::Identity(), rec, truth, sc);
   localizer_eval("built", map, T_W_map, rec, truth, sc);
 }

@@ -86,14 +86,14 @@ bool write_plot(const std::filesystem::path& png, const mission::Scenario& sc, c
   p.ylabel = "north x (m)";
   p.equal_axes = true;
   p.extra_commands = {"set key outside right top", "set grid"};
-  if (sc.world.tank) {
-    const auto& t = *sc.world.tank;
+  if (sc.onboard.tank) {
+    const auto& t = *sc.onboard.tank;
     io::PlotSeries tank{"tank walls", "lines lw 1 lc rgb '#999999'", {}, "2:1"};
     tank.rows = {{0, 0}, {t.length_m, 0}, {t.length_m, t.width_m}, {0, t.width_m}, {0, 0}};
     p.series.push_back(tank);
   }
   io::PlotSeries net{"net", "lines lw 2 lc rgb '#444444'", {}, "2:1"};
-  for (const auto& v : sc.world.net.polygon_W_m) net.rows.push_back({v.x(), v.y()});
+  for (const auto& v : sc.onboard.net.polygon_W_m) net.rows.push_back({v.x(), v.y()});
   if (!net.rows.empty()) net.rows.push_back(net.rows.front());
   p.series.push_back(net);
   io::PlotSeries off{"offset path", "lines lw 1.5 lc rgb '#1f77b4'", {}, "2:1"};
@@ -118,7 +118,7 @@ bool write_plot(const std::filesystem::path& png, const mission::Scenario& sc, c
   if (!face.rows.empty()) p.series.push_back(face);
   io::PlotSeries net_tags{"net tags", "points pt 5 ps 0.8 lc rgb '#d62728'", {}, "2:1"};
   io::PlotSeries other_tags{"wall/floor tags", "points pt 4 ps 0.8 lc rgb '#9467bd'", {}, "2:1"};
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {  // where the world has them (truth)
     const auto x = t.T_W_tag.translation();
     (t.mount == sim::TagMount::kNet ? net_tags : other_tags).rows.push_back({x.x(), x.y()});
   }
@@ -132,15 +132,14 @@ void run_plan(const PlanOptions& opt) {
   const mission::Scenario sc = mission::load_scenario(opt.scenario);
   planning::NetBoundary net = [&] {
     try {
-      return planning::NetBoundary::from_net_spec(sc.world.net);
+      return planning::NetBoundary::from_net_spec(sc.onboard.net);
     } catch (const planning::PlanningError& e) {
-      throw CommandError(sc.path.string() + ": world.net: " + e.what(), 2);
+      throw CommandError(sc.onboard.path.string() + ": net: " + e.what(), 2);
     }
   }();
-  // Re-read the mission section against the net, so that a bad layer or stand-off is reported at
-  // its file:line.
-  const mission::ScenarioDocument doc = mission::open_scenario(opt.scenario);
-  const planning::MissionParams params = planning::parse_mission_params(doc.root.at("mission"), net);
+  // The plan is the onboard stack's: the profile's design net and tank, the mission flown (the
+  // scenario's `mission:`, else the profile's; the loader has already checked it against the net).
+  const planning::MissionParams& params = sc.onboard.mission;
 
   Vector4d launch(sc.initial.p_W_m.x(), sc.initial.p_W_m.y(), sc.initial.p_W_m.z(), sc.initial.yaw_rad);
   if (!opt.launch.empty()) {
@@ -151,7 +150,7 @@ void run_plan(const PlanOptions& opt) {
   oo.reflex_join = params.reflex_join;
   const planning::OffsetPath path = planning::offset_inward(net, params.standoff_m, oo);
   const planning::Trajectory traj = planning::plan_inspection(net, path, params, launch, 0);
-  const planning::Geofence fence(net, params.geofence, sc.world.tank);
+  const planning::Geofence fence(net, params.geofence, sc.onboard.tank);
   const auto breach = planning::find_geofence_breach(traj, fence, 0.1);
 
   const std::filesystem::path out(opt.out);

@@ -48,10 +48,11 @@ struct RenderOptions {
 
 void run_render(const RenderOptions& o) {
   const mission::ScenarioDocument doc = mission::open_scenario(o.scenario);
-  const sim::WorldSpec world = sim::parse_world_spec(doc.root.at("world"));
-  const vision::CameraModel camera = vision::load_camera_file(doc.root.get_path("camera"));
-  sim::CameraSimParams params;
-  if (auto cs = doc.root.find("camera_sim")) params = sim::parse_camera_sim_params(*cs);
+  // Only the scenario's simulated world is needed: the true world, camera and renderer settings.
+  const sim::SimWorld truth = sim::load_sim_world(doc.root.get_path("world").string());
+  const sim::WorldSpec& world = truth.world;
+  const vision::CameraModel& camera = truth.cameras.front();
+  sim::CameraSimParams params = truth.camera_sim;
   if (o.clear_water) {
     sim::CameraSimParams clear = sim::CameraSimParams::clear_water();
     clear.tag_family = params.tag_family;

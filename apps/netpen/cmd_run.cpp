@@ -49,7 +49,7 @@ void register_run(CLI::App& app) {
     const std::filesystem::path out =
         o->out.empty() ? std::filesystem::path("results") / ("run-" + sc.name) : std::filesystem::path(o->out);
     std::filesystem::create_directories(out);
-    const mapping::TagMap map = o->true_map ? mission::true_tag_map(sc.world) : obtain_map(sc, o->map, out, o->seed);
+    const mapping::TagMap map = o->true_map ? mission::true_tag_map(sc.sim.world) : obtain_map(sc, o->map, out, o->seed);
     mission::RunOptions ro;
     if (!o->controller.empty()) ro.controller_path = control::resolve_controller(o->controller);
     ro.seed = o->seed;

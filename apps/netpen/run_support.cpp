@@ -19,7 +19,7 @@ mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesyste
   if (r.interrupted) throw CommandError("interrupted during the survey", 130);
   mapping::write_recording(survey_dir, r.recording);
   mapping::MapBuildReport report;
-  const mapping::TagMap map = mapping::MapBuilder(sc.map_builder).build(r.recording, &report);
+  const mapping::TagMap map = mapping::MapBuilder(sc.onboard.map_builder).build(r.recording, &report);
   mapping::save_tag_map(map, map_path);
   std::fprintf(stderr, "survey: %.0f s, %zu frames; map: %zu tags, %d keyframes, reprojection RMS %.3f px -> %s\n",
                r.sim_time_s, r.recording.frames.size(), map.tag_count(), report.keyframes, report.reprojection_rms_px,

@@ -1,4 +1,7 @@
-# The simulated BlueROV2 low-light camera (netpen's default camera).
+# The simulated BlueROV2 low-light camera (netpen's default camera): its ONBOARD CALIBRATION, the
+# one the onboard profiles (config/onboard/) and the offline tools undistort and solve tag poses
+# with. The simulator renders with its own copy, config/worlds/cameras/sim-640x480.yaml (the truth,
+# same numbers today), so that a calibration error can be simulated by editing one of the two.
 # Format: ROS camera_info YAML, as written by camera_calibration, plus one netpen extension key
 # (netpen_T_rig_camera). Loaded by vision::load_camera_file(); every key is validated.
 #

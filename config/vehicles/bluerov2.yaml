@@ -1,4 +1,6 @@
-# BlueROV2 (standard 6-thruster vectored frame), the simulator's default truth vehicle.
+# BlueROV2 (standard 6-thruster vectored frame): the ONBOARD NOMINAL MODEL the onboard profiles
+# (config/onboard/) allocate thrust and limit the controller's wrench with. The simulator's plant
+# integrates its own copy, config/worlds/vehicles/bluerov2.yaml (the truth, same numbers today).
 # Rigid body and hydrodynamics: C.-J. Wu, "6-DoF modelling and control of a remotely operated
 # vehicle", Master's thesis, Flinders University, 2018 (the set most BlueROV2 work cites).
 # Hydrodynamic coefficients are MAGNITUDES (>= 0): the negated Fossen derivatives, e.g.

@@ -226,7 +226,7 @@ TEST(RunCli, InterruptLeavesAFlushedLogAndAPartialSummary) {
   const mission::Scenario sc = mission::load_scenario("tank-line");
   mapping::TagMap map;
   map.bodies.emplace_back();
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {
     mapping::MapTag m;
     m.id = t.id;
     m.size_m = t.size_m;

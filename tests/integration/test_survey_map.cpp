@@ -28,11 +28,11 @@ TEST(TankLineSurvey, MapFromAShortSurveyIsAccurateAgainstTheWorld) {
   const SurveyResult r = run_survey(survey_sc, so);
   ASSERT_FALSE(r.interrupted);
   ASSERT_GT(r.recording.frames.size(), 100u);
-  const mapping::TagMap map = mapping::MapBuilder(sc.map_builder).build(r.recording);
+  const mapping::TagMap map = mapping::MapBuilder(sc.onboard.map_builder).build(r.recording);
 
   int mapped = 0;
   double sum_sq = 0.0;
-  for (const auto& t : sc.world.tags) {
+  for (const auto& t : sc.sim.world.tags) {
     if (const auto* m = map.find(t.id)) {
       sum_sq += (m->T_map_tag.translation() - t.T_W_tag.translation()).squaredNorm();
       ++mapped;

@@ -3,4 +3,4 @@
 # apart: onboard components receive only sensor messages.
 netpen_add_library(mission
   SOURCES metrics.cpp scenario.cpp sim_environment.cpp sil_runner.cpp report.cpp survey.cpp
-  DEPS netpen::sim netpen::mapping netpen::estimation netpen::planning netpen::control)
+  DEPS netpen::sim netpen::onboard netpen::mapping netpen::estimation netpen::planning netpen::control)

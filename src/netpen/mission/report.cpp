@@ -16,9 +16,9 @@ void render_or_warn(const io::Plot& p, const std::filesystem::path& png) {
 
 io::PlotSeries net_series(const Scenario& sc) {
   io::PlotSeries s{"net", "lines lw 2 lc rgb '#444444'", {}, "2:1"};
-  for (const auto& v : sc.world.net.polygon_W_m) s.rows.push_back({v.x(), v.y()});
-  if (!sc.world.net.polygon_W_m.empty()) {
-    const auto& v = sc.world.net.polygon_W_m.front();
+  for (const auto& v : sc.sim.world.net.polygon_W_m) s.rows.push_back({v.x(), v.y()});
+  if (!sc.sim.world.net.polygon_W_m.empty()) {
+    const auto& v = sc.sim.world.net.polygon_W_m.front();
     s.rows.push_back({v.x(), v.y()});
   }
   return s;
@@ -33,7 +33,7 @@ io::PlotSeries path_series(const planning::OffsetPath& path) {
 
 io::PlotSeries tag_series(const Scenario& sc) {
   io::PlotSeries s{"tags", "points pt 5 ps 0.8 lc rgb '#d62728'", {}, "2:1"};
-  for (const auto& t : sc.world.tags) s.rows.push_back({t.T_W_tag.translation().x(), t.T_W_tag.translation().y()});
+  for (const auto& t : sc.sim.world.tags) s.rows.push_back({t.T_W_tag.translation().x(), t.T_W_tag.translation().y()});
   return s;
 }
 
@@ -45,7 +45,7 @@ io::Plot plane_plot(const Scenario& sc, const planning::OffsetPath& path) {
   p.ylabel = "north x (m)";
   p.equal_axes = true;
   p.series = {net_series(sc), path_series(path)};
-  if (!sc.world.tags.empty()) p.series.push_back(tag_series(sc));
+  if (!sc.sim.world.tags.empty()) p.series.push_back(tag_series(sc));
   return p;
 }
 

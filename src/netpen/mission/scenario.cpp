@@ -1,7 +1,9 @@
 #include "netpen/mission/scenario.hpp"
 
+#include <sstream>
+
 #include "netpen/core/angles.hpp"
-#include "netpen/io/world_io.hpp"
+#include "netpen/planning/net_boundary.hpp"
 
 namespace netpen::mission {
 namespace {
@@ -50,6 +52,14 @@ InitialState parse_initial(const io::YamlNode& n) {
   return s;
 }
 
+// `onboard:` / `world:` name a file relative to the scenario; a missing one is reported at its key.
+std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
+  const std::filesystem::path p = root.get_path(key);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
+  return p;
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& name_or_path) {
@@ -62,64 +72,37 @@ Scenario load_scenario(const std::string& name_or_path) {
   s.seed = static_cast<std::uint64_t>(root.get_int("seed", 1, io::Range::non_negative()));
   s.duration_s = root.get_double("duration_s", io::Range{0.0, 1e6, true, false});
 
-  s.vehicle_path = root.get_path("vehicle");
-  s.vehicle = model::load_vehicle_params(s.vehicle_path);
-  s.camera_path = root.get_path("camera");
-  s.cameras.push_back(vision::load_camera_file(s.camera_path));
-  s.controller_path = root.get_path("controller");
-  s.estimator_path = root.get_path("estimator");
-  s.ekf = estimation::load_ekf_params(s.estimator_path);
-  if (root.has("map")) s.map_path = root.get_path("map");
-
-  s.world = sim::parse_world_spec(root.at("world"));
-  if (const auto n = root.find("plant")) s.plant = sim::parse_plant_params(*n);
-  if (const auto n = root.find("current")) s.current = sim::parse_ocean_current_params(*n);
-  if (const auto n = root.find("disturbances")) s.disturbances = sim::parse_disturbance_params(*n);
-  s.sensors = sim::parse_sensor_params(root.at("sensors"));
-  s.camera_sim = sim::parse_camera_sim_params(root.at("camera_sim"));
-  if (const auto n = root.find("detector")) s.detector = vision::parse_tag_detector_params(*n);
-  // localizer / map_builder: a path to a file with that top-level key, or the section inline.
-  if (const auto n = root.find("localizer")) {
-    s.localizer = n->is_scalar() ? mapping::load_localizer_params(root.get_path("localizer").string())
-                                 : mapping::parse_localizer_params(*n);
+  // The two halves, each from its own file: belief and truth never share an object.
+  s.onboard = onboard::load_onboard_profile(existing_path(root, "onboard").string());
+  s.sim = sim::load_sim_world(existing_path(root, "world").string());
+  // The task flown: replaces the profile's mission section (checked against the profile's net).
+  if (const auto n = root.find("mission")) {
+    s.onboard.mission = planning::parse_mission_params(*n, planning::NetBoundary::from_net_spec(s.onboard.net));
   }
-  if (const auto n = root.find("map_builder")) {
-    s.map_builder = n->is_scalar() ? mapping::load_map_builder_params(root.get_path("map_builder").string())
-                                   : mapping::parse_map_builder_params(*n);
-  }
-  // The map's gauge: a reference tag whose pose was surveyed when the tags were mounted. In SIL the
-  // survey is taken as exact, so the pose is the world's placement of that id; everything else in
-  // the map comes from the recorded detections.
-  if (const auto n = root.find("map_reference_tag")) {
-    const int id = n->get_int("id", io::Range::non_negative());
-    n->expect_done();
-    const sim::TagPlacement* found = nullptr;
-    for (const auto& t : s.world.tags) {
-      if (t.id == id) found = &t;
-    }
-    if (!found) n->fail("id", "tag " + std::to_string(id) + " is not placed in the world");
-    s.map_builder.reference_tag_id = id;
-    s.map_builder.T_map_reference_tag = found->T_W_tag;
-  }
-  // Tag sizes are a property of the printed tags: the builder is told every placed tag's size.
-  s.map_builder.tag_sizes_m.clear();
-  for (const auto& t : s.world.tags) s.map_builder.tag_sizes_m.emplace_back(t.id, t.size_m);
-  s.mission = planning::parse_mission_params(root.at("mission"));
-  if (const auto n = root.find("rates")) {
-    s.rates.control_hz = n->get_double("control_hz", s.rates.control_hz, io::Range{1.0, 1000.0, false, false});
-    n->expect_done();
-  }
+  s.map_path = root.has("map") ? std::optional<std::filesystem::path>(root.get_path("map")) : s.onboard.map_path;
   s.initial = parse_initial(root.at("initial_state"));
   if (const auto n = root.find("evaluation")) s.evaluation = parse_evaluation(*n);
   if (const auto n = root.find("survey")) s.survey = parse_survey(*n);
   root.mark_used("name");
   root.expect_done();
 
-  // Cross-section checks that no single parser can make.
-  const auto& cam = s.cameras.front().intrinsics();
-  if (cam.width_px <= 0 || cam.height_px <= 0) root.fail("camera", "camera has no resolution");
-  const double plant_hz = s.plant.rate_hz;
-  if (s.rates.control_hz > plant_hz) root.fail("rates", "control_hz must not exceed the plant rate");
+  // Cross-checks between the profile and the world, which neither loader can make alone.
+  const double control_hz = s.onboard.stack.control_hz;
+  if (control_hz > s.sim.plant.rate_hz) {
+    std::ostringstream os;
+    os << "the profile's stack.control_hz (" << control_hz << " Hz, " << s.onboard.path.string()
+       << ") must not exceed the world's plant rate (" << s.sim.plant.rate_hz << " Hz, " << s.sim.path.string() << ")";
+    root.fail("onboard", os.str());
+  }
+  const auto& kb = s.onboard.cameras.front().intrinsics();
+  const auto& kt = s.sim.cameras.front().intrinsics();
+  if (kb.width_px != kt.width_px || kb.height_px != kt.height_px) {
+    std::ostringstream os;
+    os << "the world's camera renders " << kt.width_px << "x" << kt.height_px << " px (" << s.sim.camera_path.string()
+       << ") but the profile's calibration is for " << kb.width_px << "x" << kb.height_px << " px ("
+       << s.onboard.camera_path.string() << ")";
+    root.fail("world", os.str());
+  }
   return s;
 }
 

@@ -191,7 +191,7 @@ bool in_dropout(const EvaluationOptions& e, Time capture) {
 RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunOptions& opt) {
   const std::uint64_t seed = opt.seed.value_or(sc.seed);
   const double duration_s = opt.duration_s.value_or(sc.duration_s);
-  const std::filesystem::path controller_path = opt.controller_path.empty() ? sc.controller_path : opt.controller_path;
+  const std::filesystem::path controller_path = opt.controller_path.empty() ? sc.onboard.controller_path : opt.controller_path;
   const auto wall_start = Clock::now();
   const double cpu_start_s = process_cpu_s();
 
@@ -203,15 +203,15 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   std::mt19937_64 truth_noise_rng(derive_seed(seed, SeedStream::kTruthNoise));
 
   // ---------------- onboard stack ----------------
-  vision::TagDetector detector(sc.detector);
-  mapping::Localizer localizer(map, sc.cameras, sc.localizer);
-  estimation::Ekf ekf(sc.ekf);
-  planning::Mission fsm(planning::NetBoundary::from_net_spec(sc.world.net), sc.mission, sc.world.tank);
-  const model::ThrustAllocator allocator(sc.vehicle.geometry, sc.vehicle.t200, sc.vehicle.allocation);
+  vision::TagDetector detector(sc.onboard.detector);
+  mapping::Localizer localizer(map, sc.onboard.cameras, sc.onboard.localizer);
+  estimation::Ekf ekf(sc.onboard.ekf);
+  planning::Mission fsm(planning::NetBoundary::from_net_spec(sc.onboard.net), sc.onboard.mission, sc.onboard.tank);
+  const model::ThrustAllocator allocator(sc.onboard.vehicle.geometry, sc.onboard.vehicle.t200, sc.onboard.vehicle.allocation);
   std::unique_ptr<control::Controller> controller =
       control::load_controller(controller_path, control::WrenchLimiter::from_allocator(allocator));
-  sim::RateGate control_gate(sc.rates.control_hz);
-  const double control_dt_s = 1.0 / sc.rates.control_hz;
+  sim::RateGate control_gate(sc.onboard.stack.control_hz);
+  const double control_dt_s = 1.0 / sc.onboard.stack.control_hz;
 
   // ---------------- outputs ----------------
   const bool write = !opt.out_dir.empty();
@@ -280,7 +280,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
         ComponentTimer::Scope s(timer, Component::kSensors);
         imu = env.imu.poll(truth);
         depth = env.depth.poll(truth);
-        if (sc.sensors.dvl.enabled) dvl = env.dvl.poll(truth);
+        if (sc.sim.sensors.dvl.enabled) dvl = env.dvl.poll(truth);
       }
       if (imu || depth || dvl) {
         ComponentTimer::Scope e(timer, Component::kEkf);
@@ -397,9 +397,9 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
         loc_yaw.add(angle_diff(eta_est(3), eta_true(3)));
         loc_vel.add((nav.v_B_m_s - truth.v_B_m_s).norm());
       }
-      const double net_d = sim::distance_to_net_m(sc.world, truth.p_WB_m);
+      const double net_d = sim::distance_to_net_m(sc.sim.world, truth.p_WB_m);
       min_net_distance_m = std::min(min_net_distance_m, net_d);
-      const auto contacts = sim::detect_contacts(sc.world, truth.T_W_B());
+      const auto contacts = sim::detect_contacts(sc.sim.world, truth.T_W_B());
       if (!contacts.empty()) {
         ++contact_steps;
         for (const auto& c : contacts) ++contacts_by_surface[sim::to_string(c.surface)];

@@ -25,15 +25,15 @@ std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
 }
 
 SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed)
-    : camera(sc.cameras.front()),
-      camera_params(seeded(sc.camera_sim, seed)),
-      plant(sc.vehicle, sc.plant, initial_truth(sc)),
-      current(sc.current, derive_seed(seed, SeedStream::kCurrent)),
-      disturbances(sc.disturbances, derive_seed(seed, SeedStream::kDisturbances)),
-      imu(sc.sensors.imu, derive_seed(seed, SeedStream::kImu)),
-      depth(sc.sensors.depth, derive_seed(seed, SeedStream::kDepth)),
-      dvl(sc.sensors.dvl, sc.world, derive_seed(seed, SeedStream::kDvl)),
-      renderer(sc.world, camera, camera_params),
+    : camera(sc.sim.cameras.front()),
+      camera_params(seeded(sc.sim.camera_sim, seed)),
+      plant(sc.sim.vehicle, sc.sim.plant, initial_truth(sc)),
+      current(sc.sim.current, derive_seed(seed, SeedStream::kCurrent)),
+      disturbances(sc.sim.disturbances, derive_seed(seed, SeedStream::kDisturbances)),
+      imu(sc.sim.sensors.imu, derive_seed(seed, SeedStream::kImu)),
+      depth(sc.sim.sensors.depth, derive_seed(seed, SeedStream::kDepth)),
+      dvl(sc.sim.sensors.dvl, sc.sim.world, derive_seed(seed, SeedStream::kDvl)),
+      renderer(sc.sim.world, camera, camera_params),
       camera_gate(camera_params.rate_hz) {}
 
 ImageU8 SimEnvironment::render(std::uint64_t frame_index) const {

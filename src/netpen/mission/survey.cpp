@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -28,24 +29,36 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   const std::uint64_t seed = opt.seed.value_or(sc.seed) + 1000;  // independent of the runs' streams
   SurveyResult result;
   mapping::SurveyRecording& rec = result.recording;
-  rec.cameras = sc.cameras;
-  // Setup facts a crew knows from the installation: the printed tag sizes and the surveyed
-  // reference tag (the scenario's map gauge), and the net the tags hang on (the polygon the mission
-  // plans on, for the map builder's optional net-mount prior). The tag poses are left to the map.
-  for (const auto& t : sc.world.tags) rec.tag_sizes_m.emplace_back(t.id, t.size_m);
-  if (sc.map_builder.reference_tag_id >= 0) {
-    rec.reference_tag = mapping::SurveyRecording::ReferenceTag{sc.map_builder.reference_tag_id,
-                                                               sc.map_builder.T_map_reference_tag};
+  const onboard::OnboardProfile& ob = sc.onboard;
+  rec.cameras = ob.cameras;  // the calibration, as a real recording carries it
+  // Setup facts a crew knows from the installation, all from the onboard profile's map_setup (never
+  // from the world): the printed size of every tag it names (the net's tags, the listed sizes, the
+  // reference tag), the surveyed reference tag (the map's gauge), and the design net the tags hang
+  // on with their mount offset (the map builder's optional net-mount prior). The tag poses are left
+  // to the map.
+  {
+    const onboard::MapSetup& ms = ob.map_setup;
+    std::map<int, double> sizes;
+    auto printed = [&](int id) {
+      for (const auto& [i, s] : ms.tag_sizes_m) {
+        if (i == id) return s;
+      }
+      return ms.tag_size_m > 0.0 ? ms.tag_size_m : ob.map_builder.default_tag_size_m;
+    };
+    for (const int id : ms.net_tag_ids) sizes[id] = printed(id);
+    for (const auto& [id, s] : ms.tag_sizes_m) sizes[id] = s;
+    if (ms.reference_tag) sizes[ms.reference_tag->id] = printed(ms.reference_tag->id);
+    rec.tag_sizes_m.assign(sizes.begin(), sizes.end());
   }
-  const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.world.net);  // validated
-  rec.net = sc.world.net;
-  double offset_sum = 0.0;
-  for (const auto& t : sc.world.tags) {
-    if (t.mount != sim::TagMount::kNet) continue;
-    rec.net_tag_ids.push_back(t.id);
-    offset_sum += std::abs(net.signed_distance_m(t.T_W_tag.translation().head<2>()));
+  if (ob.map_builder.reference_tag_id >= 0) {
+    rec.reference_tag = mapping::SurveyRecording::ReferenceTag{ob.map_builder.reference_tag_id,
+                                                               ob.map_builder.T_map_reference_tag};
   }
-  if (!rec.net_tag_ids.empty()) rec.net_tag_offset_m = offset_sum / static_cast<double>(rec.net_tag_ids.size());
+  rec.net = ob.net;
+  rec.net_tag_ids = ob.map_setup.net_tag_ids;
+  if (!rec.net_tag_ids.empty()) rec.net_tag_offset_m = ob.map_setup.net_tag_offset_m;
+  // The pilot stands in for a person who sees the real net: the plan follows the world's net.
+  const planning::NetBoundary net = planning::NetBoundary::from_net_spec(sc.sim.world.net);  // validated
 
   // ---- the pilot's plan: the planner's loop at each stand-off, chained ----
   std::vector<planning::Trajectory> legs;
@@ -61,14 +74,14 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
     planning::Trajectory descent(0);
     const Vector4d eta_hold(eta_launch[0], eta_launch[1], sc.survey.depths_m.front(), eta_launch[3]);
     descent.append(planning::make_move(planning::SegmentKind::kDescend, eta_launch, eta_hold,
-                                       planning::MotionLimits::from(sc.mission)));
+                                       planning::MotionLimits::from(ob.mission)));
     eta_launch = eta_hold;
     if (!descent.empty()) legs.push_back(std::move(descent));  // zero-length when launched at depth
   }
   // Before a leg's start its first pose is held at rest: the hold is the gap before the first loop.
   double t_cursor_s = (legs.empty() ? 0.0 : legs.back().duration_s()) + kSettle_s + kStationaryHold_s;
   for (std::size_t i = 0; i < sc.survey.standoffs_m.size(); ++i) {
-    planning::MissionParams p = sc.mission;
+    planning::MissionParams p = ob.mission;
     p.mode = planning::MissionMode::kLoop;
     p.standoff_m = sc.survey.standoffs_m[i];
     p.depths_m = sc.survey.depths_m;
@@ -88,15 +101,15 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   const sim::Plant& plant = env.plant;
   const vision::CameraModel& camera = env.camera;
   const sim::CameraSimParams& camera_params = env.camera_params;
-  vision::TagDetector detector(sc.detector);
+  vision::TagDetector detector(ob.detector);
 
   // ---- the pilot: the scenario's controller on truth ----
   // (The paper's PID, used here before, holds yaw in a +-9 deg, 2.2 Hz limit cycle against the
   // thruster dynamics: no stationary hold, and a gyro swinging at +-2 rad/s through the survey.)
-  const model::ThrustAllocator allocator(sc.vehicle.geometry, sc.vehicle.t200, sc.vehicle.allocation);
-  auto pilot = control::load_controller(sc.controller_path, control::WrenchLimiter::from_allocator(allocator));
-  sim::RateGate control_gate(sc.rates.control_hz);
-  const double control_dt_s = 1.0 / sc.rates.control_hz;
+  const model::ThrustAllocator allocator(ob.vehicle.geometry, ob.vehicle.t200, ob.vehicle.allocation);
+  auto pilot = control::load_controller(ob.controller_path, control::WrenchLimiter::from_allocator(allocator));
+  sim::RateGate control_gate(ob.stack.control_hz);
+  const double control_dt_s = 1.0 / ob.stack.control_hz;
   const double sweep_amp = deg_to_rad(sc.survey.yaw_sweep_deg);
   const double sweep_w = 2.0 * kPi / sc.survey.yaw_sweep_period_s;
 
@@ -122,7 +135,7 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       // The recording holds the rig-origin velocity in the rig frame: rotate out of the DVL's
       // mounting and remove the lever-arm term with the latest gyro sample (sensor data only; the
       // mounting is an installation fact, as for the EKF).
-      const Pose3& T_BD = sc.sensors.dvl.T_body_dvl;
+      const Pose3& T_BD = ob.ekf.dvl.T_body_dvl;
       const Eigen::Vector3d w = rec.imu.empty() ? Eigen::Vector3d::Zero() : rec.imu.back().gyro_rad_s;
       DvlSample d = *m;
       if (d.valid) d.velocity_m_s = T_BD.linear() * m->velocity_m_s - w.cross(T_BD.translation());

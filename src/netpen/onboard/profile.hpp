@@ -14,7 +14,8 @@
 //   localizer: path|map    mapping::load/parse_localizer_params
 //   map_builder: path|map  mapping::load/parse_map_builder_params
 //   map_setup:             optional: {tag_size_m, tag_sizes_m: {id: m}, reference_tag: {id, position_m,
-//                          rpy_deg}, net_tag_ids: [...], net_tag_offset_m}: installation facts for the map
+//                          rpy_deg | rotation: [9 numbers, R_map_tag row-major, exact to the bit]},
+//                          net_tag_ids: [...], net_tag_offset_m}: installation facts for the map
 //   map: path              optional default tag map
 //   detector: map          vision::parse_tag_detector_params
 //   net: map               io::parse_net_spec: the design net (NED, the map frame)

@@ -1,0 +1,68 @@
+# Simulated world "sea-cage": what is TRUE at a real-scale net pen (the SINTEF SOLAQUA site,
+# NOTES.md), loaded by sim::load_sim_world (docs/simulator.md documents every key). Used by the
+# scenario sea-cage. The onboard stack never reads this file: its beliefs are in
+# config/onboard/sea-cage.yaml.
+#
+# A 50 m diameter cage, polygonised with a 5 cm chord error, net from the surface to 15 m, seabed at
+# 30 m (the DVL's bottom lock), a Gauss-Markov current around 0.1 m/s. Tags are sparse: one every
+# 3 m on each of two rows (2 m and 5 m deep).
+name: sea-cage
+
+# The TRUE vehicle and the TRUE camera: copies of the onboard files with the same numbers today
+# (paths relative to this file).
+vehicle: vehicles/bluerov2.yaml
+camera: cameras/sim-640x480.yaml
+
+# Geometry: no tank (open water). The net is a circle (centre, radius, NED metres) polygonised with
+# the fewest vertices whose chord error is <= max_chord_error_m; depths NED z. tag_grids places tags
+# every spacing_m along each net edge at each depth, ids counting up from first_id, faces toward the
+# cage's interior, their centres offset_m in front of the net.
+world:
+  net:
+    circle: {centre_m: [0.0, 0.0], radius_m: 25.0, max_chord_error_m: 0.05}
+    top_depth_m: 0.0
+    bottom_depth_m: 15.0
+  net_appearance: {mesh_size_m: 0.0275, twine_diameter_m: 0.003, reflectance: 0.5}
+  seabed_depth_m: 30.0
+  tag_grids:
+    - {on: net, first_id: 0, size_m: 0.16, spacing_m: 3.0, depths_m: [2.0, 5.0], facing: inward, offset_m: 0.01}
+
+# The plant's integration rate (Hz) and whether the thrusters' spin-up dynamics are modelled.
+plant: {rate_hz: 1000, thruster_dynamics: true}
+
+# The tidal current: mean speed and direction, each a Gauss-Markov process (stddev, time constant).
+current:
+  mean_speed_m_s: 0.10
+  speed_stddev_m_s: 0.03
+  speed_time_constant_s: 120.0
+  mean_direction_deg: 60.0
+  direction_stddev_deg: 20.0
+  direction_time_constant_s: 300.0
+
+disturbances:
+  # The tether's drag, a slowly varying force (Gauss-Markov, 60 s) applied at its attachment point.
+  tether: {enabled: true, mean_force_N: [0.0, 0.0], stddev_N: 1.0, time_constant_s: 60.0, attach_m: [-0.2, 0.0, -0.05]}
+
+# The TRUE sensors: rates, noise densities, biases; the DVL on (bottom lock on the seabed).
+sensors:
+  imu:                      # Pixhawk-class MEMS IMU (config/sensors/bluerov2-sensors.yaml figures)
+    rate_hz: 200
+    gyro_noise_density: 1.7e-4
+    gyro_bias_random_walk: 2.0e-5
+    accel_noise_density: 2.0e-3
+    accel_bias_random_walk: 3.0e-4
+    gyro_bias_initial_rad_s: [0.002, -0.001, 0.0015]
+    accel_bias_initial_m_s2: [0.02, -0.01, 0.03]
+  depth: {rate_hz: 50, noise_m: 0.003, resolution_m: 0.0002}
+  dvl: {enabled: true, rate_hz: 8, noise_m_s: 0.005, min_range_m: 0.05, max_range_m: 50.0}
+
+# The camera renderer: frame rate, latency, coastal water (backscatter, forward scatter), the
+# vehicle's lamps at depth, blur and the image sensor's noise.
+camera_sim:
+  rate_hz: 20
+  latency_s: 0.07
+  processing_delay_s: 0.03
+  water: {type: coastal, backscatter: 0.08}
+  lighting: {ambient: 0.7, lamp_power: 0.6, lamp_beam_sigma_deg: 35}
+  blur: {defocus_sigma_px: 0.5, forward_scatter_sigma_px: 2.0, forward_scatter_per_m: 0.1, exposure_s: 0.01}
+  sensor: {vignetting_exponent: 2.0, gain_e_per_dn: 4.0, read_noise_dn: 2.0}

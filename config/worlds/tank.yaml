@@ -1,0 +1,71 @@
+# Simulated world "tank": what is TRUE in the paper's tank (Ge et al., sec. 3), loaded by
+# sim::load_sim_world (docs/simulator.md documents every key). Shared by the scenarios tank-line and
+# tank-loop. The onboard stack never reads this file: its beliefs (the design net, the printed tag
+# sizes, the surveyed reference tag, the calibration, the nominal vehicle) are in
+# config/onboard/tank.yaml, so that the two can be made to differ.
+#
+# A 2.59 x 1.70 x 0.61 m tank (world NED origin at a top corner: x along the long side, y across,
+# z down from the surface). A net lines the walls; AprilTags (tag36h11, 8 cm) are mounted on it in
+# two rows.
+#
+# Everything a real tank adds to a calm simulation is on (docs/paper-reproduction.md): tether drag as
+# a slowly varying force, a weak slosh current, the T200 deadband and spin-up lag, ~100 ms camera
+# latency, the vehicle's net buoyancy (vehicle file), and every sensor's noise.
+name: tank
+
+# The TRUE vehicle (plant: rigid body, hydrodynamics, thrusters) and the TRUE camera (intrinsics,
+# distortion, mount): copies of the onboard files with the same numbers today (paths relative to
+# this file).
+vehicle: vehicles/bluerov2.yaml
+camera: cameras/sim-640x480.yaml
+
+# Geometry: the tank's walls, the net (polygon in NED metres, closing edge implied; depths NED z),
+# how the net looks to the renderer, and the tags. tag_grids places tags every spacing_m along each
+# net edge at each depth, ids counting up from first_id, faces toward the polygon interior, their
+# centres offset_m in front of the net (the mount's thickness).
+world:
+  tank: {length_m: 2.59, width_m: 1.70, depth_m: 0.61}
+  net:
+    polygon_m: [[0.05, 0.05], [2.54, 0.05], [2.54, 1.65], [0.05, 1.65]]
+    top_depth_m: 0.0
+    bottom_depth_m: 0.61
+  net_appearance: {mesh_size_m: 0.0275, twine_diameter_m: 0.002, reflectance: 0.55}
+  tag_grids:
+    - {on: net, first_id: 0, size_m: 0.08, spacing_m: 0.3, depths_m: [0.17, 0.43], facing: inward, offset_m: 0.005}
+
+# The plant's integration rate (Hz) and whether the thrusters' spin-up dynamics are modelled.
+plant: {rate_hz: 1000, thruster_dynamics: true}
+
+# A tank has no steady current; the slosh below is its only water motion.
+current: {mean_speed_m_s: 0.0}
+
+disturbances:
+  # The tether pulls toward its entry point, slowly varying (Gauss-Markov, 30 s).
+  tether: {enabled: true, mean_force_N: [-0.6, 0.4], stddev_N: 0.5, time_constant_s: 30.0, attach_m: [-0.2, 0.0, -0.05]}
+  # Weak slosh: the tank's seiche after the vehicle's own motion and the pump.
+  slosh: {enabled: true, amplitude_m_s: 0.01, period_s: 6.5, direction_deg: 90.0, phase_deg: 0.0}
+
+# The TRUE sensors: rates, noise densities, biases (the EKF's own noise model is the onboard
+# estimator file, config/estimators/ekf.yaml).
+sensors:
+  imu:                      # Pixhawk-class MEMS IMU (config/sensors/bluerov2-sensors.yaml figures)
+    rate_hz: 200
+    gyro_noise_density: 1.7e-4
+    gyro_bias_random_walk: 2.0e-5
+    accel_noise_density: 2.0e-3
+    accel_bias_random_walk: 3.0e-4
+    gyro_bias_initial_rad_s: [0.002, -0.001, 0.0015]
+    accel_bias_initial_m_s2: [0.02, -0.01, 0.03]
+  depth: {rate_hz: 50, noise_m: 0.002, resolution_m: 0.0002}
+  dvl: {enabled: false, rate_hz: 8, noise_m_s: 0.005, max_range_m: 50.0}
+
+# The camera renderer: frame rate, capture-to-delivery latency (transport + processing), the water
+# (type and backscatter), lighting (ambient, the vehicle's lamps), blur and the image sensor's noise.
+camera_sim:
+  rate_hz: 20
+  latency_s: 0.07
+  processing_delay_s: 0.03
+  water: {type: clear, backscatter: 0.03}
+  lighting: {ambient: 0.8, lamp_power: 0.05, lamp_beam_sigma_deg: 35}
+  blur: {defocus_sigma_px: 0.4, exposure_s: 0.01}
+  sensor: {vignetting_exponent: 2.0, gain_e_per_dn: 4.0, read_noise_dn: 1.5}

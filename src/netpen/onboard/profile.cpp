@@ -1,0 +1,150 @@
+#include "netpen/onboard/profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "netpen/core/angles.hpp"
+#include "netpen/core/pose.hpp"
+#include "netpen/io/config_paths.hpp"
+#include "netpen/io/world_io.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/recording.hpp"
+#include "netpen/planning/net_boundary.hpp"
+
+namespace netpen::onboard {
+namespace {
+
+// A path key whose file must exist: a missing one is reported at this key's line.
+std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
+  const std::filesystem::path p = root.get_path(key);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
+  return p;
+}
+
+// `reference_tag: {id, position_m, rpy_deg | rotation}`. `rotation` is R_map_tag as 9 numbers,
+// row-major: unlike ZYX degrees it carries a surveyed (or computed) rotation bit for bit.
+MapSetup::ReferenceTag parse_reference_tag(const io::YamlNode& n) {
+  MapSetup::ReferenceTag r;
+  r.id = n.get_int("id", io::Range::closed(0, 2e9));
+  const Eigen::Vector3d p = n.get_vector3("position_m", io::Range::closed(-1e7, 1e7));
+  const bool has_rpy = n.has("rpy_deg"), has_rot = n.has("rotation");
+  if (has_rpy == has_rot) n.fail("give exactly one of 'rpy_deg' or 'rotation'");
+  Eigen::Matrix3d R;
+  if (has_rpy) {
+    const Eigen::Vector3d rpy = n.get_vector3("rpy_deg", io::Range::closed(-360.0, 360.0));
+    R = rotation_from_rpy(deg_to_rad(rpy.x()), deg_to_rad(rpy.y()), deg_to_rad(rpy.z()));
+  } else {
+    const std::vector<double> v = n.get_doubles("rotation", 9, io::Range::closed(-1.0, 1.0));
+    R << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0) {
+      n.fail("rotation", "must be a proper rotation matrix (orthonormal, determinant +1), row-major");
+    }
+  }
+  n.expect_done();
+  r.T_map_tag = make_pose(R, p);
+  return r;
+}
+
+MapSetup parse_map_setup(const io::YamlNode& n) {
+  MapSetup s;
+  s.tag_size_m = n.get_double("tag_size_m", 0.0, io::Range{0.0, 5.0, true, false});
+  if (const auto sizes = n.find("tag_sizes_m")) s.tag_sizes_m = mapping::parse_tag_sizes(*sizes);
+  if (const auto ref = n.find("reference_tag")) s.reference_tag = parse_reference_tag(*ref);
+  if (const auto ids = n.find("net_tag_ids")) {
+    if (!ids->is_sequence()) ids->fail("must be a list of tag ids");
+    std::set<int> seen;
+    for (std::size_t i = 0; i < ids->size(); ++i) {
+      const int id = (*ids)[i].as_int(io::Range::closed(0, 2e9));
+      if (!seen.insert(id).second) (*ids)[i].fail("tag " + std::to_string(id) + " is listed twice");
+      s.net_tag_ids.push_back(id);
+    }
+  }
+  s.net_tag_offset_m = n.get_double("net_tag_offset_m", 0.0, io::Range::closed(-1.0, 1.0));
+  n.expect_done();
+  return s;
+}
+
+// The installation facts override what the map builder's own file says.
+void apply_map_setup(const MapSetup& s, mapping::MapBuilderParams* p) {
+  if (s.tag_size_m > 0.0) p->default_tag_size_m = s.tag_size_m;
+  for (const auto& [id, size] : s.tag_sizes_m) {
+    auto it = std::find_if(p->tag_sizes_m.begin(), p->tag_sizes_m.end(), [id = id](const auto& e) { return e.first == id; });
+    if (it != p->tag_sizes_m.end()) {
+      it->second = size;
+    } else {
+      p->tag_sizes_m.emplace_back(id, size);
+    }
+  }
+  if (s.reference_tag) {
+    p->reference_tag_id = s.reference_tag->id;
+    p->T_map_reference_tag = s.reference_tag->T_map_tag;
+  }
+}
+
+}  // namespace
+
+StackParams parse_stack_params(const io::YamlNode& node) {
+  StackParams p;
+  p.control_hz = node.get_double("control_hz", p.control_hz, io::Range{0.0, 1000.0, true, false});
+  p.gravity_hint_time_constant_s =
+      node.get_double("gravity_hint_time_constant_s", p.gravity_hint_time_constant_s, io::Range::non_negative());
+  p.saturation_time_constant_s =
+      node.get_double("saturation_time_constant_s", p.saturation_time_constant_s, io::Range::non_negative());
+  p.saturation_level = node.get_double("saturation_level", p.saturation_level, io::Range{0.0, 1.0, true, false});
+  p.max_pending_frames = node.get_int("max_pending_frames", p.max_pending_frames, io::Range::closed(1, 1e6));
+  node.expect_done();
+  return p;
+}
+
+OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesystem::path& path) {
+  OnboardProfile o;
+  o.path = path;
+  o.name = root.get_string("name", path.stem().string());
+
+  o.vehicle_path = existing_path(root, "vehicle");
+  o.vehicle = model::load_vehicle_params(o.vehicle_path);
+  o.camera_path = existing_path(root, "camera");
+  o.cameras.push_back(vision::load_camera_file(o.camera_path));
+  const auto& k = o.cameras.front().intrinsics();
+  if (k.width_px <= 0 || k.height_px <= 0) root.fail("camera", "the calibration has no resolution (image_width/height)");
+  o.controller_path = existing_path(root, "controller");
+  o.estimator_path = existing_path(root, "estimator");
+  o.ekf = estimation::load_ekf_params(o.estimator_path);
+
+  // localizer / map_builder: a path to a file with that top-level key, or the section inline.
+  const io::YamlNode loc = root.at("localizer");
+  o.localizer = loc.is_scalar() ? mapping::load_localizer_params(existing_path(root, "localizer").string())
+                                : mapping::parse_localizer_params(loc);
+  const io::YamlNode mb = root.at("map_builder");
+  o.map_builder = mb.is_scalar() ? mapping::load_map_builder_params(existing_path(root, "map_builder").string())
+                                 : mapping::parse_map_builder_params(mb);
+  if (const auto n = root.find("map_setup")) o.map_setup = parse_map_setup(*n);
+  apply_map_setup(o.map_setup, &o.map_builder);
+  if (root.has("map")) o.map_path = root.get_path("map");
+
+  o.detector = vision::parse_tag_detector_params(root.at("detector"));
+  const io::YamlNode net_node = root.at("net");
+  o.net = io::parse_net_spec(net_node);
+  if (const auto n = root.find("tank")) o.tank = io::parse_tank_spec(*n);
+  const planning::NetBoundary net = [&] {
+    try {
+      return planning::NetBoundary::from_net_spec(o.net);
+    } catch (const planning::PlanningError& e) {
+      net_node.fail(e.what());
+    }
+  }();
+  o.mission = planning::parse_mission_params(root.at("mission"), net);
+  if (const auto n = root.find("stack")) o.stack = parse_stack_params(*n);
+  root.expect_done();
+  return o;
+}
+
+OnboardProfile load_onboard_profile(const std::string& name_or_path) {
+  const std::filesystem::path path = io::resolve_config(name_or_path, "onboard");
+  return parse_onboard_profile(io::YamlNode::load_file(path), path);
+}
+
+}  // namespace netpen::onboard

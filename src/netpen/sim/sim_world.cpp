@@ -1,0 +1,49 @@
+#include "netpen/sim/sim_world.hpp"
+
+#include <string>
+
+#include "netpen/io/config_paths.hpp"
+#include "netpen/io/yaml_node.hpp"
+
+namespace netpen::sim {
+namespace {
+
+// A path key whose file must exist: a missing one is reported at this key's line, not as a bare
+// "file not found" from the loader it is handed to.
+std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
+  const std::filesystem::path p = root.get_path(key);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
+  return p;
+}
+
+}  // namespace
+
+SimWorld parse_sim_world(const io::YamlNode& root, const std::filesystem::path& path) {
+  SimWorld w;
+  w.path = path;
+  w.name = root.get_string("name", path.stem().string());
+
+  w.vehicle_path = existing_path(root, "vehicle");
+  w.vehicle = model::load_vehicle_params(w.vehicle_path);
+  w.camera_path = existing_path(root, "camera");
+  w.cameras.push_back(vision::load_camera_file(w.camera_path));
+  const auto& k = w.cameras.front().intrinsics();
+  if (k.width_px <= 0 || k.height_px <= 0) root.fail("camera", "the camera has no resolution (image_width/height)");
+
+  w.world = parse_world_spec(root.at("world"));
+  if (const auto n = root.find("plant")) w.plant = parse_plant_params(*n);
+  if (const auto n = root.find("current")) w.current = parse_ocean_current_params(*n);
+  if (const auto n = root.find("disturbances")) w.disturbances = parse_disturbance_params(*n);
+  w.sensors = parse_sensor_params(root.at("sensors"));
+  w.camera_sim = parse_camera_sim_params(root.at("camera_sim"));
+  root.expect_done();
+  return w;
+}
+
+SimWorld load_sim_world(const std::string& name_or_path) {
+  const std::filesystem::path path = io::resolve_config(name_or_path, "worlds");
+  return parse_sim_world(io::YamlNode::load_file(path), path);
+}
+
+}  // namespace netpen::sim

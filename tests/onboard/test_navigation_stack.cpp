@@ -82,7 +82,9 @@ TEST(Navigator, ControlRunsOnAGridAlignedToZeroAtTheConfiguredRate) {
   Time last = -1;
   for (Time t = 0; t < from_seconds(1.0); t += from_seconds(0.001)) {
     if (const ControlStep* s = nav.tick(t)) {
-      if (last >= 0) EXPECT_EQ(s->stamp - last, from_seconds(0.02));
+      if (last >= 0) {
+        EXPECT_EQ(s->stamp - last, from_seconds(0.02));
+      }
       last = s->stamp;
       ++steps;
     }

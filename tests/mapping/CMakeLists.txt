@@ -3,3 +3,7 @@ netpen_add_test(test_mapping_recording SOURCES test_recording.cpp DEPS netpen::m
 netpen_add_test(test_mapping_localizer SOURCES test_localizer.cpp DEPS netpen::mapping)
 netpen_add_test(test_mapping_map_builder SOURCES test_map_builder.cpp DEPS netpen::mapping)
 netpen_add_test(test_mapping_odometry SOURCES test_odometry.cpp DEPS netpen::mapping)
+netpen_add_test(test_mapping_manifolds SOURCES test_manifolds.cpp DEPS netpen::mapping)
+netpen_add_test(test_mapping_residuals SOURCES test_residuals.cpp DEPS netpen::mapping)
+netpen_add_test(test_mapping_preintegration SOURCES test_preintegration.cpp DEPS netpen::mapping)
+netpen_add_test(test_mapping_keyframes SOURCES test_keyframes.cpp DEPS netpen::mapping)

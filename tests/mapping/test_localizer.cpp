@@ -5,6 +5,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/covariance.h>
+#include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <opencv2/calib3d.hpp>
 
@@ -14,7 +15,9 @@
 #include "netpen/core/angles.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/yaml_node.hpp"
-#include "netpen/mapping/detail.hpp"
+#include "netpen/mapping/internal/manifolds.hpp"
+#include "netpen/mapping/internal/rig_observation.hpp"
+#include "netpen/mapping/internal/rig_residual.hpp"
 #include "netpen/mapping/localizer.hpp"
 #include "synthetic.hpp"
 
@@ -203,7 +206,7 @@ TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
     worst_p = std::max(worst_p, (a->T_map_rig.translation() - b->T_map_rig.translation()).norm());
     worst_r = std::max(worst_r, rot_error(a->T_map_rig, b->T_map_rig).norm());
     EXPECT_EQ(a->tags_used, b->tags_used);
-    // Both paths end in detail::refine_rig_pose, from different starting poses: the same optimum
+    // Both paths end in internal::refine_rig_pose, from different starting poses: the same optimum
     // gives the same covariance (RefinementCovarianceIsCeresCovariance checks what it is).
     if (k > 0) {
       EXPECT_LT((a->covariance - b->covariance).norm(), 1e-5 * b->covariance.norm()) << k;
@@ -233,18 +236,18 @@ TEST(Localizer, RefinementCovarianceIsCeresCovariance) {
     const auto m = loc.localize(f);
     ASSERT_TRUE(m) << k;
     ASSERT_EQ(m->tags_used, static_cast<int>(f.tags.size())) << k;
-    auto q = detail::to_qstore(m->T_map_rig.linear());
+    auto q = internal::to_qstore(m->T_map_rig.linear());
     Eigen::Vector3d t = m->T_map_rig.translation();
     ceres::Problem problem;
-    problem.AddParameterBlock(q.data(), 4, new detail::RightQuaternionManifold);
+    problem.AddParameterBlock(q.data(), 4, new internal::RightQuaternionManifold);
     problem.AddParameterBlock(t.data(), 3);
     for (const TagObservation& tag : f.tags) {
-      detail::RigObs o;
+      internal::RigObs o;
       o.T_map_tag = w.map.find(tag.id)->T_map_tag;
       o.size_m = w.map.find(tag.id)->size_m;
-      ASSERT_TRUE(detail::prepare_rig_corners(w.cam, tag, p.corner_sigma_px, &o));
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::RigCornersResidual, 8, 4, 3>(
-                                   new detail::RigCornersResidual(detail::make_rig_residual(o, w.cam))),
+      ASSERT_TRUE(internal::prepare_rig_corners(w.cam, tag, p.corner_sigma_px, &o));
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::RigCornersResidual, 8, 4, 3>(
+                                   new internal::RigCornersResidual(internal::make_rig_residual(o, w.cam))),
                                new ceres::HuberLoss(p.loss_scale), q.data(), t.data());
     }
     ceres::Covariance::Options copt;

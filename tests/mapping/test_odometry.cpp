@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "netpen/core/angles.hpp"
-#include "netpen/mapping/detail.hpp"
+#include "netpen/mapping/internal/manifolds.hpp"
+#include "netpen/mapping/internal/net_panel.hpp"
+#include "netpen/mapping/internal/prior_residuals.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "synthetic.hpp"
 
@@ -323,7 +325,7 @@ TEST(OdometryLargeRing, DriftingBiasWithoutStationaryStartMapsEveryTagWithinTheB
 // delta along n reads delta / sigma_pos; a tilt by theta away from n reads sin(theta) / sigma_rot
 // in norm, whatever the axis of the tilt; a shift within the plane or a twist about n reads zero.
 TEST(NetPrior, ResidualMeasuresDistanceToThePlaneAndTiltOfTheFace) {
-  detail::NetPlaneResidual r;
+  internal::NetPlaneResidual r;
   const Eigen::Vector2d n2 = Eigen::Vector2d(1.0, 2.0).normalized();
   r.n = Eigen::Vector3d(n2.x(), n2.y(), 0.0);
   r.d_m = 3.0;
@@ -332,7 +334,7 @@ TEST(NetPrior, ResidualMeasuresDistanceToThePlaneAndTiltOfTheFace) {
   const Eigen::Vector3d on_plane = 3.0 * r.n + Eigen::Vector3d(-n2.y(), n2.x(), 0.0) * 1.7 + Eigen::Vector3d(0, 0, 4.0);
   const Pose3 T = testing::wall_tag_pose(on_plane, r.n);
   auto eval = [&r](const Pose3& pose) {
-    const std::array<double, 4> q = detail::to_qstore(pose.linear());
+    const std::array<double, 4> q = internal::to_qstore(pose.linear());
     const Eigen::Vector3d p = pose.translation();
     Eigen::Vector4d out;
     EXPECT_TRUE(r(q.data(), p.data(), out.data()));
@@ -364,18 +366,18 @@ TEST(NetPrior, NearestPanelOfASquareNet) {
   const Polygon2 square{{0, 0}, {4, 0}, {4, 2}, {0, 2}};
   Eigen::Vector2d n;
   double d = 0, dist = 0;
-  ASSERT_TRUE(detail::nearest_net_panel(square, {1.0, 0.3}, &n, &d, &dist));
+  ASSERT_TRUE(internal::nearest_net_panel(square, {1.0, 0.3}, &n, &d, &dist));
   EXPECT_NEAR(std::abs(n.y()), 1.0, 1e-12);
   EXPECT_NEAR(n.dot(Eigen::Vector2d(2.5, 0.0)), d, 1e-12);  // any point of the edge y = 0
   EXPECT_NEAR(dist, 0.3, 1e-12);
-  ASSERT_TRUE(detail::nearest_net_panel(square, {3.8, 1.2}, &n, &d, &dist));
+  ASSERT_TRUE(internal::nearest_net_panel(square, {3.8, 1.2}, &n, &d, &dist));
   EXPECT_NEAR(std::abs(n.x()), 1.0, 1e-12);
   EXPECT_NEAR(n.dot(Eigen::Vector2d(4.0, 0.7)), d, 1e-12);
   EXPECT_NEAR(dist, 0.2, 1e-12);
   // Beyond a corner the distance is to the corner, not to the edge's line.
-  ASSERT_TRUE(detail::nearest_net_panel(square, {5.0, 3.0}, &n, &d, &dist));
+  ASSERT_TRUE(internal::nearest_net_panel(square, {5.0, 3.0}, &n, &d, &dist));
   EXPECT_NEAR(dist, std::sqrt(2.0), 1e-12);
-  EXPECT_FALSE(detail::nearest_net_panel(Polygon2{{1, 1}}, {0, 0}, &n, &d, &dist));
+  EXPECT_FALSE(internal::nearest_net_panel(Polygon2{{1, 1}}, {0, 0}, &n, &d, &dist));
 }
 
 // The sea cage in miniature: the large ring with a gyro bias that wanders five times faster, so

@@ -4,17 +4,17 @@
 
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
-#include "netpen/mapping/detail.hpp"
+#include "netpen/mapping/internal/rig_pose_solver.hpp"
 
 namespace netpen::mapping {
 
 namespace {
 
 // The search's and the refinement's options, from the localizer's parameters.
-detail::RigSolveOptions rig_solve_options(const LocalizerParams& p, const Eigen::Vector3d& up_rig,
+internal::RigSolveOptions rig_solve_options(const LocalizerParams& p, const Eigen::Vector3d& up_rig,
                                           const std::optional<Pose3>& previous) {
-  detail::RigSolveOptions opt;
-  opt.loss = static_cast<detail::RobustLossKind>(p.loss);
+  internal::RigSolveOptions opt;
+  opt.loss = static_cast<internal::RobustLossKind>(p.loss);
   opt.loss_scale = p.loss_scale;
   opt.sigma_px = p.corner_sigma_px;
   opt.consensus_px = p.consensus_px;
@@ -82,7 +82,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     return std::nullopt;
   }
   const vision::CameraModel& cam = cameras_[static_cast<std::size_t>(frame.camera_index)];
-  std::vector<detail::RigObs> obs;
+  std::vector<internal::RigObs> obs;
   std::vector<const TagObservation*> src;  // the detection behind each obs (for its IPPE, if needed)
   obs.reserve(frame.tags.size());
   src.reserve(frame.tags.size());
@@ -96,11 +96,11 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
       ++stats_.tags_unknown;
       continue;
     }
-    detail::RigObs o;
+    internal::RigObs o;
     o.camera = frame.camera_index;
     o.T_map_tag = mt->T_map_tag;
     o.size_m = mt->size_m;
-    if (!detail::prepare_rig_corners(cam, t, params_.corner_sigma_px, &o)) {
+    if (!internal::prepare_rig_corners(cam, t, params_.corner_sigma_px, &o)) {
       ++stats_.observations_invalid;
       continue;
     }
@@ -123,13 +123,13 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   // candidates, which only serve that search, are not computed. Single-tag frames never take this
   // path: there the previous estimate only votes between the IPPE branches (see localizer.hpp).
   if (previous && obs.size() >= 2 &&
-      detail::tilt_rad(previous->linear(), up_rig_) <= deg_to_rad(params_.max_tilt_deg)) {
-    std::vector<detail::RigCornersResidual> res;
+      internal::tilt_rad(previous->linear(), up_rig_) <= deg_to_rad(params_.max_tilt_deg)) {
+    std::vector<internal::RigCornersResidual> res;
     res.reserve(obs.size());
     bool all_agree = true;
     for (const auto& o : obs) {
-      res.push_back(detail::make_rig_residual(o, cam));
-      all_agree = all_agree && detail::whitened_rms_px(res.back(), *previous, params_.corner_sigma_px) < params_.consensus_px;
+      res.push_back(internal::make_rig_residual(o, cam));
+      all_agree = all_agree && internal::whitened_rms_px(res.back(), *previous, params_.corner_sigma_px) < params_.consensus_px;
     }
     if (all_agree) {
       if (auto m = refine_with_rejection(res, *previous, frame)) return m;
@@ -137,10 +137,10 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   }
 
   // Full search: every tag's two IPPE solutions (vision::estimate_tag_pose) as hypotheses.
-  std::vector<detail::RigObs> cand_obs;
+  std::vector<internal::RigObs> cand_obs;
   cand_obs.reserve(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!detail::tag_pose_candidates(cam, *src[i], obs[i].size_m, &obs[i].cand)) {
+    if (!internal::tag_pose_candidates(cam, *src[i], obs[i].size_m, &obs[i].cand)) {
       ++stats_.observations_invalid;
       continue;
     }
@@ -150,10 +150,10 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     ++stats_.frames_failed;
     return std::nullopt;
   }
-  const detail::RigSolveOptions opt = rig_solve_options(params_, up_rig_, previous);
-  const detail::RigSolveResult r = detail::solve_rig_pose(cand_obs, cameras_, opt);
+  const internal::RigSolveOptions opt = rig_solve_options(params_, up_rig_, previous);
+  const internal::RigSolveResult r = internal::solve_rig_pose(cand_obs, cameras_, opt);
   if (cand_obs.size() == 1) ++stats_.single_tag_frames;
-  if (r.flip == detail::FlipRule::kAmbiguous) {
+  if (r.flip == internal::FlipRule::kAmbiguous) {
     ++stats_.frames_ambiguous;
     return std::nullopt;
   }
@@ -163,11 +163,11 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     return std::nullopt;
   }
   switch (r.flip) {
-    case detail::FlipRule::kPrevious: ++stats_.flips_by_previous; break;
-    case detail::FlipRule::kGravity: ++stats_.flips_by_gravity; break;
-    case detail::FlipRule::kError: ++stats_.flips_by_error; break;
-    case detail::FlipRule::kNotSingle:
-    case detail::FlipRule::kAmbiguous:
+    case internal::FlipRule::kPrevious: ++stats_.flips_by_previous; break;
+    case internal::FlipRule::kGravity: ++stats_.flips_by_gravity; break;
+    case internal::FlipRule::kError: ++stats_.flips_by_error; break;
+    case internal::FlipRule::kNotSingle:
+    case internal::FlipRule::kAmbiguous:
       break;
   }
   stats_.tags_used += r.used_count;
@@ -186,9 +186,9 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
 }
 
 std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
-    const std::vector<detail::RigCornersResidual>& res, const Pose3& T0, const DetectionFrame& frame) {
-  const detail::RigSolveResult r =
-      detail::refine_rig_pose(res, std::vector<bool>(res.size(), true), T0, rig_solve_options(params_, up_rig_, std::nullopt));
+    const std::vector<internal::RigCornersResidual>& res, const Pose3& T0, const DetectionFrame& frame) {
+  const internal::RigSolveResult r =
+      internal::refine_rig_pose(res, std::vector<bool>(res.size(), true), T0, rig_solve_options(params_, up_rig_, std::nullopt));
   if (!r.ok) return std::nullopt;
   stats_.tags_used += r.used_count;
   stats_.tags_rejected += static_cast<long>(res.size()) - r.used_count;

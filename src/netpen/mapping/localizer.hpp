@@ -17,12 +17,12 @@
 //     previous estimate only votes between the two IPPE branches; the refinement starts from the
 //     chosen branch, so a single-tag estimate cannot drift from one basin into the other.
 //  3. Refinement: a small Ceres problem over all consensus corners (8 residuals per tag, whitened
-//     through the distortion Jacobian, see detail.hpp) with a robust loss; a tag whose RMS after the
-//     solve exceeds `reject_px` is dropped and the solve repeated.
+//     through the distortion Jacobian, see internal/pinhole.hpp) with a robust loss; a tag whose RMS
+//     after the solve exceeds `reject_px` is dropped and the solve repeated.
 //  4. Covariance: (J^T J)^-1 of the refinement in the tangent space, 6x6 [rotation error (rad,
 //     right-multiplied), position (m)] as core/msgs.hpp documents, scaled by `covariance_scale`; J is
 //     Ceres' robustified Jacobian at the solution (the quantity ceres::Covariance computes; see
-//     detail::refine_rig_pose for why the 6x6 inverse is done directly).
+//     internal::refine_rig_pose for why the 6x6 inverse is done directly).
 // Warm start: with two or more tags and a recent previous estimate that every tag reproduces within
 // `consensus_px`, step 2's search would pick the previous estimate anyway, so its per-tag IPPE is
 // skipped and the refinement starts there (stats().frames_warm_started).
@@ -38,7 +38,7 @@
 namespace netpen::io {
 class YamlNode;
 }
-namespace netpen::mapping::detail {
+namespace netpen::mapping::internal {
 struct RigCornersResidual;
 }
 
@@ -103,8 +103,8 @@ class Localizer {
   const LocalizerParams& params() const { return params_; }
 
  private:
-  // detail::refine_rig_pose from T0 over all `res`; updates stats and last_ on success.
-  std::optional<RigPoseMeasurement> refine_with_rejection(const std::vector<detail::RigCornersResidual>& res,
+  // internal::refine_rig_pose from T0 over all `res`; updates stats and last_ on success.
+  std::optional<RigPoseMeasurement> refine_with_rejection(const std::vector<internal::RigCornersResidual>& res,
                                                           const Pose3& T0, const DetectionFrame& frame);
 
   TagMap map_;

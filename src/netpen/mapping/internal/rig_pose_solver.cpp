@@ -1,6 +1,7 @@
-#include "netpen/mapping/detail.hpp"
+#include "netpen/mapping/internal/rig_pose_solver.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -10,105 +11,9 @@
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
-#include "netpen/vision/tag_pose.hpp"
+#include "netpen/mapping/internal/manifolds.hpp"
 
-namespace netpen::mapping::detail {
-
-bool corner_whitening(const vision::CameraModel& camera, const Eigen::Vector2d& ideal_px, double sigma_px,
-                      Eigen::Matrix2d* W) {
-  if (camera.intrinsics().model == vision::DistortionModel::kNone) {
-    *W = Eigen::Matrix2d::Identity() / sigma_px;
-    return true;
-  }
-  // Central differences on OpenCV's forward model; the lens map is smooth on this scale.
-  constexpr double h = 0.5;
-  Eigen::Matrix2d J;
-  for (int k = 0; k < 2; ++k) {
-    Eigen::Vector2d d = Eigen::Vector2d::Zero();
-    d[k] = h;
-    const Eigen::Vector2d a = camera.distort_px(ideal_px + d);
-    const Eigen::Vector2d b = camera.distort_px(ideal_px - d);
-    if (!a.allFinite() || !b.allFinite()) return false;
-    J.col(k) = (a - b) / (2.0 * h);
-  }
-  if (!(std::abs(J.determinant()) > 1e-6)) return false;
-  *W = J / sigma_px;
-  return true;
-}
-
-double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
-                      const std::array<Eigen::Vector2d, 4>& ideal_px) {
-  double sum = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    Eigen::Vector2d u;
-    if (!cam.project(T_cam_tag * tag_corner_in_tag(i, size_m), &u)) return std::numeric_limits<double>::infinity();
-    sum += (u - ideal_px[i]).squaredNorm();
-  }
-  return std::sqrt(sum / 4.0);
-}
-
-bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation& t, double size_m,
-                         TagPoseCandidates* out) {
-  // vision::estimate_tag_pose does the IPPE (with OpenCV 4.6's workarounds and an LM polish of the
-  // best solution); mapping makes its own acceptance decisions (consensus, gravity, history), so
-  // every geometric gate of the front end is opened here and only the two solutions are used.
-  vision::TagPoseParams open;
-  open.max_view_angle_deg = 90.0;
-  open.min_side_px = 0.0;
-  open.max_ambiguity_ratio = 1.0;
-  open.max_flip_angle_deg = 180.0;
-  open.max_reprojection_rms_px = std::numeric_limits<double>::max();
-  const vision::TagPoseResult r = vision::estimate_tag_pose(t, size_m, camera, open);
-  if (r.num_solutions == 0) return false;
-  const Pinhole cam = Pinhole::of(camera);
-  out->count = 0;
-  for (int s = 0; s < r.num_solutions; ++s) {
-    const Pose3& T = r.solutions[static_cast<std::size_t>(s)].T_camera_tag;
-    if (!T.matrix().allFinite() || T.translation().z() <= 0.0) continue;
-    out->T_cam_tag[static_cast<std::size_t>(out->count)] = T;
-    out->rms_px[static_cast<std::size_t>(out->count)] = corners_rms_px(cam, T, size_m, t.corners_undistorted_px);
-    ++out->count;
-  }
-  if (out->count == 0) return false;
-  if (out->count == 2 && out->rms_px[1] < out->rms_px[0]) {
-    std::swap(out->T_cam_tag[0], out->T_cam_tag[1]);
-    std::swap(out->rms_px[0], out->rms_px[1]);
-  }
-  out->ambiguity_ratio = out->count == 2 ? out->rms_px[1] / std::max(out->rms_px[0], 1e-9)
-                                         : std::numeric_limits<double>::infinity();
-  return true;
-}
-
-ceres::LossFunction* make_loss(RobustLossKind kind, double scale) {
-  switch (kind) {
-    case RobustLossKind::kHuber:
-      return new ceres::HuberLoss(scale);
-    case RobustLossKind::kCauchy:
-      return new ceres::CauchyLoss(scale);
-    case RobustLossKind::kNone:
-      break;
-  }
-  return nullptr;
-}
-
-bool prepare_rig_obs(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs) {
-  return prepare_rig_corners(camera, t, sigma_px, obs) && tag_pose_candidates(camera, t, obs->size_m, &obs->cand);
-}
-
-bool prepare_rig_corners(const vision::CameraModel& camera, const TagObservation& t, double sigma_px, RigObs* obs) {
-  for (int i = 0; i < 4; ++i) {
-    if (!t.corners_px[i].allFinite() || !t.corners_undistorted_px[i].allFinite()) return false;
-  }
-  obs->ideal_px = t.corners_undistorted_px;
-  obs->id = t.id;
-  for (int i = 0; i < 4; ++i) {
-    if (!corner_whitening(camera, obs->ideal_px[i], sigma_px, &obs->W[i])) return false;
-  }
-  // A tag smaller than a few pixels, or with collapsed corners, gives no usable pose.
-  const Eigen::Vector2d d1 = obs->ideal_px[2] - obs->ideal_px[0];
-  const Eigen::Vector2d d2 = obs->ideal_px[3] - obs->ideal_px[1];
-  return std::abs(d1.x() * d2.y() - d1.y() * d2.x()) >= 4.0;
-}
+namespace netpen::mapping::internal {
 
 double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig) {
   const Eigen::Vector3d f = R_map_rig.transpose() * Eigen::Vector3d(0, 0, -1);
@@ -129,34 +34,6 @@ ceres::Solver::Options rig_solver_options(int max_iterations) {
   so.function_tolerance = 1e-10;
   so.parameter_tolerance = 1e-10;
   return so;
-}
-
-// Whitened residuals of one observation at a rig pose, as the refinement sees them.
-RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam) {
-  RigCornersResidual r;
-  for (int i = 0; i < 4; ++i) r.p_map[i] = o.T_map_tag * tag_corner_in_tag(i, o.size_m);
-  r.u_meas = o.ideal_px;
-  r.W = o.W;
-  const Pose3 T_cam_rig = cam.T_rig_camera().inverse();
-  r.R_cam_rig = T_cam_rig.linear();
-  r.t_cam_rig = T_cam_rig.translation();
-  const Pinhole ph = Pinhole::of(cam);
-  r.fx = ph.fx;
-  r.fy = ph.fy;
-  r.cx = ph.cx;
-  r.cy = ph.cy;
-  return r;
-}
-
-// Distorted-pixel corner RMS of one residual functor at a pose; +inf if behind the camera.
-double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px) {
-  const auto q = to_qstore(T_map_rig.linear());
-  const Eigen::Vector3d p = T_map_rig.translation();
-  double res[8];
-  if (!r(q.data(), p.data(), res)) return std::numeric_limits<double>::infinity();
-  double s = 0;
-  for (double v : res) s += v * v;
-  return std::sqrt(s / 4.0) * sigma_px;
 }
 
 namespace {
@@ -375,26 +252,4 @@ RigSolveResult refine_rig_pose(const std::vector<RigCornersResidual>& res, std::
   return result;
 }
 
-bool nearest_net_panel(const Polygon2& polygon, const Eigen::Vector2d& p, Eigen::Vector2d* n, double* d,
-                       double* distance_m) {
-  if (polygon.size() < 2) return false;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector2d a = polygon[i], b = polygon[(i + 1) % polygon.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double len2 = ab.squaredNorm();
-    if (!(len2 > 0.0)) continue;
-    const double s = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
-    const double dist = (a + s * ab - p).norm();
-    if (dist < best) {
-      best = dist;
-      *n = Eigen::Vector2d(-ab.y(), ab.x()) / std::sqrt(len2);
-      *d = n->dot(a);
-    }
-  }
-  if (!std::isfinite(best)) return false;
-  *distance_m = best;
-  return true;
-}
-
-}  // namespace netpen::mapping::detail
+}  // namespace netpen::mapping::internal

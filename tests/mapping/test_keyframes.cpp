@@ -50,8 +50,8 @@ class KeyframeSequence {
 // T_cam_tag of a tag at T_ref_tag, seen by the camera moved to x along its own x axis and turned
 // by yaw about its y axis (T_ref_cam): the rule's T_kf_e is then the camera's own relative motion.
 Pose3 seen_from(double x, double yaw_deg, const Pose3& T_ref_tag) {
-  const Pose3 T_ref_cam =
-      make_pose(Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d(x, 0, 0));
+  const Pose3 T_ref_cam = make_pose(Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                                    Eigen::Vector3d(x, 0, 0));
   return T_ref_cam.inverse() * T_ref_tag;
 }
 const Pose3 kTag1 = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 2));

@@ -32,8 +32,9 @@ TEST(Manifolds, QuaternionPlusIsRightMultiplicationByExp) {
     const Eigen::Vector3d d = random_vec(rng, trial < 10 ? 1e-9 : 1.5);
     std::array<double, 4> y{};
     ASSERT_TRUE(plus.Plus(x.data(), d.data(), y.data()));
+    const Eigen::Vector3d axis = d.norm() > 0 ? d.normalized() : Eigen::Vector3d::UnitX();
     const Eigen::Matrix3d expected =
-        as_q(x.data()).toRotationMatrix() * Eigen::AngleAxisd(d.norm(), d.norm() > 0 ? d.normalized() : Eigen::Vector3d::UnitX()).toRotationMatrix();
+        as_q(x.data()).toRotationMatrix() * Eigen::AngleAxisd(d.norm(), axis).toRotationMatrix();
     EXPECT_LT((as_q(y.data()).toRotationMatrix() - expected).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
     EXPECT_NEAR(as_q(y.data()).norm(), 1.0, 1e-15);
   }

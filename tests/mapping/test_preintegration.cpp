@@ -31,7 +31,8 @@ Streams make_streams(double duration_s, double imu_hz, double dvl_hz) {
     const double t = k / imu_hz;
     ImuSample m;
     m.stamp = from_seconds(t);
-    m.gyro_rad_s = Eigen::Vector3d(0.08 * std::sin(0.9 * t), -0.05 * std::cos(0.6 * t), 0.15 + 0.05 * std::sin(0.3 * t));
+    m.gyro_rad_s =
+        Eigen::Vector3d(0.08 * std::sin(0.9 * t), -0.05 * std::cos(0.6 * t), 0.15 + 0.05 * std::sin(0.3 * t));
     s.imu.push_back(m);
   }
   const int nd = static_cast<int>(std::round(duration_s * dvl_hz));
@@ -91,7 +92,8 @@ TEST(Preintegration, FirstOrderBiasCorrectionPredictsReintegration) {
   const auto a = dr.integrate(t0, t1, b0);
   const auto c = dr.integrate(t0, t1, b0 + db);
   ASSERT_TRUE(a && c);
-  const Eigen::Quaterniond R_pred = a->dR * Eigen::Quaterniond(Eigen::AngleAxisd((a->J_R * db).norm(), (a->J_R * db).normalized()));
+  const Eigen::Vector3d phi = a->J_R * db;
+  const Eigen::Quaterniond R_pred = a->dR * Eigen::Quaterniond(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
   const Eigen::Vector3d p_pred = a->dp + a->J_p * db;
   // Without the correction the error is |J db| ~ 5 s * 4e-4 rad/s = 2e-3 rad; with it, second order.
   EXPECT_GT(log_q(a->dR.conjugate() * c->dR).norm(), 1e-3);

@@ -88,8 +88,9 @@ class GraphInitialiser {
         o.previous = pose_of(ep.x);
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
         const bool depth_ok =
-            !ep.depth_m || std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
-                                    *ep.depth_m) < kInitMaxDepthError_m;
+            !ep.depth_m ||
+            std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+                     *ep.depth_m) < kInitMaxDepthError_m;
         if (r.ok && depth_ok) {
           const auto q = to_qstore(r.T_map_rig.linear());
           std::copy(q.begin(), q.end(), ep.x.begin());
@@ -102,7 +103,9 @@ class GraphInitialiser {
  private:
   void push_epoch(int e) {
     for (int oi : g.epochs[static_cast<std::size_t>(e)].obs) {
-      if (!g.tags[g.obs[static_cast<std::size_t>(oi)].ro.id].known) pq.push({g.obs[static_cast<std::size_t>(oi)].quality, oi});
+      if (!g.tags[g.obs[static_cast<std::size_t>(oi)].ro.id].known) {
+        pq.push({g.obs[static_cast<std::size_t>(oi)].quality, oi});
+      }
     }
   }
   void push_tag(int id) {
@@ -180,8 +183,9 @@ class GraphInitialiser {
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, rig_options_for(ep));
         if (!r.ok) continue;  // retried when another of its tags is placed
         // The depth sensor vetoes a placement far from its reading (a misread id seen alone).
-        if (ep.depth_m && std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
-                                   *ep.depth_m) > kInitMaxDepthError_m) {
+        if (ep.depth_m &&
+            std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+                     *ep.depth_m) > kInitMaxDepthError_m) {
           continue;
         }
         set_epoch(o.epoch, r.T_map_rig);
@@ -209,7 +213,8 @@ class GraphInitialiser {
   // One step of the chain from keyframe i towards i + dir, or nullopt without a link.
   std::optional<std::pair<Pose3, const OdometryLink*>> chain_step(std::size_t i, int dir, const Pose3& T) {
     const std::size_t j = dir > 0 ? i + 1 : i - 1;
-    const std::optional<OdometryLink>& l = dir > 0 ? g.link_between(g.kfs[i], g.kfs[j]) : g.link_between(g.kfs[j], g.kfs[i]);
+    const std::optional<OdometryLink>& l =
+        dir > 0 ? g.link_between(g.kfs[i], g.kfs[j]) : g.link_between(g.kfs[j], g.kfs[i]);
     if (!l) return std::nullopt;
     return std::make_pair(dir > 0 ? T * g.odo.link_pose(*l) : T * g.odo.link_pose(*l).inverse(), &*l);
   }
@@ -217,7 +222,8 @@ class GraphInitialiser {
   // 4a, one placement: false when the chain reaches no further.
   bool place_by_odometry() {
     const double extra_bias = std::hypot(
-        report->gyro_bias_from_stationary_start ? g.odo.bias_priors.front().sigma : OP.gyro_bias_sigma_rad_s, wander_init);
+        report->gyro_bias_from_stationary_start ? g.odo.bias_priors.front().sigma : OP.gyro_bias_sigma_rad_s,
+        wander_init);
     struct Cand {
       std::size_t i;
       Pose3 T;
@@ -234,7 +240,8 @@ class GraphInitialiser {
     double min_sigma = std::numeric_limits<double>::infinity();
     for (const auto& [i0, dir] : fronts) {
       if (const auto st = chain_step(i0, dir, pose_of(g.epochs[static_cast<std::size_t>(g.kfs[i0])].x))) {
-        min_sigma = std::min(min_sigma, link_sigmas(OP, st->second->d.duration_s, st->second->d.distance_m, extra_bias).second);
+        min_sigma = std::min(
+            min_sigma, link_sigmas(OP, st->second->d.duration_s, st->second->d.distance_m, extra_bias).second);
       }
     }
     if (!std::isfinite(min_sigma)) return false;

@@ -85,7 +85,9 @@ void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,
   std::vector<std::size_t> order(rec.frames.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return rec.frames[a].capture_stamp < rec.frames[b].capture_stamp; });
+                   [&](std::size_t a, std::size_t b) {
+                     return rec.frames[a].capture_stamp < rec.frames[b].capture_stamp;
+                   });
   report->frames = static_cast<int>(rec.frames.size());
   for (std::size_t fi : order) {
     const DetectionFrame& f = rec.frames[fi];

@@ -58,10 +58,7 @@ health_check_period_s: 0.05
 # Strapdown IMU: drives the prediction (it is an input, not a measurement, so it has no mask).
 imu:
   enabled: true
-  # Pose of the IMU in the body frame (translation in m, ZYX roll/pitch/yaw in rad).
-  T_body_imu:
-    translation_m: [0.0, 0.0, 0.0]
-    rpy_rad: [0.0, 0.0, 0.0]
+  # The IMU's mount (T_body_imu) comes from the onboard profile's installation file.
   # Continuous-time white-noise densities and bias random walks (datasheet / Allan variance).
   gyro_noise_density_rad_s_sqrt_hz: 2.0e-4
   accel_noise_density_m_s2_sqrt_hz: 2.0e-3
@@ -92,7 +89,7 @@ gravity_alignment:
 # Pressure depth sensor: updates z (and, through the lever arm, roll/pitch slightly).
 depth:
   enabled: true
-  lever_arm_B_m: [0.0, 0.0, 0.0]   # sensor position in the body frame
+  # The sensor's position in the body frame (lever_arm_B_m) comes from the installation file.
   surface_z_m: 0.0                 # world z of the water surface (depth 0)
   noise_std_m: 0.002
   rejection_threshold: 5.0         # Mahalanobis distance
@@ -101,9 +98,7 @@ depth:
 # Doppler velocity log: velocity of the DVL in its own frame.
 dvl:
   enabled: true
-  T_body_dvl:
-    translation_m: [0.0, 0.0, 0.0]
-    rpy_rad: [0.0, 0.0, 0.0]
+  # The DVL's mount (T_body_dvl) comes from the installation file.
   # Which DVL axes update the state (robot_localization's twist mask, in the DVL frame).
   mask: {x: true, y: true, z: true}
   noise_std_m_s: [0.005, 0.005, 0.005]
@@ -113,10 +108,9 @@ dvl:
 # The localizer's rig pose (mapping::Localizer), fused at its capture stamp with its covariance.
 rig_pose:
   enabled: true
-  # Pose of the rig frame in the body frame: the EKF turns T_map_rig into T_W_B.
-  T_body_rig:
-    translation_m: [0.0, 0.0, 0.0]
-    rpy_rad: [0.0, 0.0, 0.0]
+  # The localizer's rig is the body itself (the cameras are mounted on B by the installation file),
+  # so T_body_rig is the identity. Outside a profile, the four mounts may be given here as
+  # T_body_imu / lever_arm_B_m / T_body_dvl / T_body_rig: {position_m: [x, y, z], rpy_deg: [r, p, y]}.
   # Which pose components update the state (robot_localization's pose mask). All three angles
   # use a rotation-vector residual; a subset uses ZYX Euler residuals (the paper's 4-DoF:
   # x, y, z, yaw, with roll/pitch from gravity).

@@ -8,7 +8,8 @@
 name: sea-cage
 
 vehicle: ../vehicles/bluerov2.yaml          # nominal model: thrust allocation, the controller's wrench limiter
-camera: ../cameras/sim-640x480.yaml         # the camera calibration (intrinsics, distortion, mount on the rig)
+camera: ../cameras/sim-640x480.yaml         # the camera calibration (intrinsics, distortion)
+installation: ../installations/bluerov2.yaml  # the frame tree as measured: camera, IMU, depth and DVL mounts on the body
 controller: ../controllers/nfc-dob.yaml     # the default controller (`netpen run --controller` overrides)
 estimator: ../estimators/ekf.yaml           # the EKF's noise model and gates
 localizer: ../mapping/localizer.yaml        # tag-map localizer (a file with a top-level `localizer:`, or the section inline)
@@ -27,7 +28,7 @@ map_setup:
   reference_tag:
     id: 0
     position_m: [24.891453499146689, 1.5660375143585101, 2]
-    rotation: [-0.062790519529313402, 0, -0.99802672842827156, 0.99802672842827156, 0, -0.062790519529313402, 0, -1, 0]
+    rotation: [[-0.062790519529313402, 0, -0.99802672842827156], [0.99802672842827156, 0, -0.062790519529313402], [0, -1, 0]]
   # The tags the crew mounted on the net (the map builder's optional net-mount prior) and how far
   # their centres stand in front of the net panel (m). The survey also states the printed size of
   # each of these tags in the recording.

@@ -1,5 +1,6 @@
 # Navigation sensors of the simulated BlueROV2 (a scenario embeds this map as its `sensors:` section).
-# Keys are documented in docs/simulator.md. Frames: body FRD; mount poses are T_body_sensor.
+# Keys are documented in docs/simulator.md. Frames: body FRD; mount poses are X_B_sensor. A world file's
+# `sensors:` states no mounts (its installation file does); this file exercises sim::parse_sensor_params.
 imu:                               # Pixhawk-class MEMS IMU (ICM-20602-like figures)
   rate_hz: 200
   gyro_noise_density: 1.7e-4       # rad/s/sqrt(Hz)

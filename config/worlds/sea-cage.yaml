@@ -12,6 +12,7 @@ name: sea-cage
 # (paths relative to this file).
 vehicle: vehicles/bluerov2.yaml
 camera: cameras/sim-640x480.yaml
+installation: installations/bluerov2.yaml   # where the sensors TRULY are: camera, IMU, depth, DVL mounts (the frame tree)
 
 # Geometry: no tank (open water). The net is a circle (centre, radius, NED metres) polygonised with
 # the fewest vertices whose chord error is <= max_chord_error_m; depths NED z. tag_grids places tags

@@ -18,6 +18,7 @@ name: tank
 # this file).
 vehicle: vehicles/bluerov2.yaml
 camera: cameras/sim-640x480.yaml
+installation: installations/bluerov2.yaml   # where the sensors TRULY are: camera, IMU, depth, DVL mounts (the frame tree)
 
 # Geometry: the tank's walls, the net (polygon in NED metres, closing edge implied; depths NED z),
 # how the net looks to the renderer, and the tags. tag_grids places tags every spacing_m along each

@@ -58,8 +58,8 @@ TEST(EkfParams, ShippedConfigLoads) {
 }
 
 TEST(EkfParams, ExtrinsicIsParsedAsZyxEuler) {
-  const EkfParams p = parse_text(edited("T_body_rig:\n    translation_m: [0.0, 0.0, 0.0]\n    rpy_rad: [0.0, 0.0, 0.0]",
-                                        "T_body_rig:\n    translation_m: [0.2, 0.0, -0.1]\n    rpy_rad: [0.0, 0.0, 1.5707963267948966]"));
+  const EkfParams p = parse_text(edited("rig_pose:\n  enabled: true\n",
+                                        "rig_pose:\n  enabled: true\n  T_body_rig: {position_m: [0.2, 0.0, -0.1], rpy_deg: [0.0, 0.0, 90.0]}\n"));
   EXPECT_NEAR(p.rig_pose.T_body_rig.translation().x(), 0.2, 1e-12);
   EXPECT_NEAR(p.rig_pose.T_body_rig.translation().z(), -0.1, 1e-12);
   // Yaw of +90 deg maps the rig x axis onto body y (FRD: right).

@@ -56,6 +56,8 @@ std::string world_text(const std::string& name) {
   std::string t = read(config("worlds/" + name + ".yaml"));
   replace_all(&t, "\nvehicle: vehicles/", std::string("\nvehicle: ") + NETPEN_CONFIG_DIR + "/worlds/vehicles/");
   replace_all(&t, "\ncamera: cameras/", std::string("\ncamera: ") + NETPEN_CONFIG_DIR + "/worlds/cameras/");
+  replace_all(&t, "\ninstallation: installations/",
+              std::string("\ninstallation: ") + NETPEN_CONFIG_DIR + "/worlds/installations/");
   return t;
 }
 std::string scenario_text(const std::string& name, const fs::path& onboard, const fs::path& world) {
@@ -226,10 +228,10 @@ TEST(Scenarios, ReferenceTagRotationMustBeARotation) {
   const auto a = t.find("    rotation: [");
   ASSERT_NE(a, std::string::npos);
   const auto b = t.find('\n', a);
-  t.replace(a, b - a, "    rotation: [1, 0, 0, 0, 1, 0, 0, 0, 0.5]");
+  t.replace(a, b - a, "    rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 0.5]]");
   const fs::path p = write(dir / "tank.yaml", t);
   expect_config_error([&] { onboard::load_onboard_profile(p.string()); }, p, "map_setup.reference_tag.rotation",
-                      "proper rotation");
+                      "is not a rotation");
 }
 
 TEST(Scenarios, ScenarioNamingAMissingWorldIsRejected) {
@@ -266,6 +268,59 @@ TEST(Scenarios, WorldRejectsUnknownKeys) {
   const fs::path dir = temp_dir("world_unknown");
   const fs::path world = write(dir / "world.yaml", world_text("tank") + "\ndetector: {}\n");
   expect_config_error([&] { sim::load_sim_world(world.string()); }, world, "detector", "unknown key");
+}
+
+// The installation file is the one place for sensor mounts, on both sides.
+TEST(Scenarios, InstallationMountsReachTheStackAndTheSimulator) {
+  const Scenario sc = load_scenario(config("scenarios/tank-line.yaml"));
+  const Pose3& X_BC = sc.onboard.installation.X_B("camera0");
+  EXPECT_EQ(sc.onboard.cameras[0].T_rig_camera().matrix(), X_BC.matrix());
+  EXPECT_EQ(sc.sim.cameras[0].T_rig_camera().matrix(), sc.sim.installation.X_B("camera0").matrix());
+  EXPECT_EQ(sc.onboard.ekf.imu.T_body_imu.matrix(), sc.onboard.installation.X_B("imu").matrix());
+  EXPECT_EQ(sc.sim.sensors.imu.T_body_imu.matrix(), sc.sim.installation.X_B("imu").matrix());
+  EXPECT_EQ(sc.onboard.ekf.rig_pose.T_body_rig.matrix(), Pose3::Identity().matrix());
+  EXPECT_NE(sc.onboard.installation_path, sc.sim.installation_path);  // belief and truth: two files
+  EXPECT_NEAR(X_BC.translation().x(), 0.05, 0.0);
+}
+
+TEST(Scenarios, ABadInstallationIsReportedInItsOwnFile) {
+  const fs::path dir = temp_dir("installation");
+  const fs::path inst = write(dir / "inst.yaml",
+                              "frames:\n  body: {}\n  camera0: {parent: body}\n  depth: {parent: body}\n"
+                              "  dvl: {parent: housing}\n");
+  std::string t = profile_text("tank");
+  const auto a = t.find("\ninstallation: ");
+  ASSERT_NE(a, std::string::npos);
+  t.replace(a + 1, t.find('\n', a + 1) - (a + 1), "installation: " + inst.string());
+  const fs::path p = write(dir / "p.yaml", t);
+  // 'dvl' hangs from a frame that does not exist; once that is fixed, 'imu' is missing.
+  expect_config_error([&] { onboard::load_onboard_profile(p.string()); }, inst, "frames.dvl.parent", "unknown frame");
+  write(inst, "frames:\n  body: {}\n  camera0: {parent: body}\n  depth: {parent: body}\n  dvl: {parent: body}\n");
+  expect_config_error([&] { onboard::load_onboard_profile(p.string()); }, inst, "frames", "missing frame 'imu'");
+  write(inst, "frames:\n  body: {}\n  camera0: {parent: body}\n  imu: {parent: body, rpy_deg: [0, .nan, 0]}\n"
+              "  depth: {parent: body}\n  dvl: {parent: body}\n");
+  expect_config_error([&] { onboard::load_onboard_profile(p.string()); }, inst, "frames.imu.rpy_deg[1]", "must be finite");
+  // A mount in the estimator file as well: rejected, the installation is the one place.
+  std::string e = read(config("estimators/ekf.yaml"));
+  replace_once(&e, "rig_pose:\n  enabled: true\n",
+               "rig_pose:\n  enabled: true\n  T_body_rig: {position_m: [0.1, 0, 0]}\n");
+  const fs::path ef = write(dir / "ekf.yaml", e);
+  std::string t2 = profile_text("tank");
+  const auto b = t2.find("\nestimator: ");
+  ASSERT_NE(b, std::string::npos);
+  t2.replace(b + 1, t2.find('\n', b + 1) - (b + 1), "estimator: " + ef.string());
+  const fs::path p2 = write(dir / "p2.yaml", t2);
+  expect_config_error([&] { onboard::load_onboard_profile(p2.string()); }, p2, "estimator",
+                      "mounts belong to the installation file");
+}
+
+TEST(Scenarios, WorldSensorsStateNoMounts) {
+  const fs::path dir = temp_dir("world_mounts");
+  std::string t = world_text("tank");
+  replace_once(&t, "  depth: {rate_hz: 50,", "  depth: {position_m: [0.1, 0, 0], rate_hz: 50,");
+  const fs::path w = write(dir / "w.yaml", t);
+  expect_config_error([&] { sim::load_sim_world(w.string()); }, w, "sensors.depth.position_m",
+                      "belong to the world's installation file");
 }
 
 }  // namespace

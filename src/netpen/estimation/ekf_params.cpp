@@ -1,6 +1,7 @@
 #include "netpen/estimation/ekf_params.hpp"
 
 #include "netpen/core/angles.hpp"
+#include "netpen/io/installation.hpp"
 #include "netpen/io/yaml_node.hpp"
 
 namespace netpen::estimation {
@@ -12,13 +13,15 @@ using io::YamlNode;
 // Angles in configs may be written in any branch up to one full turn.
 constexpr double kPiBound = 2.0 * kPi;
 
-// An extrinsic as {translation_m: [x, y, z], rpy_rad: [roll, pitch, yaw]} (ZYX, Fossen).
+// An optional sensor mount in the installation layout (io::parse_mount_pose: position_m, rpy_deg |
+// rotation); absent = identity. In an onboard profile the mounts come from the installation file
+// and the profile rejects an estimator file that states one.
 Pose3 parse_pose(const YamlNode& parent, const std::string& key) {
-  const YamlNode n = parent.at(key);
-  const Eigen::Vector3d t = n.get_vector3("translation_m");
-  const Eigen::Vector3d rpy = n.get_vector3("rpy_rad", Range::closed(-kPiBound, kPiBound));
-  n.expect_done();
-  return make_pose(rotation_from_rpy(rpy.x(), rpy.y(), rpy.z()), t);
+  const auto n = parent.find(key);
+  if (!n) return Pose3::Identity();
+  const Pose3 X = io::parse_mount_pose(*n);
+  n->expect_done();
+  return X;
 }
 
 Eigen::Vector3d positive3(const YamlNode& n, const std::string& key) { return n.get_vector3(key, Range::positive()); }
@@ -54,7 +57,7 @@ GravityAlignmentParams parse_gravity(const YamlNode& n) {
 DepthParams parse_depth(const YamlNode& n) {
   DepthParams p;
   p.enabled = n.get_bool("enabled");
-  p.lever_arm_B_m = n.get_vector3("lever_arm_B_m");
+  p.lever_arm_B_m = n.has("lever_arm_B_m") ? n.get_vector3("lever_arm_B_m") : Eigen::Vector3d::Zero();
   p.surface_z_m = n.get_double("surface_z_m");
   p.noise_std_m = n.get_double("noise_std_m", Range::positive());
   p.rejection_threshold = n.get_double("rejection_threshold", Range::positive());

@@ -9,7 +9,8 @@
 //   frames.csv         frame,capture_ns,delivery_ns,camera,tags,image      (image: relative path or empty)
 //   detections.csv     frame,id,margin,hamming,c0x,c0y..c3x,c3y,u0x,u0y..u3x,u3y
 //                      (c = distorted corners, u = ideal pinhole corners, netpen corner order)
-//   imu.csv            stamp_ns,gx,gy,gz,ax,ay,az   (rad/s, m/s^2, IMU = rig frame FRD)
+//   imu.csv            stamp_ns,gx,gy,gz,ax,ay,az   (rad/s, m/s^2, in the rig = body frame B, FRD:
+//                      `netpen survey` rotates them out of the IMU mount of the profile's installation)
 //   depth.csv          stamp_ns,depth_m
 //   dvl.csv            stamp_ns,valid,vx,vy,vz  (version >= 2; m/s, velocity of the rig origin over
 //                      the ground/net in the rig frame FRD; valid = 0/1, 0 = no lock)

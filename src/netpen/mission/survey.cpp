@@ -129,7 +129,16 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       break;
     }
     const sim::TruthState& truth = plant.state();
-    if (auto m = env.imu.poll(truth)) rec.imu.push_back(*m);
+    if (auto m = env.imu.poll(truth)) {
+      // The recording holds body-frame rates and specific force: rotated out of the IMU's mount as
+      // the profile's installation states it (the specific force's lever-arm terms, at most
+      // |w|^2 |r_BI| at survey rates, are left in).
+      const Eigen::Matrix3d& R_BI = ob.ekf.imu.T_body_imu.linear();
+      ImuSample s = *m;
+      s.gyro_rad_s = R_BI * m->gyro_rad_s;
+      s.accel_m_s2 = R_BI * m->accel_m_s2;
+      rec.imu.push_back(s);
+    }
     if (auto m = env.depth.poll(truth)) rec.depth.push_back(*m);
     if (auto m = env.dvl.poll(truth)) {
       // The recording holds the rig-origin velocity in the rig frame: rotate out of the DVL's

@@ -8,6 +8,7 @@
 #include "netpen/core/angles.hpp"
 #include "netpen/core/pose.hpp"
 #include "netpen/io/config_paths.hpp"
+#include "netpen/io/installation.hpp"
 #include "netpen/io/world_io.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/mapping/recording.hpp"
@@ -24,27 +25,17 @@ std::filesystem::path existing_path(const io::YamlNode& root, const std::string&
   return p;
 }
 
-// `reference_tag: {id, position_m, rpy_deg | rotation}`. `rotation` is R_map_tag as 9 numbers,
-// row-major: unlike ZYX degrees it carries a surveyed (or computed) rotation bit for bit.
+// `reference_tag: {id, position_m, rpy_deg | rotation}`: the pose layout of io::parse_mount_pose,
+// here with a required position and exactly one of the two rotations. `rotation` (3x3 row-major)
+// carries a surveyed (or computed) rotation bit for bit, where ZYX degrees need not.
 MapSetup::ReferenceTag parse_reference_tag(const io::YamlNode& n) {
   MapSetup::ReferenceTag r;
   r.id = n.get_int("id", io::Range::closed(0, 2e9));
-  const Eigen::Vector3d p = n.get_vector3("position_m", io::Range::closed(-1e7, 1e7));
-  const bool has_rpy = n.has("rpy_deg"), has_rot = n.has("rotation");
-  if (has_rpy == has_rot) n.fail("give exactly one of 'rpy_deg' or 'rotation'");
-  Eigen::Matrix3d R;
-  if (has_rpy) {
-    const Eigen::Vector3d rpy = n.get_vector3("rpy_deg", io::Range::closed(-360.0, 360.0));
-    R = rotation_from_rpy(deg_to_rad(rpy.x()), deg_to_rad(rpy.y()), deg_to_rad(rpy.z()));
-  } else {
-    const std::vector<double> v = n.get_doubles("rotation", 9, io::Range::closed(-1.0, 1.0));
-    R << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0) {
-      n.fail("rotation", "must be a proper rotation matrix (orthonormal, determinant +1), row-major");
-    }
-  }
+  if (!n.has("position_m")) n.fail("position_m", "required: the surveyed position of the tag (NED map frame, m)");
+  if (n.has("rpy_deg") == n.has("rotation")) n.fail("give exactly one of 'rpy_deg' or 'rotation'");
+  r.T_map_tag = io::parse_mount_pose(n);
+  if (!(r.T_map_tag.translation().cwiseAbs().maxCoeff() <= 1e7)) n.fail("position_m", "beyond 1e7 m");
   n.expect_done();
-  r.T_map_tag = make_pose(R, p);
   return r;
 }
 
@@ -84,6 +75,40 @@ void apply_map_setup(const MapSetup& s, mapping::MapBuilderParams* p) {
   }
 }
 
+// The installation is the one place for mounts: the camera file may repeat camera0's mount but not
+// contradict it, and the estimator file must not state any.
+void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
+  o->installation_path = existing_path(root, "installation");
+  std::vector<std::string> required{"imu", "depth"};
+  for (std::size_t i = 0; i < o->cameras.size(); ++i) required.push_back("camera" + std::to_string(i));
+  if (o->ekf.dvl.enabled) required.emplace_back("dvl");
+  o->installation = io::Installation::load(o->installation_path, required);
+  const io::Installation& inst = o->installation;
+  const auto identity = [](const Pose3& X) { return X.matrix() == Pose3::Identity().matrix(); };
+  const estimation::EkfParams& e = o->ekf;
+  if (!identity(e.imu.T_body_imu) || !identity(e.dvl.T_body_dvl) || !identity(e.rig_pose.T_body_rig) ||
+      !e.depth.lever_arm_B_m.isZero(0.0)) {
+    root.fail("estimator", o->estimator_path.string() +
+                               " states a sensor mount (imu.T_body_imu, depth.lever_arm_B_m, dvl.T_body_dvl or "
+                               "rig_pose.T_body_rig): mounts belong to the installation file " +
+                               o->installation_path.string() + "; remove them from the estimator file");
+  }
+  for (std::size_t i = 0; i < o->cameras.size(); ++i) {
+    const std::string name = "camera" + std::to_string(i);
+    const Pose3& X_BC = inst.X_B(name);
+    const Pose3& stated = o->cameras[i].T_rig_camera();
+    if (!identity(stated) && !stated.isApprox(X_BC, 1e-9)) {
+      root.fail("camera", o->camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's " + name +
+                              " (" + o->installation_path.string() + "); remove it from the camera file or make them agree");
+    }
+    o->cameras[i] = vision::CameraModel(o->cameras[i].intrinsics(), X_BC);
+  }
+  o->ekf.imu.T_body_imu = inst.X_B("imu");
+  o->ekf.depth.lever_arm_B_m = inst.X_B("depth").translation();
+  if (inst.has("dvl")) o->ekf.dvl.T_body_dvl = inst.X_B("dvl");
+  o->ekf.rig_pose.T_body_rig = Pose3::Identity();  // the localizer's rig is the body
+}
+
 }  // namespace
 
 StackParams parse_stack_params(const io::YamlNode& node) {
@@ -113,6 +138,7 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
   o.controller_path = existing_path(root, "controller");
   o.estimator_path = existing_path(root, "estimator");
   o.ekf = estimation::load_ekf_params(o.estimator_path);
+  apply_installation(root, &o);
 
   // localizer / map_builder: a path to a file with that top-level key, or the section inline.
   const io::YamlNode loc = root.at("localizer");

@@ -9,6 +9,10 @@
 //   name                   optional, defaults to the file stem
 //   vehicle: path          model::load_vehicle_params   (nominal: allocator, controller limiter)
 //   camera: path           vision::load_camera_file     (the calibration, cameras[0])
+//   installation: path     io::Installation: the frame tree as the crew measured it. The camera is
+//                          mounted at its `camera0` (the localizer's rig is the body B itself), the
+//                          EKF's IMU, depth and DVL mounts are its `imu`, `depth`, `dvl`; the
+//                          estimator file must leave its own mount keys out
 //   controller: path       control::load_controller     (the default; `--controller` overrides)
 //   estimator: path        estimation::load_ekf_params
 //   localizer: path|map    mapping::load/parse_localizer_params
@@ -31,6 +35,7 @@
 
 #include "netpen/core/geometry.hpp"
 #include "netpen/estimation/ekf_params.hpp"
+#include "netpen/io/installation.hpp"
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/model/vehicle_params.hpp"
@@ -81,7 +86,9 @@ struct OnboardProfile {
   std::filesystem::path vehicle_path;
   model::VehicleParams vehicle;              // nominal model: allocation and the controller's limiter
   std::filesystem::path camera_path;
-  std::vector<vision::CameraModel> cameras;  // calibration; cameras[i] serves camera_index i
+  std::vector<vision::CameraModel> cameras;  // calibration, mounted at installation camera<i>
+  std::filesystem::path installation_path;
+  io::Installation installation;             // the frame tree believed (X_BF per frame)
   std::filesystem::path controller_path;
   std::filesystem::path estimator_path;
   estimation::EkfParams ekf;

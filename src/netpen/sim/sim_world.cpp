@@ -1,8 +1,11 @@
 #include "netpen/sim/sim_world.hpp"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "netpen/io/config_paths.hpp"
+#include "netpen/io/installation.hpp"
 #include "netpen/io/yaml_node.hpp"
 
 namespace netpen::sim {
@@ -35,7 +38,29 @@ SimWorld parse_sim_world(const io::YamlNode& root, const std::filesystem::path& 
   if (const auto n = root.find("plant")) w.plant = parse_plant_params(*n);
   if (const auto n = root.find("current")) w.current = parse_ocean_current_params(*n);
   if (const auto n = root.find("disturbances")) w.disturbances = parse_disturbance_params(*n);
-  w.sensors = parse_sensor_params(root.at("sensors"));
+  const io::YamlNode sensors = root.at("sensors");
+  w.sensors = parse_sensor_params(sensors);
+  // The mounts are the installation's alone (one frame tree, one pose layout).
+  for (const auto& [sub, key] : {std::pair<const char*, const char*>{"imu", "T_body_imu"}, {"depth", "position_m"},
+                                 {"dvl", "T_body_dvl"}}) {
+    if (const auto n = sensors.find(sub); n && n->has(key)) {
+      n->fail(key, "sensor mounts belong to the world's installation file, not to `sensors:`");
+    }
+  }
+  w.installation_path = existing_path(root, "installation");
+  std::vector<std::string> required{"camera0", "imu", "depth"};
+  if (w.sensors.dvl.enabled) required.emplace_back("dvl");
+  w.installation = io::Installation::load(w.installation_path, required);
+  const Pose3& X_BC = w.installation.X_B("camera0");
+  const Pose3& stated = w.cameras[0].T_rig_camera();
+  if (!(stated.matrix() == Pose3::Identity().matrix()) && !stated.isApprox(X_BC, 1e-9)) {
+    root.fail("camera", w.camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's camera0 (" +
+                            w.installation_path.string() + ")");
+  }
+  w.cameras[0] = vision::CameraModel(w.cameras[0].intrinsics(), X_BC);
+  w.sensors.imu.T_body_imu = w.installation.X_B("imu");
+  w.sensors.depth.position_B_m = w.installation.X_B("depth").translation();
+  if (w.installation.has("dvl")) w.sensors.dvl.T_body_dvl = w.installation.X_B("dvl");
   w.camera_sim = parse_camera_sim_params(root.at("camera_sim"));
   root.expect_done();
   return w;

@@ -7,7 +7,9 @@
 // World keys (paths relative to the world file; docs/simulator.md documents every key):
 //   name                   optional, defaults to the file stem
 //   vehicle: path          model::load_vehicle_params   (the TRUE vehicle: plant, thrusters)
-//   camera: path           vision::load_camera_file     (the TRUE camera: intrinsics and mount)
+//   camera: path           vision::load_camera_file     (the TRUE camera's intrinsics)
+//   installation: path     io::Installation: where the sensors TRULY are: the camera at `camera0`, the
+//                          IMU, depth sensor and DVL at `imu`, `depth`, `dvl` (`sensors:` states none)
 //   world: map             sim::parse_world_spec        (tank, net, net appearance, seabed, tags)
 //   plant: map             optional sim::parse_plant_params
 //   current: map           optional sim::parse_ocean_current_params
@@ -19,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "netpen/io/installation.hpp"
 #include "netpen/model/vehicle_params.hpp"
 #include "netpen/sim/disturbances.hpp"
 #include "netpen/sim/ocean_current.hpp"
@@ -42,6 +45,8 @@ struct SimWorld {
   model::VehicleParams vehicle;  // the true vehicle
   std::filesystem::path camera_path;
   std::vector<vision::CameraModel> cameras;  // the true cameras; cameras[0] is rendered
+  std::filesystem::path installation_path;
+  io::Installation installation;             // the true frame tree
 
   WorldSpec world;
   PlantParams plant;

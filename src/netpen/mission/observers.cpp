@@ -70,7 +70,7 @@ void RunMetrics::on_control(const ControlEvent& e) {
     loc_yaw_.add(angle_diff(nav.eta()(3), truth.eta()(3)));
     loc_vel_.add((nav.v_B_m_s - truth.v_B_m_s).norm());
   }
-  min_net_distance_m_ = std::min(min_net_distance_m_, sim::distance_to_net_m(sc_.sim.world, truth.p_WB_m));
+  min_net_distance_m_ = std::min(min_net_distance_m_, e.net_distance_m);
   const auto contacts = sim::detect_contacts(sc_.sim.world, truth.T_W_B());
   if (!contacts.empty()) {
     ++contact_steps_;
@@ -125,8 +125,7 @@ struct RunLogWriter::Files {
   FilePtr truth_tum, est_tum;
 };
 
-RunLogWriter::RunLogWriter(const std::filesystem::path& dir, const sim::WorldSpec& world)
-    : f_(std::make_unique<Files>()), world_(world) {
+RunLogWriter::RunLogWriter(const std::filesystem::path& dir) : f_(std::make_unique<Files>()) {
   std::filesystem::create_directories(dir);
   f_->log = std::make_unique<io::CsvWriter>(
       dir / "log.csv",
@@ -163,7 +162,7 @@ void RunLogWriter::on_control(const ControlEvent& e) {
                       pe.x_m, pe.y_m, pe.z_m, pe.yaw_rad, e.measured ? 1.0 : 0.0, tau(0), tau(1), tau(2), tau(3), c[0],
                       c[1], c[2], c[3], c[4], c[5], thrust[0], thrust[1], thrust[2], thrust[3], thrust[4], thrust[5],
                       e.env.plant.electrical_power_W(), cov, vc.x(), vc.y(), static_cast<double>(e.tags_in_view),
-                      sim::distance_to_net_m(world_, e.truth.p_WB_m)});
+                      e.net_distance_m});
   write_tum_line(f_->truth_tum.get(), t_s, e.truth.T_W_B());
   if (nav.valid) write_tum_line(f_->est_tum.get(), t_s, make_pose(nav.q_WB, nav.p_WB_m));
 }

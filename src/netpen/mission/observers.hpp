@@ -68,6 +68,7 @@ struct ControlEvent {
   int tags_in_view = 0;  // in the newest captured frame
   bool measured = false; // counted in the path-frame metrics
   PathFrameError error;  // truth against the reference, path frame (NaN without a reference)
+  double net_distance_m = 0.0;  // true distance to the net curtain
 };
 
 class RunObserver {
@@ -107,8 +108,8 @@ class RunMetrics final : public RunObserver {
 
 class RunLogWriter final : public RunObserver {
  public:
-  // Throws std::runtime_error when a file cannot be written. `world` must outlive the writer.
-  RunLogWriter(const std::filesystem::path& dir, const sim::WorldSpec& world);
+  // Throws std::runtime_error when a file cannot be written.
+  explicit RunLogWriter(const std::filesystem::path& dir);
   ~RunLogWriter() override;
   void on_control(const ControlEvent& e) override;
   void on_end(Time t, bool interrupted) override;
@@ -116,7 +117,6 @@ class RunLogWriter final : public RunObserver {
  private:
   struct Files;
   std::unique_ptr<Files> f_;
-  const sim::WorldSpec& world_;
 };
 
 class SampleRecorder final : public RunObserver {

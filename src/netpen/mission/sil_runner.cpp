@@ -192,7 +192,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   SampleRecorder samples;
   std::vector<std::unique_ptr<RunObserver>> writers;
   if (write) {
-    writers.push_back(std::make_unique<RunLogWriter>(opt.out_dir, sc.sim.world));
+    writers.push_back(std::make_unique<RunLogWriter>(opt.out_dir));
     writers.push_back(std::make_unique<OnboardLogWriter>(opt.out_dir / "onboard.csv"));
   }
   if (write && opt.record_sensors) {
@@ -264,11 +264,14 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     }
 
     // --- the stack's tick: due poses, then mission + control at the control rate ---
-    NavState truth_nav;  // evaluation only, drawn at control instants
+    const onboard::ControlStep* step = nullptr;
     if (opt.truth_state_feedback && stack.navigator().control_due(t)) {
-      truth_nav = nav_from_truth(truth, opt.truth_noise_sigma, truth_noise_rng);
+      // Evaluation only: the true state, drawn at control instants, replaces the estimate.
+      const NavState truth_nav = nav_from_truth(truth, opt.truth_noise_sigma, truth_noise_rng);
+      step = stack.tick(t, &truth_nav);
+    } else {
+      step = stack.tick(t);
     }
-    const onboard::ControlStep* step = stack.tick(t, opt.truth_state_feedback ? &truth_nav : nullptr);
     if (step) {
       commands = step->commands;
       const planning::MissionState st = step->mission.state;
@@ -277,7 +280,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
                              (sc.evaluation.include_turns_in_metrics && st == planning::MissionState::kTurnCorner));
       PathFrameError pe = path_frame_error(truth.eta(), step->mission.reference.eta_d);
       if (!step->mission.reference_valid) pe = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
-      const ControlEvent ev{*step, truth, env, tags_in_view, measured, pe};
+      const ControlEvent ev{*step, truth, env, tags_in_view, measured, pe,
+                            sim::distance_to_net_m(sc.sim.world, truth.p_WB_m)};
       for (auto* o : observers) o->on_control(ev);
       if (stack.navigator().mission().finished()) {
         t += dt_plant;

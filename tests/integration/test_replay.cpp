@@ -3,10 +3,14 @@
 // reproduces the run's onboard outputs byte for byte: every control step's state, mission state,
 // reference, wrench and thruster commands (onboard.csv) and the estimate trajectory (estimate.tum).
 // A damaged log (one IMU sample removed) must give different outputs, so the comparison can fail.
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -16,6 +20,7 @@
 #include "netpen/mission/sil_runner.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
 #include "netpen/onboard/scenario_profile.hpp"
+#include "netpen/onboard/step_log.hpp"
 #include "netpen/replay/replay.hpp"
 
 namespace netpen {
@@ -43,6 +48,74 @@ replay::ReplayResult replay_log(const replay::ReplayLog& log, const std::filesys
   replay::ReplayOptions ro;
   ro.out_dir = out;
   return replay::run_replay(log, stack, ro);
+}
+
+// The two halves on two threads, pipelined as a vehicle runtime would run them: the front end
+// localizes each frame on its own thread (with the navigator's gravity hint at capture) while the
+// navigator goes on with the IMU; the navigator waits for a pose only at its delivery stamp.
+std::string threaded_replay(const replay::ReplayLog& log) {
+  const onboard::OnboardProfile profile = onboard::load_scenario_profile(log.scenario_path);
+  const mapping::TagMap map = mapping::load_tag_map(log.map_path);
+  onboard::Navigator nav(profile, onboard::make_controller(profile, log.controller_path));
+  onboard::VisionFrontEnd front(profile, map);
+  struct Job {
+    const DetectionFrame* frame;
+    Eigen::Vector3d hint;
+  };
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<Job> jobs;
+  std::vector<std::optional<RigPoseMeasurement>> results;
+  bool done = false;
+  std::thread worker([&] {
+    for (;;) {
+      Job j;
+      {
+        std::unique_lock<std::mutex> lk(m);
+        cv.wait(lk, [&] { return done || !jobs.empty(); });
+        if (jobs.empty()) return;
+        j = jobs.front();
+        jobs.pop_front();
+      }
+      std::optional<RigPoseMeasurement> pose = front.localize(*j.frame, j.hint);
+      {
+        std::lock_guard<std::mutex> lk(m);
+        results.push_back(std::move(pose));
+      }
+      cv.notify_all();
+    }
+  });
+  const auto& r = log.recording;
+  std::string csv = onboard::control_step_csv_header();
+  std::size_t i_imu = 0, i_depth = 0, i_dvl = 0, i_frame = 0, i_delivered = 0;
+  for (Time t = 0; t < log.end; t += log.tick_period) {
+    while (i_imu < r.imu.size() && r.imu[i_imu].stamp <= t) nav.add_imu(r.imu[i_imu++]);
+    while (i_depth < r.depth.size() && r.depth[i_depth].stamp <= t) nav.add_depth(r.depth[i_depth++]);
+    while (i_dvl < r.dvl.size() && r.dvl[i_dvl].stamp <= t) nav.add_dvl(r.dvl[i_dvl++]);
+    while (i_frame < r.frames.size() && r.frames[i_frame].capture_stamp <= t) {
+      {
+        std::lock_guard<std::mutex> lk(m);
+        jobs.push_back({&r.frames[i_frame++], nav.gravity_hint_rig_m_s2()});
+      }
+      cv.notify_all();
+    }
+    // Poses due now: wait for the front end only if it has not finished them yet.
+    while (i_delivered < i_frame && r.frames[i_delivered].delivery_stamp <= t) {
+      std::unique_lock<std::mutex> lk(m);
+      cv.wait(lk, [&] { return results.size() > i_delivered; });
+      const std::optional<RigPoseMeasurement> pose = results[i_delivered++];
+      lk.unlock();
+      if (pose) nav.add_pose(*pose);
+    }
+    if (const onboard::ControlStep* step = nav.tick(t)) onboard::append_control_step_csv(csv, *step);
+  }
+  {
+    std::lock_guard<std::mutex> lk(m);
+    done = true;
+  }
+  cv.notify_all();
+  worker.join();
+  return csv;
 }
 
 TEST(Replay, ReproducesTheSilRunsOnboardOutputsExactly) {
@@ -81,6 +154,9 @@ TEST(Replay, ReproducesTheSilRunsOnboardOutputsExactly) {
   EXPECT_TRUE(slurp(rep / "estimate.tum") == slurp(out / "estimate.tum"));
   EXPECT_EQ(r.summary["fsm_final_state"], run.summary["fsm_final_state"]);
   EXPECT_EQ(r.summary["localizer"], run.summary["localizer"]);
+
+  // The front end on its own thread, pipelined against the navigator: the same decisions.
+  EXPECT_TRUE(threaded_replay(log) == sil_csv) << "the two-thread stack decided differently";
 
   // One IMU sample fewer in the middle of the log: the outputs must change.
   replay::ReplayLog damaged = log;

@@ -11,6 +11,13 @@
 
 namespace netpen::io {
 
+std::filesystem::path existing_file(const YamlNode& node, const std::string& key) {
+  const std::filesystem::path p = node.get_path(key);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) node.fail(key, "file not found: " + p.string());
+  return p;
+}
+
 std::filesystem::path config_dir() {
   if (const char* env = std::getenv("NETPEN_CONFIG_DIR"); env != nullptr && *env != '\0') return env;
   return NETPEN_CONFIG_DIR;

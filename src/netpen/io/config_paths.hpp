@@ -8,7 +8,14 @@
 
 namespace netpen::io {
 
+class YamlNode;
+
 std::filesystem::path config_dir();
+
+// The path under `key` of `node` (relative to node's file), which must name an existing file; a
+// missing one is a ConfigError at that key's line ("file:line: key: file not found: PATH"), not a
+// bare "cannot open" from the loader it is handed to.
+std::filesystem::path existing_file(const YamlNode& node, const std::string& key);
 
 // kind is a folder under config/: "scenarios", "controllers", "vehicles", "cameras", ...
 // Throws ConfigError listing the available names when nothing matches.

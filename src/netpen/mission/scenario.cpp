@@ -52,14 +52,6 @@ InitialState parse_initial(const io::YamlNode& n) {
   return s;
 }
 
-// `onboard:` / `world:` name a file relative to the scenario; a missing one is reported at its key.
-std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
-  const std::filesystem::path p = root.get_path(key);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
-  return p;
-}
-
 }  // namespace
 
 Scenario load_scenario(const std::string& name_or_path) {
@@ -73,8 +65,8 @@ Scenario load_scenario(const std::string& name_or_path) {
   s.duration_s = root.get_double("duration_s", io::Range{0.0, 1e6, true, false});
 
   // The two halves, each from its own file: belief and truth never share an object.
-  s.onboard = onboard::load_onboard_profile(existing_path(root, "onboard").string());
-  s.sim = sim::load_sim_world(existing_path(root, "world").string());
+  s.onboard = onboard::load_onboard_profile(io::existing_file(root, "onboard").string());
+  s.sim = sim::load_sim_world(io::existing_file(root, "world").string());
   // The task flown: replaces the profile's mission section (checked against the profile's net).
   if (const auto n = root.find("mission")) {
     s.onboard.mission = planning::parse_mission_params(*n, planning::NetBoundary::from_net_spec(s.onboard.net));

@@ -13,6 +13,7 @@
 #include "netpen/mission/report.hpp"
 #include "netpen/mission/sim_environment.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
+#include "netpen/onboard/step_log.hpp"
 #include "netpen/planning/mission.hpp"
 
 namespace netpen::mission {
@@ -313,38 +314,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   s["interrupted"] = result.interrupted;
   metrics.summarize(s);
   s["effort"]["controller_saturated_time_s"] = nav.controller().stats().saturated_time_s;
-  s["fsm_final_state"] = planning::to_string(nav.mission().state());
   s["sim_time_s"] = sim_time_s;
-  const auto& ls = stack.front_end().localizer().stats();
-  s["localizer"] = {{"frames", ls.frames},
-                    {"frames_localized", ls.frames_localized},
-                    {"frames_without_known_tags", ls.frames_without_known_tags},
-                    {"frames_failed", ls.frames_failed},
-                    {"tags_unknown", ls.tags_unknown},
-                    {"tags_rejected", ls.tags_rejected},
-                    {"tags_used", ls.tags_used}};
-  const auto& es = nav.ekf().stats();
-  nlohmann::json ekf_json = nlohmann::json::object();
-  for (int i = 0; i < estimation::kSensorCount; ++i) {
-    const auto sensor = static_cast<estimation::Sensor>(i);
-    const auto& ss = es.of(sensor);
-    ekf_json[estimation::sensor_name(sensor)] = {
-        {"received", ss.received},           {"accepted", ss.accepted},
-        {"rejected_outlier", ss.rejected_outlier}, {"rejected_non_finite", ss.rejected_non_finite},
-        {"rejected_invalid", ss.rejected_invalid}, {"too_old", ss.too_old},
-        {"before_init", ss.before_init},     {"delayed", ss.delayed}};
-  }
-  ekf_json["resets"] = es.resets;
-  ekf_json["initializations"] = es.initializations;
-  ekf_json["rollbacks"] = es.rollbacks;
-  s["ekf"] = ekf_json;
-  const auto& ns = nav.stats();
-  s["stack"] = {{"poses_queued", ns.poses_queued},
-                {"poses_delivered", ns.poses_delivered},
-                {"poses_dropped_queue_full", ns.poses_dropped_queue_full},
-                {"poses_out_of_order", ns.poses_out_of_order},
-                {"control_steps", ns.control_steps},
-                {"controller_resets", ns.controller_resets}};
+  onboard::add_stack_counters(stack, s);
   s["timing"] = {{"wall_time_s", wall_s},
                  {"realtime_factor", wall_s > 0 ? sim_time_s / wall_s : 0.0},
                  {"cpu_time_s", cpu_s},

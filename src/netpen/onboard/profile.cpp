@@ -17,14 +17,6 @@
 namespace netpen::onboard {
 namespace {
 
-// A path key whose file must exist: a missing one is reported at this key's line.
-std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
-  const std::filesystem::path p = root.get_path(key);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
-  return p;
-}
-
 // `reference_tag: {id, position_m, rpy_deg | rotation}`: the pose layout of io::parse_mount_pose,
 // here with a required position and exactly one of the two rotations. `rotation` (3x3 row-major)
 // carries a surveyed (or computed) rotation bit for bit, where ZYX degrees need not.
@@ -78,7 +70,7 @@ void apply_map_setup(const MapSetup& s, mapping::MapBuilderParams* p) {
 // The installation is the one place for mounts: the camera file may repeat camera0's mount but not
 // contradict it, and the estimator file must not state any.
 void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
-  o->installation_path = existing_path(root, "installation");
+  o->installation_path = io::existing_file(root, "installation");
   std::vector<std::string> required{"imu", "depth"};
   for (std::size_t i = 0; i < o->cameras.size(); ++i) required.push_back("camera" + std::to_string(i));
   if (o->ekf.dvl.enabled) required.emplace_back("dvl");
@@ -129,23 +121,23 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
   o.path = path;
   o.name = root.get_string("name", path.stem().string());
 
-  o.vehicle_path = existing_path(root, "vehicle");
+  o.vehicle_path = io::existing_file(root, "vehicle");
   o.vehicle = model::load_vehicle_params(o.vehicle_path);
-  o.camera_path = existing_path(root, "camera");
+  o.camera_path = io::existing_file(root, "camera");
   o.cameras.push_back(vision::load_camera_file(o.camera_path));
   const auto& k = o.cameras.front().intrinsics();
   if (k.width_px <= 0 || k.height_px <= 0) root.fail("camera", "the calibration has no resolution (image_width/height)");
-  o.controller_path = existing_path(root, "controller");
-  o.estimator_path = existing_path(root, "estimator");
+  o.controller_path = io::existing_file(root, "controller");
+  o.estimator_path = io::existing_file(root, "estimator");
   o.ekf = estimation::load_ekf_params(o.estimator_path);
   apply_installation(root, &o);
 
   // localizer / map_builder: a path to a file with that top-level key, or the section inline.
   const io::YamlNode loc = root.at("localizer");
-  o.localizer = loc.is_scalar() ? mapping::load_localizer_params(existing_path(root, "localizer").string())
+  o.localizer = loc.is_scalar() ? mapping::load_localizer_params(io::existing_file(root, "localizer").string())
                                 : mapping::parse_localizer_params(loc);
   const io::YamlNode mb = root.at("map_builder");
-  o.map_builder = mb.is_scalar() ? mapping::load_map_builder_params(existing_path(root, "map_builder").string())
+  o.map_builder = mb.is_scalar() ? mapping::load_map_builder_params(io::existing_file(root, "map_builder").string())
                                  : mapping::parse_map_builder_params(mb);
   if (const auto n = root.find("map_setup")) o.map_setup = parse_map_setup(*n);
   apply_map_setup(o.map_setup, &o.map_builder);

@@ -49,4 +49,42 @@ void append_control_step_csv(std::string& out, const ControlStep& s) {
   out.back() = '\n';
 }
 
+void add_stack_counters(const NavigationStack& stack, nlohmann::json& s) {
+  const Navigator& nav = stack.navigator();
+  const auto& ls = stack.front_end().localizer().stats();
+  s["localizer"] = {{"frames", ls.frames},
+                    {"frames_localized", ls.frames_localized},
+                    {"frames_without_known_tags", ls.frames_without_known_tags},
+                    {"frames_failed", ls.frames_failed},
+                    {"tags_unknown", ls.tags_unknown},
+                    {"tags_rejected", ls.tags_rejected},
+                    {"tags_used", ls.tags_used}};
+  const auto& es = nav.ekf().stats();
+  nlohmann::json ekf = nlohmann::json::object();
+  for (int i = 0; i < estimation::kSensorCount; ++i) {
+    const auto sensor = static_cast<estimation::Sensor>(i);
+    const auto& ss = es.of(sensor);
+    ekf[estimation::sensor_name(sensor)] = {{"received", ss.received},
+                                            {"accepted", ss.accepted},
+                                            {"rejected_outlier", ss.rejected_outlier},
+                                            {"rejected_non_finite", ss.rejected_non_finite},
+                                            {"rejected_invalid", ss.rejected_invalid},
+                                            {"too_old", ss.too_old},
+                                            {"before_init", ss.before_init},
+                                            {"delayed", ss.delayed}};
+  }
+  ekf["resets"] = es.resets;
+  ekf["initializations"] = es.initializations;
+  ekf["rollbacks"] = es.rollbacks;
+  s["ekf"] = ekf;
+  const auto& ns = nav.stats();
+  s["stack"] = {{"poses_queued", ns.poses_queued},
+                {"poses_delivered", ns.poses_delivered},
+                {"poses_dropped_queue_full", ns.poses_dropped_queue_full},
+                {"poses_out_of_order", ns.poses_out_of_order},
+                {"control_steps", ns.control_steps},
+                {"controller_resets", ns.controller_resets}};
+  s["fsm_final_state"] = planning::to_string(nav.mission().state());
+}
+
 }  // namespace netpen::onboard

@@ -86,8 +86,6 @@ ReplayResult run_replay(const ReplayLog& log, onboard::NavigationStack& stack, c
   res.onboard_csv.insert(0, onboard::control_step_csv_header());
 
   const onboard::Navigator& nav = stack.navigator();
-  const auto& ls = stack.front_end().localizer().stats();
-  const auto& ns = nav.stats();
   nlohmann::json& s = res.summary;
   s["replayed_time_s"] = to_seconds(t);
   s["recording_interrupted"] = log.interrupted;
@@ -95,7 +93,6 @@ ReplayResult run_replay(const ReplayLog& log, onboard::NavigationStack& stack, c
                  {"imu_after_end", r.imu.size() - i_imu}, {"frames_after_end", r.frames.size() - i_frame}};
   s["control_steps"] = res.control_steps;
   s["controller"] = nav.controller().name();
-  s["fsm_final_state"] = planning::to_string(nav.mission().state());
   s["fsm_transitions"] = nlohmann::json::array();
   for (const auto& tr : nav.mission().transitions()) {
     s["fsm_transitions"].push_back({{"t_s", to_seconds(tr.stamp)},
@@ -103,34 +100,7 @@ ReplayResult run_replay(const ReplayLog& log, onboard::NavigationStack& stack, c
                                     {"to", planning::to_string(tr.to)},
                                     {"reason", tr.reason}});
   }
-  s["localizer"] = {{"frames", ls.frames},
-                    {"frames_localized", ls.frames_localized},
-                    {"frames_without_known_tags", ls.frames_without_known_tags},
-                    {"frames_failed", ls.frames_failed},
-                    {"tags_unknown", ls.tags_unknown},
-                    {"tags_rejected", ls.tags_rejected},
-                    {"tags_used", ls.tags_used}};
-  const auto& es = nav.ekf().stats();
-  for (int i = 0; i < estimation::kSensorCount; ++i) {
-    const auto sensor = static_cast<estimation::Sensor>(i);
-    const auto& ss = es.of(sensor);
-    s["ekf"][estimation::sensor_name(sensor)] = {{"received", ss.received},
-                                                 {"accepted", ss.accepted},
-                                                 {"rejected_outlier", ss.rejected_outlier},
-                                                 {"rejected_non_finite", ss.rejected_non_finite},
-                                                 {"rejected_invalid", ss.rejected_invalid},
-                                                 {"too_old", ss.too_old},
-                                                 {"before_init", ss.before_init},
-                                                 {"delayed", ss.delayed}};
-  }
-  s["ekf"]["resets"] = es.resets;
-  s["ekf"]["initializations"] = es.initializations;
-  s["stack"] = {{"poses_queued", ns.poses_queued},
-                {"poses_delivered", ns.poses_delivered},
-                {"poses_dropped_queue_full", ns.poses_dropped_queue_full},
-                {"poses_out_of_order", ns.poses_out_of_order},
-                {"control_steps", ns.control_steps},
-                {"controller_resets", ns.controller_resets}};
+  onboard::add_stack_counters(stack, s);
 
   if (!opt.out_dir.empty()) {
     std::filesystem::create_directories(opt.out_dir);

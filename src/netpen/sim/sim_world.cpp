@@ -9,27 +9,14 @@
 #include "netpen/io/yaml_node.hpp"
 
 namespace netpen::sim {
-namespace {
-
-// A path key whose file must exist: a missing one is reported at this key's line, not as a bare
-// "file not found" from the loader it is handed to.
-std::filesystem::path existing_path(const io::YamlNode& root, const std::string& key) {
-  const std::filesystem::path p = root.get_path(key);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(p, ec)) root.fail(key, "file not found: " + p.string());
-  return p;
-}
-
-}  // namespace
-
 SimWorld parse_sim_world(const io::YamlNode& root, const std::filesystem::path& path) {
   SimWorld w;
   w.path = path;
   w.name = root.get_string("name", path.stem().string());
 
-  w.vehicle_path = existing_path(root, "vehicle");
+  w.vehicle_path = io::existing_file(root, "vehicle");
   w.vehicle = model::load_vehicle_params(w.vehicle_path);
-  w.camera_path = existing_path(root, "camera");
+  w.camera_path = io::existing_file(root, "camera");
   w.cameras.push_back(vision::load_camera_file(w.camera_path));
   const auto& k = w.cameras.front().intrinsics();
   if (k.width_px <= 0 || k.height_px <= 0) root.fail("camera", "the camera has no resolution (image_width/height)");
@@ -47,7 +34,7 @@ SimWorld parse_sim_world(const io::YamlNode& root, const std::filesystem::path& 
       n->fail(key, "sensor mounts belong to the world's installation file, not to `sensors:`");
     }
   }
-  w.installation_path = existing_path(root, "installation");
+  w.installation_path = io::existing_file(root, "installation");
   std::vector<std::string> required{"camera0", "imu", "depth"};
   if (w.sensors.dvl.enabled) required.emplace_back("dvl");
   w.installation = io::Installation::load(w.installation_path, required);

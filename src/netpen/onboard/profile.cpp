@@ -109,7 +109,7 @@ StackParams parse_stack_params(const io::YamlNode& node) {
   p.gravity_hint_time_constant_s =
       node.get_double("gravity_hint_time_constant_s", p.gravity_hint_time_constant_s, io::Range::non_negative());
   p.saturation_time_constant_s =
-      node.get_double("saturation_time_constant_s", p.saturation_time_constant_s, io::Range::non_negative());
+      node.get_double("saturation_time_constant_s", p.saturation_time_constant_s, io::Range::positive());
   p.saturation_level = node.get_double("saturation_level", p.saturation_level, io::Range{0.0, 1.0, true, false});
   p.max_pending_frames = node.get_int("max_pending_frames", p.max_pending_frames, io::Range::closed(1, 1e6));
   node.expect_done();

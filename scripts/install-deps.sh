@@ -16,7 +16,14 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev       # benchmarks
   gnuplot-nox            # plots (pngcairo)
+  libzstd-dev            # MCAP chunk compression
+  libtinyxml2-dev        # tests: MAVLink XML definitions
 )
+# Node.js and npm run the independent interface checks (tests/interop). A machine that already has
+# them (any version >= 18) keeps its own; otherwise Debian's are installed.
+if ! command -v npm >/dev/null 2>&1 || ! command -v node >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -25,13 +32,22 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+if [ ${#missing[@]} -ne 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}" >&2
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# npm packages for the interop tests, pinned by tests/interop/package-lock.json. `npm ci` runs only
+# when the lock file changed since the last install (a stamp holds its checksum).
+interop="$(cd "$(dirname "$0")/.." && pwd)/tests/interop"
+stamp="$interop/node_modules/.netpen-lock-sha256"
+want="$(sha256sum "$interop/package-lock.json" | cut -d' ' -f1)"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "install-deps: npm ci in tests/interop" >&2
+  (cd "$interop" && npm ci --no-audit --no-fund --loglevel=error)
+  echo "$want" >"$stamp"
+fi

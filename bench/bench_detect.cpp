@@ -116,13 +116,13 @@ const TankLineFrames& tank_line() {
     const sim::CameraRenderer r(sim::parse_world_spec(root.at("world")), t.camera, params);
     // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at 0.3 m depth, swaying
     // along world +x at 0.1 m/s through x = 1.345 .. 1.54 (between two tag columns: 4 tags in view).
-    const Eigen::Matrix3d R_CB = t.camera.T_rig_camera().linear().transpose();
+    const Eigen::Matrix3d R_CB = t.camera.X_GC().linear().transpose();
     const Eigen::Vector3d v_C = R_CB * Eigen::Vector3d(0.0, 0.1, 0.0);
     for (int k = 0; k < 40; ++k) {
-      Pose3 T_W_B = Pose3::Identity();
-      T_W_B.linear() = Eigen::AngleAxisd(deg_to_rad(-90.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      T_W_B.translation() = Eigen::Vector3d(1.345 + 0.005 * k, 0.55, 0.30);
-      t.frames.push_back(r.render(T_W_B * t.camera.T_rig_camera(), v_C, Eigen::Vector3d::Zero(),
+      Pose3 X_WB = Pose3::Identity();
+      X_WB.linear() = Eigen::AngleAxisd(deg_to_rad(-90.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      X_WB.translation() = Eigen::Vector3d(1.345 + 0.005 * k, 0.55, 0.30);
+      t.frames.push_back(r.render(X_WB * t.camera.X_GC(), v_C, Eigen::Vector3d::Zero(),
                                   params.frame_seed(static_cast<std::uint64_t>(k))));
     }
     return t;
@@ -190,7 +190,7 @@ const std::vector<netpen::ImageU8>& harbour_frames() {
     w.net.polygon_W_m = {Eigen::Vector2d(3.9, 0.2), Eigen::Vector2d(3.9, 2.8)};
     w.net.top_depth_m = 0.05;
     w.net.bottom_depth_m = 1.95;
-    for (auto& t : w.tags) t.T_W_tag.translation().x() -= 0.11;
+    for (auto& t : w.tags) t.X_WT.translation().x() -= 0.11;
     const CameraRenderer r(w, camera_test::example_camera(true), p);
     std::vector<netpen::ImageU8> out;
     for (int k = 0; k < 20; ++k) {

@@ -34,7 +34,7 @@ ImuSample imu_at(Time t) {
 RigPoseMeasurement pose_at(Time t) {
   RigPoseMeasurement m;
   m.capture_stamp = m.delivery_stamp = t;
-  m.T_map_rig = make_pose(rotation_from_rpy(0.0, 0.0, 0.02 * to_seconds(t)), Eigen::Vector3d(1.0, 2.0, 0.3));
+  m.X_WG = make_pose(rotation_from_rpy(0.0, 0.0, 0.02 * to_seconds(t)), Eigen::Vector3d(1.0, 2.0, 0.3));
   m.covariance = Matrix6d::Identity() * 1e-4;
   return m;
 }

@@ -22,7 +22,7 @@ void run(benchmark::State& state, bool cold) {
     mapping::MapTag t;
     t.id = i;
     t.size_m = 0.12;
-    t.T_map_tag = mapping::testing::wall_tag_pose(Eigen::Vector3d(2.0, -0.25 + 0.5 * (i % 2), 1.0 + 0.3 * (i / 2)),
+    t.X_WT = mapping::testing::wall_tag_pose(Eigen::Vector3d(2.0, -0.25 + 0.5 * (i % 2), 1.0 + 0.3 * (i / 2)),
                                                   Eigen::Vector3d(-1, 0, 0));
     map.bodies.front().tags.push_back(t);
   }

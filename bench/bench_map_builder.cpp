@@ -19,7 +19,7 @@ void BM_BuildMap15kFrames57Tags(benchmark::State& state) {
   mapping::MapBuilderParams p =
       mapping::load_map_builder_params(NETPEN_CONFIG_DIR "/mapping/map-builder.yaml");
   p.reference_tag_id = 0;
-  p.T_map_reference_tag = truth.find(0)->T_map_tag;
+  p.T_map_reference_tag = truth.find(0)->X_WT;
   mapping::MapBuildReport rep;
   mapping::TagMap map;
   for (auto _ : state) {
@@ -28,8 +28,8 @@ void BM_BuildMap15kFrames57Tags(benchmark::State& state) {
   double ps = 0, rs = 0;
   for (const auto& t : map.all_tags()) {
     const auto* g = truth.find(t.id);
-    ps += (t.T_map_tag.translation() - g->T_map_tag.translation()).squaredNorm();
-    rs += std::pow(rad_to_deg(Eigen::AngleAxisd(t.T_map_tag.linear().transpose() * g->T_map_tag.linear()).angle()), 2);
+    ps += (t.X_WT.translation() - g->X_WT.translation()).squaredNorm();
+    rs += std::pow(rad_to_deg(Eigen::AngleAxisd(t.X_WT.linear().transpose() * g->X_WT.linear()).angle()), 2);
   }
   const double n = static_cast<double>(map.tag_count());
   state.counters["frames"] = rep.frames;

@@ -66,7 +66,7 @@ WorldSpec bench_world(bool net, bool tags) {
     w.net.top_depth_m = 0.05;
     w.net.bottom_depth_m = 1.95;
   }
-  for (auto& t : w.tags) t.T_W_tag.translation().x() -= 0.11;
+  for (auto& t : w.tags) t.X_WT.translation().x() -= 0.11;
   if (!tags) w.tags.clear();
   return w;
 }
@@ -129,7 +129,7 @@ struct TankLine {
   WorldSpec world;
   vision::CameraModel camera;
   CameraSimParams params;
-  Pose3 T_W_C;
+  Pose3 X_WC;
   Eigen::Vector3d v_C, w_C;
   vision::TagDetectorParams detector;
 };
@@ -149,11 +149,11 @@ const TankLine& tank_line() {
                vision::parse_tag_detector_params(onboard.at("detector"))};
     // Level body (FRD) facing the net at y = 0.05 (yaw -90 deg), 0.5 m off it, at x = 1.445: halfway
     // between the tag columns at x = 1.295 and 1.595, so the two columns (4 tags) are in view.
-    Pose3 T_W_B = Pose3::Identity();
-    T_W_B.linear() = Eigen::AngleAxisd(deg_to_rad(-90.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    T_W_B.translation() = Eigen::Vector3d(1.445, 0.55, 0.30);
-    t.T_W_C = T_W_B * t.camera.T_rig_camera();
-    const Eigen::Matrix3d R_CB = t.camera.T_rig_camera().linear().transpose();
+    Pose3 X_WB = Pose3::Identity();
+    X_WB.linear() = Eigen::AngleAxisd(deg_to_rad(-90.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    X_WB.translation() = Eigen::Vector3d(1.445, 0.55, 0.30);
+    t.X_WC = X_WB * t.camera.X_GC();
+    const Eigen::Matrix3d R_CB = t.camera.X_GC().linear().transpose();
     t.v_C = R_CB * Eigen::Vector3d(0.0, 0.1, 0.0);  // sway at the mission's 0.1 m/s
     return t;
   }();
@@ -165,7 +165,7 @@ void BM_RenderTankLine(benchmark::State& state) {
   const CameraRenderer r(tl.world, tl.camera, tl.params);
   std::uint64_t seed = 0;
   for (auto _ : state) {
-    ImageU8 img = r.render(tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
+    ImageU8 img = r.render(tl.X_WC, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
     benchmark::DoNotOptimize(img.pixels.data());
   }
 }
@@ -175,7 +175,7 @@ void BM_SceneTankLine(benchmark::State& state) {
   const CameraRenderer r(tl.world, tl.camera, tl.params);
   SceneBuffers scene;
   for (auto _ : state) {
-    r.render_scene(tl.T_W_C, &scene);
+    r.render_scene(tl.X_WC, &scene);
     benchmark::DoNotOptimize(scene.radiance.data);
   }
   state.counters["primitives"] = scene.primitives_drawn;
@@ -185,13 +185,13 @@ void BM_SensorTankLine(benchmark::State& state) {
   const TankLine& tl = tank_line();
   const CameraRenderer r(tl.world, tl.camera, tl.params);
   SceneBuffers scene;
-  r.render_scene(tl.T_W_C, &scene);
+  r.render_scene(tl.X_WC, &scene);
   std::uint64_t seed = 0;
   for (auto _ : state) {
     state.PauseTiming();
     SceneBuffers copy{scene.radiance.clone(), scene.scatter_weight.clone(), scene.centre_range_m, 0};
     state.ResumeTiming();
-    ImageU8 img = r.apply_sensor(copy, tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
+    ImageU8 img = r.apply_sensor(copy, tl.X_WC, tl.v_C, tl.w_C, tl.params.frame_seed(++seed));
     benchmark::DoNotOptimize(img.pixels.data());
   }
 }
@@ -199,7 +199,7 @@ void BM_SensorTankLine(benchmark::State& state) {
 void BM_DetectTankLine(benchmark::State& state) {
   const TankLine& tl = tank_line();
   const CameraRenderer r(tl.world, tl.camera, tl.params);
-  const ImageU8 img = r.render(tl.T_W_C, tl.v_C, tl.w_C, tl.params.frame_seed(1));
+  const ImageU8 img = r.render(tl.X_WC, tl.v_C, tl.w_C, tl.params.frame_seed(1));
   const vision::TagDetector det;
   std::size_t found = 0;
   for (auto _ : state) {
@@ -219,7 +219,7 @@ void BM_DetectTankLineStream(benchmark::State& state) {
   const CameraRenderer r(tl.world, tl.camera, tl.params);
   std::vector<ImageU8> frames;
   for (int k = 0; k < 20; ++k) {
-    Pose3 T = tl.T_W_C;
+    Pose3 T = tl.X_WC;
     T.translation() += Eigen::Vector3d(0.005 * k, 0.0, 0.0);  // along the net (world x) at 0.1 m/s, 20 Hz
     frames.push_back(r.render(T, tl.v_C, tl.w_C, tl.params.frame_seed(static_cast<std::uint64_t>(k))));
   }

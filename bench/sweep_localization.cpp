@@ -88,16 +88,16 @@ std::string fmt(double v, const char* f) {
 }
 
 // Tags fully in the image, in front of the camera, with their printed face toward it.
-int visible_tags(const sim::WorldSpec& world, const vision::CameraModel& cam, const Pose3& T_W_C) {
-  const Pose3 T_C_W = T_W_C.inverse();
+int visible_tags(const sim::WorldSpec& world, const vision::CameraModel& cam, const Pose3& X_WC) {
+  const Pose3 X_CW = X_WC.inverse();
   int n = 0;
   for (const auto& t : world.tags) {
-    const Pose3 T_C_tag = T_C_W * t.T_W_tag;
-    if (T_C_tag.linear().col(2).dot(-T_C_tag.translation()) <= 0.0) continue;
+    const Pose3 X_CT = X_CW * t.X_WT;
+    if (X_CT.linear().col(2).dot(-X_CT.translation()) <= 0.0) continue;
     bool in = true;
     for (int c = 0; c < 4 && in; ++c) {
       Eigen::Vector2d px;
-      in = cam.project(T_C_tag * tag_corner_in_tag(c, t.size_m), &px) && px.x() >= 0 && px.y() >= 0 &&
+      in = cam.project(X_CT * tag_corner_in_tag(c, t.size_m), &px) && px.x() >= 0 && px.y() >= 0 &&
            px.x() < cam.intrinsics().width_px && px.y() < cam.intrinsics().height_px;
     }
     n += in ? 1 : 0;
@@ -114,8 +114,8 @@ std::vector<bool> corner_tags(const sim::WorldSpec& world) {
     for (std::size_t b = 0; b < world.tags.size(); ++b) {
       const auto& A = world.tags[a];
       const auto& B = world.tags[b];
-      if (a == b || A.T_W_tag.linear().col(2).dot(B.T_W_tag.linear().col(2)) > 0.9) continue;
-      if ((A.T_W_tag.translation() - B.T_W_tag.translation()).norm() < 1.25 * (A.size_m + B.size_m)) out[a] = true;
+      if (a == b || A.X_WT.linear().col(2).dot(B.X_WT.linear().col(2)) > 0.9) continue;
+      if ((A.X_WT.translation() - B.X_WT.translation()).norm() < 1.25 * (A.size_m + B.size_m)) out[a] = true;
     }
   }
   return out;
@@ -166,11 +166,11 @@ int main(int argc, char** argv) {
   const std::vector<Pose3> truth = mission::read_truth_frames(std::filesystem::path(rec_dir) / "truth_frames.csv");
   if (truth.size() != rec.frames.size()) throw std::runtime_error("truth_frames.csv does not match the recording");
   const vision::CameraModel& cam = sc.sim.cameras.front();  // renders; the localizer gets the same model
-  const Pose3& T_B_C = cam.T_rig_camera();
+  const Pose3& X_BC = cam.X_GC();
 
   const mapping::TagMap true_map = mission::true_tag_map(sc.sim.world);
   std::optional<mapping::TagMap> built;
-  Pose3 T_W_map = Pose3::Identity();
+  Pose3 X_WM = Pose3::Identity();
   int ref = -1;
   if (!map_path.empty()) {
     built = mapping::load_tag_map(map_path);
@@ -181,7 +181,8 @@ int main(int argc, char** argv) {
       if (t.id == ref) tref = &t;
     }
     if (!mref || !tref) throw std::runtime_error("the map does not hold the scenario's reference tag");
-    T_W_map = tref->T_W_tag * mref->T_map_tag.inverse();
+    // The built map's X_WT is in its own frame M until aligned on the reference tag (docs/frames.md).
+    X_WM = tref->X_WT * mref->X_WT.inverse();
     // The map's own error, split in each true tag's frame: in-plane vs along-normal position, and
     // rotation about the normal vs tilt (what limits a map of small tags is usually the tilt).
     std::vector<double> in_plane, normal, twist, tilt, pos_clean, rot_clean;
@@ -190,9 +191,9 @@ int main(int argc, char** argv) {
       const auto& t = sc.sim.world.tags[k];
       const mapping::MapTag* m = built->find(t.id);
       if (!m) continue;
-      const Pose3 est = T_W_map * m->T_map_tag;
-      const Eigen::Vector3d dp = t.T_W_tag.linear().transpose() * (est.translation() - t.T_W_tag.translation());
-      const Eigen::Vector3d dr = so3_log(t.T_W_tag.linear().transpose() * est.linear());
+      const Pose3 est = X_WM * m->X_WT;
+      const Eigen::Vector3d dp = t.X_WT.linear().transpose() * (est.translation() - t.X_WT.translation());
+      const Eigen::Vector3d dr = so3_log(t.X_WT.linear().transpose() * est.linear());
       in_plane.push_back(dp.head<2>().norm());
       normal.push_back(dp.z());
       twist.push_back(dr.z());
@@ -214,8 +215,8 @@ int main(int argc, char** argv) {
     // Re-render one frame at the true pose and detect with and without sub-pixel refinement.
     const std::size_t i = static_cast<std::size_t>(std::atol(fr));
     const sim::CameraRenderer renderer(sc.sim.world, cam, sc.sim.camera_sim);
-    const ImageU8 image = renderer.render(truth[i] * T_B_C, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1);
-    const Pose3 T_C_W = (truth[i] * T_B_C).inverse();
+    const ImageU8 image = renderer.render(truth[i] * X_BC, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1);
+    const Pose3 X_CW = (truth[i] * X_BC).inverse();
     for (bool refine : {false, true}) {
       vision::TagDetectorParams dp = sc.onboard.detector;
       dp.subpixel_refine = refine;
@@ -228,7 +229,7 @@ int main(int argc, char** argv) {
             std::printf("refine %d decimate %.0f id %d:", refine ? 1 : 0, dec, d.id);
             for (int c = 0; c < 4; ++c) {
               Eigen::Vector2d px;
-              cam.project(T_C_W * (t.T_W_tag * tag_corner_in_tag(c, t.size_m)), &px);
+              cam.project(X_CW * (t.X_WT * tag_corner_in_tag(c, t.size_m)), &px);
               std::printf(" (%.2f, %.2f)", d.corners_px[c].x() - px.x(), d.corners_px[c].y() - px.y());
             }
             std::printf("\n");
@@ -247,7 +248,7 @@ int main(int argc, char** argv) {
     };
     std::map<std::string, Bin> bins;
     for (std::size_t i = 0; i < rec.frames.size(); ++i) {
-      const Pose3 T_C_W = (truth[i] * T_B_C).inverse();
+      const Pose3 X_CW = (truth[i] * X_BC).inverse();
       for (const auto& d : rec.frames[i].tags) {
         const sim::TagPlacement* tp = nullptr;
         for (const auto& t : sc.sim.world.tags) {
@@ -256,7 +257,7 @@ int main(int argc, char** argv) {
         if (!tp) continue;
         std::array<Eigen::Vector2d, 4> px;
         bool ok = true;
-        for (int c = 0; c < 4 && ok; ++c) ok = cam.project(T_C_W * (tp->T_W_tag * tag_corner_in_tag(c, tp->size_m)), &px[c]);
+        for (int c = 0; c < 4 && ok; ++c) ok = cam.project(X_CW * (tp->X_WT * tag_corner_in_tag(c, tp->size_m)), &px[c]);
         if (!ok) continue;
         double e2 = 0, side = 1e9, border = 1e9;
         for (int c = 0; c < 4; ++c) {
@@ -273,9 +274,9 @@ int main(int argc, char** argv) {
           for (int c = 0; c < 4; ++c) std::printf(" (%.2f, %.2f)", d.corners_px[c].x() - px[c].x(), d.corners_px[c].y() - px[c].y());
           std::printf("\n");
         }
-        const Pose3 T_C_tag = T_C_W * tp->T_W_tag;
+        const Pose3 X_CT = X_CW * tp->X_WT;
         const double view = rad_to_deg(std::acos(std::clamp(
-            T_C_tag.linear().col(2).dot(-T_C_tag.translation().normalized()), -1.0, 1.0)));
+            X_CT.linear().col(2).dot(-X_CT.translation().normalized()), -1.0, 1.0)));
         auto add = [&](const std::string& k) {
           Bin& b = bins[k];
           ++b.n;
@@ -333,20 +334,20 @@ int main(int argc, char** argv) {
     row.attenuation = p.attenuation_per_m;
     std::size_t imu = 0;
     for (std::size_t i = 1; i + 1 < truth.size(); i += static_cast<std::size_t>(stride)) {
-      const Pose3 T_W_C = truth[i] * T_B_C;
+      const Pose3 X_WC = truth[i] * X_BC;
       // Central differences of the true trajectory (body frame), then moved to the camera.
       const Eigen::Vector3d v_W = (truth[i + 1].translation() - truth[i - 1].translation()) / (2 * dt);
       const Eigen::Vector3d w_B = so3_log(truth[i - 1].linear().transpose() * truth[i + 1].linear()) / (2 * dt);
-      const Eigen::Matrix3d R_CB = T_B_C.linear().transpose();
-      const Eigen::Vector3d v_C = R_CB * (truth[i].linear().transpose() * v_W + w_B.cross(T_B_C.translation()));
-      const ImageU8 image = renderer.render(T_W_C, v_C, R_CB * w_B, p.frame_seed(i));
+      const Eigen::Matrix3d R_CB = X_BC.linear().transpose();
+      const Eigen::Vector3d v_C = R_CB * (truth[i].linear().transpose() * v_W + w_B.cross(X_BC.translation()));
+      const ImageU8 image = renderer.render(X_WC, v_C, R_CB * w_B, p.frame_seed(i));
       DetectionFrame f;
       f.capture_stamp = rec.frames[i].capture_stamp;
       f.delivery_stamp = rec.frames[i].delivery_stamp;
       f.camera_index = 0;
       f.tags = detector.detect(image, &cam);
       ++row.frames;
-      const int vis = visible_tags(sc.sim.world, cam, T_W_C);
+      const int vis = visible_tags(sc.sim.world, cam, X_WC);
       row.tags_visible += vis;
       row.frames_visible += vis > 0 ? 1 : 0;
       for (const auto& t : f.tags) row.tags_detected += true_map.find(t.id) ? 1 : 0;
@@ -359,22 +360,22 @@ int main(int argc, char** argv) {
       for (const auto& t : f.tags) has_corner = has_corner || is_corner.count(t.id) > 0;
       const long warm_before = loc_true.stats().frames_warm_started;
       if (const auto m = loc_true.localize(f)) {
-        if (std::getenv("SWEEP_SHOW_BAD") && (m->T_map_rig.translation() - truth[i].translation()).norm() > 0.02) {
+        if (std::getenv("SWEEP_SHOW_BAD") && (m->X_WG.translation() - truth[i].translation()).norm() > 0.02) {
           std::printf("  bad pose: frame %zu, %d of %zu tags used, %s, error %.1f mm (1-sigma %.1f mm), rms %.2f px, ids", i, m->tags_used,
                       f.tags.size(), loc_true.stats().frames_warm_started > warm_before ? "warm" : "search",
-                      1e3 * (m->T_map_rig.translation() - truth[i].translation()).norm(),
+                      1e3 * (m->X_WG.translation() - truth[i].translation()).norm(),
                       1e3 * std::sqrt(m->covariance.bottomRightCorner<3, 3>().trace()), m->reprojection_rms_px);
           for (const auto& t : f.tags) std::printf(" %d%s", t.id, is_corner.count(t.id) ? "c" : "");
           std::printf("\n");
         }
         ++row.loc_true;
-        row.e_true.add(m->T_map_rig, truth[i], m->tags_used, m->covariance);
-        if (!has_corner) row.e_true_clean.add(m->T_map_rig, truth[i], m->tags_used, m->covariance);
+        row.e_true.add(m->X_WG, truth[i], m->tags_used, m->covariance);
+        if (!has_corner) row.e_true_clean.add(m->X_WG, truth[i], m->tags_used, m->covariance);
       }
       if (loc_built) {
         if (const auto m = loc_built->localize(f)) {
           ++row.loc_built;
-          row.e_built.add(T_W_map * m->T_map_rig, truth[i], m->tags_used, m->covariance);
+          row.e_built.add(X_WM * m->X_WG, truth[i], m->tags_used, m->covariance);
         }
       }
     }

@@ -106,8 +106,8 @@ int main(int argc, char** argv) {
   world.tank = TankSpec{6.0, 8.0, 3.0};
   world.seabed_depth_m = 3.0;
   world.tags.resize(1);
-  world.tags[0].T_W_tag = camera_test::north_wall_tag(6.0, 4.0, 1.5);
-  const Eigen::Vector3d c = world.tags[0].T_W_tag.translation();
+  world.tags[0].X_WT = camera_test::north_wall_tag(6.0, 4.0, 1.5);
+  const Eigen::Vector3d c = world.tags[0].X_WT.translation();
   vision::CameraModel cam = camera_test::example_camera(true);
   try {
     cam = vision::load_camera_file(std::filesystem::path(NETPEN_CONFIG_DIR) / "cameras" / "sim-640x480.yaml");
@@ -136,18 +136,18 @@ int main(int argc, char** argv) {
           const Eigen::Vector3d eye = c + d * Eigen::Vector3d(-std::cos(a), std::sin(a), 0.0);
           // Aim near the tag, not exactly at it, so the tag is not always at the principal point.
           const Eigen::Vector3d aim = c + 0.15 * d * Eigen::Vector3d(0.0, n01(jitter), 0.5 * n01(jitter));
-          const Pose3 T_W_C = camera_test::look_at(eye, aim);
-          const ImageU8 img = renderer.render(T_W_C, Eigen::Vector3d(0.05, 0.0, 0.0), zero, p.frame_seed(f));
+          const Pose3 X_WC = camera_test::look_at(eye, aim);
+          const ImageU8 img = renderer.render(X_WC, Eigen::Vector3d(0.05, 0.0, 0.0), zero, p.frame_seed(f));
           const auto obs = detector.detect(img, &cam);
           const auto it = std::find_if(obs.begin(), obs.end(), [](const TagObservation& o) { return o.id == 0; });
           if (it == obs.end()) continue;
           ++detected;
           const auto pose = vision::estimate_tag_pose(*it, tag_size, cam);
           if (!pose.accepted) continue;
-          const Pose3 T_C_tag_true = T_W_C.inverse() * world.tags[0].T_W_tag;
-          pos_err.push_back((pose.T_camera_tag().translation() - T_C_tag_true.translation()).norm());
+          const Pose3 X_CT_true = X_WC.inverse() * world.tags[0].X_WT;
+          pos_err.push_back((pose.X_CT().translation() - X_CT_true.translation()).norm());
           rot_err.push_back(
-              rad_to_deg(Eigen::AngleAxisd(pose.T_camera_tag().linear().transpose() * T_C_tag_true.linear()).angle()));
+              rad_to_deg(Eigen::AngleAxisd(pose.X_CT().linear().transpose() * X_CT_true.linear()).angle()));
         }
         Cell& cell = cells[wi][di][ai];
         cell.detection_rate = static_cast<double>(detected) / frames;

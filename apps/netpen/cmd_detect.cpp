@@ -53,8 +53,8 @@ json corners_json(const std::array<Eigen::Vector2d, 4>& c) {
 }
 
 json pose_json(const vision::TagPoseSolution& s) {
-  const Eigen::Quaterniond q(s.T_camera_tag.linear());
-  const Eigen::Vector3d t = s.T_camera_tag.translation();
+  const Eigen::Quaterniond q(s.X_CT.linear());
+  const Eigen::Vector3d t = s.X_CT.translation();
   return {{"translation_m", {t.x(), t.y(), t.z()}},
           {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
           {"reprojection_rms_px", s.reprojection_rms_px}};
@@ -117,8 +117,8 @@ class Runner {
                   {"view_angle_deg", rad_to_deg(p.view_angle_rad)},
                   {"min_side_px", p.min_side_px},
                   {"distance_m", p.distance_m}};
-          if (p.num_solutions >= 1) pj["T_camera_tag"] = pose_json(p.solutions[0]);
-          if (p.num_solutions >= 2) pj["T_camera_tag_alternative"] = pose_json(p.solutions[1]);
+          if (p.num_solutions >= 1) pj["X_CT"] = pose_json(p.solutions[0]);
+          if (p.num_solutions >= 2) pj["X_CT_alternative"] = pose_json(p.solutions[1]);
           tj["pose"] = pj;
         }
         arr.push_back(tj);
@@ -137,7 +137,7 @@ class Runner {
         if (poses[i]) {
           const auto& p = *poses[i];
           if (p.num_solutions >= 1) {
-            const Eigen::Vector3d tr = p.T_camera_tag().translation();
+            const Eigen::Vector3d tr = p.X_CT().translation();
             std::printf("    pose t_camera_tag = [%.4f, %.4f, %.4f] m  rms %.3f px  view %.1f deg  ambiguity %.2f  %s%s\n",
                         tr.x(), tr.y(), tr.z(), p.solutions[0].reprojection_rms_px, rad_to_deg(p.view_angle_rad),
                         p.ambiguity_ratio, p.accepted ? "accepted" : "REJECTED: ", p.reason.c_str());

@@ -60,8 +60,8 @@ nlohmann::json map_accuracy(const mapping::TagMap& map, const mission::Scenario&
   for (const auto& t : sc.sim.world.tags) {
     const mapping::MapTag* m = map.find(t.id);
     if (!m) continue;
-    const double e = (m->T_map_tag.translation() - t.T_W_tag.translation()).norm();
-    const double r = Eigen::AngleAxisd(m->T_map_tag.linear().transpose() * t.T_W_tag.linear()).angle();
+    const double e = (m->X_WT.translation() - t.X_WT.translation()).norm();
+    const double r = Eigen::AngleAxisd(m->X_WT.linear().transpose() * t.X_WT.linear()).angle();
     sum_sq += e * e;
     sum_rot_sq += r * r;
     max_err = std::max(max_err, e);

@@ -41,7 +41,7 @@ struct MapOpts {
 // ---- evaluation against a simulated scenario's truth (never used to build the map) --------------
 
 struct TruthFrames {
-  std::vector<Pose3> T_W_B;  // per frame index; empty if the survey wrote none
+  std::vector<Pose3> X_WB;  // per frame index; empty if the survey wrote none
 };
 
 TruthFrames truth_frames_for(const std::filesystem::path& path, std::size_t frames) {
@@ -53,7 +53,7 @@ TruthFrames truth_frames_for(const std::filesystem::path& path, std::size_t fram
   } catch (const std::runtime_error& e) {
     throw CommandError(e.what());
   }
-  if (poses.size() == frames) t.T_W_B = std::move(poses);
+  if (poses.size() == frames) t.X_WB = std::move(poses);
   else std::fprintf(stderr, "netpen map: %s holds %zu poses for %zu frames; ignored\n", path.c_str(), poses.size(), frames);
   return t;
 }
@@ -66,8 +66,8 @@ struct Rms {
 };
 
 // Per-frame localizer error against the true rig pose; the map is expressed in the world through
-// T_W_map (identity for the true map).
-void localizer_eval(const char* label, const mapping::TagMap& map, const Pose3& T_W_map,
+// X_WM (identity for the true map).
+void localizer_eval(const char* label, const mapping::TagMap& map, const Pose3& X_WM,
                     const mapping::SurveyRecording& rec, const TruthFrames& truth, const mission::Scenario& sc) {
   mapping::Localizer loc(map, rec.cameras, sc.onboard.localizer);
   Rms pos, yaw, rot;
@@ -80,8 +80,8 @@ void localizer_eval(const char* label, const mapping::TagMap& map, const Pose3& 
     if (!rec.imu.empty()) loc.set_gravity_hint(rec.imu[imu].accel_m_s2);
     const auto m = loc.localize(f);
     if (!m) continue;
-    const Pose3 est = T_W_map * m->T_map_rig;
-    const Pose3& tru = truth.T_W_B[i];
+    const Pose3 est = X_WM * m->X_WG;
+    const Pose3& tru = truth.X_WB[i];
     pos.add((est.translation() - tru.translation()).norm());
     by_tags[std::min(m->tags_used, 3)].add((est.translation() - tru.translation()).norm());
     perr.push_back((est.translation() - tru.translation()).norm());
@@ -121,7 +121,9 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     if (t.id == ref) ref_true = &t;
   }
   if (!ref_true || !map.find(ref)) throw CommandError("compare: no tag common to the map and scenario " + sc.name);
-  const Pose3 T_W_map = ref_true->T_W_tag * map.find(ref)->T_map_tag.inverse();
+  // A built map's poses (MapTag::X_WT, RigPoseMeasurement::X_WG) are in the map's own frame, M
+  // here, until aligned: X_WM = X_WT(true) * X_MT(built)^-1 on the alignment tag (docs/frames.md).
+  const Pose3 X_WM = ref_true->X_WT * map.find(ref)->X_WT.inverse();
   Rms pos, rot;
   std::vector<std::pair<double, int>> worst;
   int size_mismatch = 0;
@@ -129,10 +131,10 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     const mapping::MapTag* m = map.find(t.id);
     if (!m) continue;
     if (std::abs(m->size_m - t.size_m) > 1e-9) ++size_mismatch;
-    const Pose3 a = T_W_map * m->T_map_tag;
-    const double e = (a.translation() - t.T_W_tag.translation()).norm();
+    const Pose3 a = X_WM * m->X_WT;
+    const double e = (a.translation() - t.X_WT.translation()).norm();
     pos.add(e);
-    rot.add(rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * t.T_W_tag.linear()).angle()));
+    rot.add(rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * t.X_WT.linear()).angle()));
     worst.emplace_back(e, t.id);
   }
   std::sort(worst.rbegin(), worst.rend());
@@ -143,8 +145,8 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
     long k = 0;
     for (const auto& t : sc.sim.world.tags) {
       if (const mapping::MapTag* m = map.find(t.id)) {
-        A.col(k) = m->T_map_tag.translation();
-        B.col(k) = t.T_W_tag.translation();
+        A.col(k) = m->X_WT.translation();
+        B.col(k) = t.X_WT.translation();
         ++k;
       }
     }
@@ -169,7 +171,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
                 "sizes in the config (tags.sizes_m) or use the recording's tag sizes\n", size_mismatch);
   }
   const TruthFrames truth = truth_frames_for(std::filesystem::path(o.dir) / "truth_frames.csv", rec.frames.size());
-  if (truth.T_W_B.empty()) return;
+  if (truth.X_WB.empty()) return;
   // Detections against the true corners (renderer + detector bias), distorted pixels.
   std::map<int, const sim::TagPlacement*> world;
   for (const auto& t : sc.sim.world.tags) world[t.id] = &t;
@@ -180,14 +182,14 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   for (std::size_t i = 0; i < rec.frames.size(); ++i) {
     const DetectionFrame& f = rec.frames[i];
     const vision::CameraModel& cam = rec.cameras[static_cast<std::size_t>(f.camera_index)];
-    const Pose3 T_C_W = (truth.T_W_B[i] * cam.T_rig_camera()).inverse();
+    const Pose3 X_CW = (truth.X_WB[i] * cam.X_GC()).inverse();
     for (const auto& d : f.tags) {
       const auto it = world.find(d.id);
       if (it == world.end()) continue;
       std::array<Eigen::Vector2d, 4> px;
       bool ok = true;
       for (int c = 0; c < 4 && ok; ++c) {
-        ok = cam.project(T_C_W * (it->second->T_W_tag * tag_corner_in_tag(c, it->second->size_m)), &px[c]);
+        ok = cam.project(X_CW * (it->second->X_WT * tag_corner_in_tag(c, it->second->size_m)), &px[c]);
       }
       if (!ok) continue;
       const Eigen::Vector2d centre = 0.25 * (px[0] + px[1] + px[2] + px[3]);
@@ -215,9 +217,9 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
   for (const auto& [stamp, T] : report.keyframe_poses) {
     for (std::size_t i = 0; i < rec.frames.size(); ++i) {
       if (rec.frames[i].capture_stamp != stamp) continue;
-      const Pose3 est = T_W_map * T;
-      kf_pos.add((est.translation() - truth.T_W_B[i].translation()).norm());
-      kf_rot.add(rad_to_deg(Eigen::AngleAxisd(est.linear().transpose() * truth.T_W_B[i].linear()).angle()));
+      const Pose3 est = X_WM * T;
+      kf_pos.add((est.translation() - truth.X_WB[i].translation()).norm());
+      kf_rot.add(rad_to_deg(Eigen::AngleAxisd(est.linear().transpose() * truth.X_WB[i].linear()).angle()));
       break;
     }
   }
@@ -225,7 +227,7 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
               1e3 * kf_pos.rms(), 1e3 * kf_pos.max, kf_rot.rms());
   const mapping::TagMap true_map = mission::true_tag_map(sc.sim.world);
   localizer_eval("true", true_map, Pose3::Identity(), rec, truth, sc);
-  localizer_eval("built", map, T_W_map, rec, truth, sc);
+  localizer_eval("built", map, X_WM, rec, truth, sc);
 }
 
 void run_map(const MapOpts& o) {

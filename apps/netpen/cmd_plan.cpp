@@ -119,7 +119,7 @@ bool write_plot(const std::filesystem::path& png, const mission::Scenario& sc, c
   io::PlotSeries net_tags{"net tags", "points pt 5 ps 0.8 lc rgb '#d62728'", {}, "2:1"};
   io::PlotSeries other_tags{"wall/floor tags", "points pt 4 ps 0.8 lc rgb '#9467bd'", {}, "2:1"};
   for (const auto& t : sc.sim.world.tags) {  // where the world has them (truth)
-    const auto x = t.T_W_tag.translation();
+    const auto x = t.X_WT.translation();
     (t.mount == sim::TagMount::kNet ? net_tags : other_tags).rows.push_back({x.x(), x.y()});
   }
   if (!net_tags.rows.empty()) p.series.push_back(net_tags);

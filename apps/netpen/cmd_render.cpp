@@ -2,7 +2,7 @@
 //   netpen render --scenario NAME|FILE --pose "x y z yaw_deg" --out img.png
 //                 [--velocity "u v w"] [--yaw-rate R] [--seed N] [--clear-water]
 // The pose is the vehicle body (FRD) in world NED, level; the camera sits at the scenario camera's
-// T_rig_camera. Velocities (body frame, for motion blur) default to zero.
+// X_GC. Velocities (body frame, for motion blur) default to zero.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -64,24 +64,24 @@ void run_render(const RenderOptions& o) {
   const auto pose = parse_numbers(o.pose, 4, "--pose");
   const auto vel = parse_numbers(o.velocity, 3, "--velocity");
   if (!std::isfinite(o.yaw_rate_deg_s)) throw CommandError("--yaw-rate must be finite", 2);
-  const Pose3 T_W_B = make_pose(rotation_from_rpy(0.0, 0.0, deg_to_rad(pose[3])), Eigen::Vector3d(pose[0], pose[1], pose[2]));
-  const Pose3& T_B_C = camera.T_rig_camera();
-  const Pose3 T_W_C = T_W_B * T_B_C;
+  const Pose3 X_WB = make_pose(rotation_from_rpy(0.0, 0.0, deg_to_rad(pose[3])), Eigen::Vector3d(pose[0], pose[1], pose[2]));
+  const Pose3& X_BC = camera.X_GC();
+  const Pose3 X_WC = X_WB * X_BC;
   // Body velocities -> camera frame (the lever arm adds w x r).
   const Eigen::Vector3d v_B(vel[0], vel[1], vel[2]);
   const Eigen::Vector3d w_B(0.0, 0.0, deg_to_rad(o.yaw_rate_deg_s));
-  const Eigen::Matrix3d R_C_B = T_B_C.linear().transpose();
-  const Eigen::Vector3d v_C = R_C_B * (v_B + w_B.cross(T_B_C.translation()));
+  const Eigen::Matrix3d R_C_B = X_BC.linear().transpose();
+  const Eigen::Vector3d v_C = R_C_B * (v_B + w_B.cross(X_BC.translation()));
   const Eigen::Vector3d w_C = R_C_B * w_B;
 
   const sim::CameraRenderer renderer(world, camera, params);
-  const ImageU8 img = renderer.render(T_W_C, v_C, w_C, params.frame_seed(0));
+  const ImageU8 img = renderer.render(X_WC, v_C, w_C, params.frame_seed(0));
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", sim::to_mat(img), png)) throw CommandError("could not encode the PNG");
   io::write_file_atomic(o.out, std::string(png.begin(), png.end()));
   std::printf("wrote %s (%dx%d) from scenario %s, camera at [%.3f %.3f %.3f] m NED\n", o.out.c_str(), img.width,
-              img.height, doc.name.c_str(), T_W_C.translation().x(), T_W_C.translation().y(),
-              T_W_C.translation().z());
+              img.height, doc.name.c_str(), X_WC.translation().x(), X_WC.translation().y(),
+              X_WC.translation().z());
 }
 
 }  // namespace

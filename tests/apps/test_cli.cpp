@@ -230,7 +230,7 @@ TEST(RunCli, InterruptLeavesAFlushedLogAndAPartialSummary) {
     mapping::MapTag m;
     m.id = t.id;
     m.size_m = t.size_m;
-    m.T_map_tag = t.T_W_tag;
+    m.X_WT = t.X_WT;
     map.bodies[0].tags.push_back(m);
   }
   mapping::save_tag_map(map, dir / "map.yaml");

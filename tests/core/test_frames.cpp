@@ -16,13 +16,13 @@ TEST(Frames, NedEnuPointMapping) {
 
 TEST(Frames, BodyPoseConversionIsConsistentWithPointMapping) {
   // A body point expressed in FRD and FLU must land on the same world point in both conventions.
-  const Pose3 T_ned_frd = make_pose(rotation_from_rpy(0.1, -0.2, 1.3), Eigen::Vector3d(4, -1, 2));
-  const Pose3 T_enu_flu = body_pose_ned_to_enu(T_ned_frd);
+  const Pose3 X_WB = make_pose(rotation_from_rpy(0.1, -0.2, 1.3), Eigen::Vector3d(4, -1, 2));
+  const Pose3 X_EF = body_pose_ned_to_enu(X_WB);
   const Eigen::Vector3d p_frd(0.3, -0.2, 0.5);
-  const Eigen::Vector3d p_flu = R_frd_flu().transpose() * p_frd;
-  EXPECT_TRUE((T_enu_flu * p_flu).isApprox(ned_to_enu(T_ned_frd * p_frd), 1e-12));
-  EXPECT_TRUE(body_pose_enu_to_ned(T_enu_flu).isApprox(T_ned_frd, 1e-12));
-  EXPECT_NEAR(T_enu_flu.linear().determinant(), 1.0, 1e-12);
+  const Eigen::Vector3d p_flu = R_BF().transpose() * p_frd;
+  EXPECT_TRUE((X_EF * p_flu).isApprox(ned_to_enu(X_WB * p_frd), 1e-12));
+  EXPECT_TRUE(body_pose_enu_to_ned(X_EF).isApprox(X_WB, 1e-12));
+  EXPECT_NEAR(X_EF.linear().determinant(), 1.0, 1e-12);
 }
 
 TEST(Frames, YawConversion) {

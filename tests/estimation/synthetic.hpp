@@ -69,9 +69,9 @@ struct SensorNoise {
 };
 
 struct Extrinsics {
-  Pose3 T_body_imu = Pose3::Identity();
-  Pose3 T_body_dvl = Pose3::Identity();
-  Pose3 T_body_rig = Pose3::Identity();
+  Pose3 X_BI = Pose3::Identity();
+  Pose3 X_BD = Pose3::Identity();
+  Pose3 X_BG = Pose3::Identity();
   Eigen::Vector3d depth_lever_B = Eigen::Vector3d::Zero();
 };
 
@@ -110,8 +110,8 @@ inline std::vector<Delivery> make_messages(const Trajectory& traj, const SensorN
   };
   std::vector<Delivery> out;
   int order = 0;
-  const Eigen::Matrix3d R_IB = e.T_body_imu.linear().transpose();
-  const Eigen::Matrix3d R_DB = e.T_body_dvl.linear().transpose();
+  const Eigen::Matrix3d R_IB = e.X_BI.linear().transpose();
+  const Eigen::Matrix3d R_DB = e.X_BD.linear().transpose();
 
   stream(0);
   if (sc.imu) {
@@ -126,7 +126,7 @@ inline std::vector<Delivery> make_messages(const Trajectory& traj, const SensorN
       d.at = to_time(t);
       d.imu.stamp = d.at;
       // IMU at its mounting point: lever-arm terms from the analytic rate; zero in most tests.
-      const Eigen::Vector3d r = e.T_body_imu.translation();
+      const Eigen::Vector3d r = e.X_BI.translation();
       const Eigen::Vector3d f_I = x.f_B + x.w_B.cross(x.w_B.cross(r));
       d.imu.gyro_rad_s = R_IB * x.w_B + bg + n.gyro_density * std::sqrt(sc.imu_hz) * nv();
       d.imu.accel_m_s2 = R_IB * f_I + ba + n.accel_density * std::sqrt(sc.imu_hz) * nv();
@@ -164,7 +164,7 @@ inline std::vector<Delivery> make_messages(const Trajectory& traj, const SensorN
       d.dvl.stamp = d.at;
       d.dvl.valid = true;
       const Eigen::Vector3d v_B = x.R_WB.transpose() * x.v_W;
-      d.dvl.velocity_m_s = R_DB * (v_B + x.w_B.cross(e.T_body_dvl.translation())) + n.dvl_std * nv();
+      d.dvl.velocity_m_s = R_DB * (v_B + x.w_B.cross(e.X_BD.translation())) + n.dvl_std * nv();
       d.order = order++;
       out.push_back(d);
     }
@@ -178,13 +178,13 @@ inline std::vector<Delivery> make_messages(const Trajectory& traj, const SensorN
       const Eigen::Vector3d n_pos = n.pose_pos_std * nv();
       if (t >= sc.dropout_start_s && t < sc.dropout_end_s) continue;
       const Truth x = traj.at(t);
-      const Pose3 T_W_rig = make_pose(x.R_WB, x.p_W) * e.T_body_rig;
+      const Pose3 X_WG = make_pose(x.R_WB, x.p_W) * e.X_BG;
       Delivery d;
       d.kind = 3;
       d.pose.capture_stamp = to_time(t);
       d.pose.delivery_stamp = to_time(t + sc.pose_latency_s);
       d.at = d.pose.delivery_stamp;
-      d.pose.T_map_rig = make_pose(T_W_rig.linear() * so3_exp(n_rot), T_W_rig.translation() + n_pos);
+      d.pose.X_WG = make_pose(X_WG.linear() * so3_exp(n_rot), X_WG.translation() + n_pos);
       d.pose.covariance = Matrix6d::Zero();
       d.pose.covariance.diagonal() << Eigen::Vector3d::Constant(n.pose_rot_std * n.pose_rot_std),
           Eigen::Vector3d::Constant(n.pose_pos_std * n.pose_pos_std);

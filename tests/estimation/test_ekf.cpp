@@ -30,16 +30,16 @@ EkfParams matched_params(const SensorNoise& n, const Extrinsics& e) {
   EkfParams p;
   p.history_length_s = 0.5;
   p.history_capacity = 400;
-  p.imu.T_body_imu = e.T_body_imu;
+  p.imu.X_BI = e.X_BI;
   p.imu.gyro_noise_density_rad_s_sqrt_hz = n.gyro_density;
   p.imu.accel_noise_density_m_s2_sqrt_hz = n.accel_density;
   p.imu.gyro_bias_random_walk_rad_s2_sqrt_hz = n.gyro_rw;
   p.imu.accel_bias_random_walk_m_s3_sqrt_hz = n.accel_rw;
-  p.depth.lever_arm_B_m = e.depth_lever_B;
+  p.depth.p_BP_m = e.depth_lever_B;
   p.depth.noise_std_m = n.depth_std;
-  p.dvl.T_body_dvl = e.T_body_dvl;
+  p.dvl.X_BD = e.X_BD;
   p.dvl.noise_std_m_s = Eigen::Vector3d::Constant(n.dvl_std);
-  p.rig_pose.T_body_rig = e.T_body_rig;
+  p.rig_pose.X_BG = e.X_BG;
   p.rig_pose.min_position_std_m = 0.0;
   p.rig_pose.min_attitude_std_rad = 0.0;
   p.initial.gyro_bias_std_rad_s = Eigen::Vector3d::Constant(0.01);
@@ -52,9 +52,9 @@ EkfParams matched_params(const SensorNoise& n, const Extrinsics& e) {
 // sensor off the body origin.
 Extrinsics mounted() {
   Extrinsics e;
-  e.T_body_imu = make_pose(rotation_from_rpy(kPi, 0.0, 0.5 * kPi), Eigen::Vector3d::Zero());
-  e.T_body_dvl = make_pose(rotation_from_rpy(0.0, 0.0, 0.25 * kPi), Eigen::Vector3d(-0.1, 0.05, 0.12));
-  e.T_body_rig = make_pose(rotation_from_rpy(-0.5 * kPi, 0.0, -0.5 * kPi), Eigen::Vector3d(0.2, 0.0, 0.05));
+  e.X_BI = make_pose(rotation_from_rpy(kPi, 0.0, 0.5 * kPi), Eigen::Vector3d::Zero());
+  e.X_BD = make_pose(rotation_from_rpy(0.0, 0.0, 0.25 * kPi), Eigen::Vector3d(-0.1, 0.05, 0.12));
+  e.X_BG = make_pose(rotation_from_rpy(-0.5 * kPi, 0.0, -0.5 * kPi), Eigen::Vector3d(0.2, 0.0, 0.05));
   e.depth_lever_B = Eigen::Vector3d(-0.15, 0.08, -0.05);
   return e;
 }
@@ -90,8 +90,8 @@ RunResult run(const Trajectory& traj, const SensorNoise& n, const Extrinsics& e,
   for (const Delivery& d : msgs) {
     feed(ekf, d);
     if (d.kind == 3 && to_seconds(d.pose.capture_stamp) >= settle_s) {
-      const Pose3 T_W_B = d.pose.T_map_rig * e.T_body_rig.inverse();
-      se_m += (T_W_B.translation() - traj.at(to_seconds(d.pose.capture_stamp)).p_W).squaredNorm();
+      const Pose3 X_WB = d.pose.X_WG * e.X_BG.inverse();
+      se_m += (X_WB.translation() - traj.at(to_seconds(d.pose.capture_stamp)).p_W).squaredNorm();
       ++cnt_m;
     }
     const bool output = sc.imu ? d.kind == 0 : d.kind == 1;  // the output rate
@@ -614,7 +614,7 @@ TEST(EkfBadInput, NonFiniteInEveryFieldIsRejectedAndCounted) {
       RigPoseMeasurement m = good;
       m.capture_stamp = m.delivery_stamp = t;
       if (k < 16) {
-        m.T_map_rig.matrix().data()[k] = v;
+        m.X_WG.matrix().data()[k] = v;
       } else if (k < 52) {
         m.covariance.data()[k - 16] = v;
       } else {
@@ -643,7 +643,7 @@ TEST(EkfBadInput, InvalidValuesAreRejectedAndCounted) {
   good.capture_stamp = good.delivery_stamp = t;
 
   RigPoseMeasurement m = good;
-  m.T_map_rig.linear() *= 1.01;  // not a rotation
+  m.X_WG.linear() *= 1.01;  // not a rotation
   f.ekf.add_rig_pose(m);
   m = good;
   m.covariance(3, 3) = -1e-4;  // not positive definite
@@ -690,7 +690,7 @@ TEST(EkfBadInput, OutliersAreGatedAndCounted) {
     if (d.kind == 3) m = d.pose;
   const NavState before = f.ekf.state();
   m.capture_stamp = m.delivery_stamp = f.now();
-  m.T_map_rig.translation() += Eigen::Vector3d(0.5, 0, 0);  // 50 sigma
+  m.X_WG.translation() += Eigen::Vector3d(0.5, 0, 0);  // 50 sigma
   f.ekf.add_rig_pose(m);
   DepthSample d;
   d.stamp = f.now();

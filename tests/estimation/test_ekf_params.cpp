@@ -60,10 +60,10 @@ TEST(EkfParams, ShippedConfigLoads) {
 TEST(EkfParams, ExtrinsicIsParsedAsZyxEuler) {
   const EkfParams p = parse_text(edited("rig_pose:\n  enabled: true\n",
                                         "rig_pose:\n  enabled: true\n  T_body_rig: {position_m: [0.2, 0.0, -0.1], rpy_deg: [0.0, 0.0, 90.0]}\n"));
-  EXPECT_NEAR(p.rig_pose.T_body_rig.translation().x(), 0.2, 1e-12);
-  EXPECT_NEAR(p.rig_pose.T_body_rig.translation().z(), -0.1, 1e-12);
+  EXPECT_NEAR(p.rig_pose.X_BG.translation().x(), 0.2, 1e-12);
+  EXPECT_NEAR(p.rig_pose.X_BG.translation().z(), -0.1, 1e-12);
   // Yaw of +90 deg maps the rig x axis onto body y (FRD: right).
-  const Eigen::Vector3d x_in_body = p.rig_pose.T_body_rig.linear() * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d x_in_body = p.rig_pose.X_BG.linear() * Eigen::Vector3d::UnitX();
   EXPECT_NEAR(x_in_body.y(), 1.0, 1e-12);
 }
 

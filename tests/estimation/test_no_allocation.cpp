@@ -48,7 +48,7 @@ TEST(EkfAllocation, SteadyStateFusionDoesNotAllocate) {
     RigPoseMeasurement r;
     r.capture_stamp = t - from_seconds(0.1);  // late: exercises the rollback too
     r.delivery_stamp = t;
-    r.T_map_rig = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 2, 0.3));
+    r.X_WG = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 2, 0.3));
     r.covariance = Matrix6d::Identity() * 1e-4;
     ekf.add_rig_pose(r);
     (void)ekf.state();

@@ -34,7 +34,7 @@ TEST(TankLineSurvey, MapFromAShortSurveyIsAccurateAgainstTheWorld) {
   double sum_sq = 0.0;
   for (const auto& t : sc.sim.world.tags) {
     if (const auto* m = map.find(t.id)) {
-      sum_sq += (m->T_map_tag.translation() - t.T_W_tag.translation()).squaredNorm();
+      sum_sq += (m->X_WT.translation() - t.X_WT.translation()).squaredNorm();
       ++mapped;
     }
   }

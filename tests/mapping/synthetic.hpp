@@ -59,7 +59,7 @@ inline TagMap ring_of_tags(int n, double radius_m, double size_m, double depth_t
     MapTag t;
     t.id = i;
     t.size_m = size_m;
-    t.T_map_tag = wall_tag_pose(c, -c.cwiseProduct(Eigen::Vector3d(1, 1, 0)), 0.05 * (i % 3 - 1));
+    t.X_WT = wall_tag_pose(c, -c.cwiseProduct(Eigen::Vector3d(1, 1, 0)), 0.05 * (i % 3 - 1));
     map.bodies.front().tags.push_back(t);
   }
   return map;
@@ -67,11 +67,11 @@ inline TagMap ring_of_tags(int n, double radius_m, double size_m, double depth_t
 
 // Projects one tag: false unless all four corners are in the image (with a margin), in front of the
 // camera, and the tag faces the camera.
-inline bool observe_tag(const vision::CameraModel& cam, const Pose3& T_map_rig, const MapTag& tag, double noise_px,
+inline bool observe_tag(const vision::CameraModel& cam, const Pose3& X_WG, const MapTag& tag, double noise_px,
                         std::mt19937& rng, TagObservation* out, double max_range_m = 4.0) {
-  const Pose3 T_cam_tag = (T_map_rig * cam.T_rig_camera()).inverse() * tag.T_map_tag;
-  const Eigen::Vector3d n_cam = T_cam_tag.linear().col(2);
-  const Eigen::Vector3d t = T_cam_tag.translation();
+  const Pose3 X_CT = (X_WG * cam.X_GC()).inverse() * tag.X_WT;
+  const Eigen::Vector3d n_cam = X_CT.linear().col(2);
+  const Eigen::Vector3d t = X_CT.translation();
   if (t.z() <= 0.1 || t.norm() > max_range_m) return false;
   if (n_cam.dot(-t.normalized()) < 0.2) return false;  // seen from behind or too obliquely
   std::normal_distribution<double> noise(0.0, noise_px);
@@ -80,7 +80,7 @@ inline bool observe_tag(const vision::CameraModel& cam, const Pose3& T_map_rig, 
   o.decision_margin = 80;
   for (int i = 0; i < 4; ++i) {
     Eigen::Vector2d px;
-    if (!cam.project(T_cam_tag * tag_corner_in_tag(i, tag.size_m), &px)) return false;
+    if (!cam.project(X_CT * tag_corner_in_tag(i, tag.size_m), &px)) return false;
     if (!cam.in_image(px, 5.0)) return false;
     px += Eigen::Vector2d(noise(rng), noise(rng));
     o.corners_px[i] = px;
@@ -90,14 +90,14 @@ inline bool observe_tag(const vision::CameraModel& cam, const Pose3& T_map_rig, 
   return true;
 }
 
-inline DetectionFrame observe_frame(const vision::CameraModel& cam, const Pose3& T_map_rig, const TagMap& map,
+inline DetectionFrame observe_frame(const vision::CameraModel& cam, const Pose3& X_WG, const TagMap& map,
                                     double noise_px, std::mt19937& rng, Time stamp) {
   DetectionFrame f;
   f.capture_stamp = stamp;
   f.delivery_stamp = stamp + 30'000'000;
   for (const auto& t : map.all_tags()) {
     TagObservation o;
-    if (observe_tag(cam, T_map_rig, t, noise_px, rng, &o)) f.tags.push_back(o);
+    if (observe_tag(cam, X_WG, t, noise_px, rng, &o)) f.tags.push_back(o);
   }
   return f;
 }
@@ -118,7 +118,7 @@ inline Pose3 survey_pose(double s, double period_s, double r_path_m, double dept
 
 struct SyntheticSurvey {
   SurveyRecording rec;
-  std::vector<Pose3> truth;  // T_map_rig per frame
+  std::vector<Pose3> truth;  // X_WG per frame
 };
 
 inline SyntheticSurvey make_survey(const TagMap& map, int frames, double rate_hz, double noise_px, unsigned seed,

@@ -14,11 +14,11 @@ namespace {
 
 class KeyframeSequence {
  public:
-  // One epoch at t seconds with the given (tag id, camera, T_cam_tag) observations.
+  // One epoch at t seconds with the given (tag id, camera, X_CT) observations.
   struct View {
     int id;
     int camera;
-    Pose3 T_cam_tag;
+    Pose3 X_CT;
   };
   void add(double t, const std::vector<View>& views) {
     Epoch e;
@@ -31,7 +31,7 @@ class KeyframeSequence {
       for (auto& u : o.ro.ideal_px) u.setZero();  // unread by the rule; set so that copies are defined
       for (auto& w : o.ro.W) w.setIdentity();
       o.ro.cand.count = 2;
-      o.ro.cand.T_cam_tag = {v.T_cam_tag, Pose3::Identity()};  // only the best candidate counts
+      o.ro.cand.X_CT = {v.X_CT, Pose3::Identity()};  // only the best candidate counts
       e.obs.push_back(static_cast<int>(obs.size()));
       obs.push_back(o);
     }
@@ -47,12 +47,12 @@ class KeyframeSequence {
   std::vector<Obs> obs;
 };
 
-// T_cam_tag of a tag at T_ref_tag, seen by the camera moved to x along its own x axis and turned
-// by yaw about its y axis (T_ref_cam): the rule's T_kf_e is then the camera's own relative motion.
-Pose3 seen_from(double x, double yaw_deg, const Pose3& T_ref_tag) {
-  const Pose3 T_ref_cam = make_pose(Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitY()).toRotationMatrix(),
+// X_CT of a tag at X_RT, seen by the camera moved to x along its own x axis and turned
+// by yaw about its y axis (X_RC): the rule's X_CkCe is then the camera's own relative motion.
+Pose3 seen_from(double x, double yaw_deg, const Pose3& X_RT) {
+  const Pose3 X_RC = make_pose(Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitY()).toRotationMatrix(),
                                     Eigen::Vector3d(x, 0, 0));
-  return T_ref_cam.inverse() * T_ref_tag;
+  return X_RC.inverse() * X_RT;
 }
 const Pose3 kTag1 = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 2));
 const Pose3 kTag2 = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 0, 2));

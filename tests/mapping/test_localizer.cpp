@@ -41,7 +41,7 @@ struct WallScene {
         MapTag t;
         t.id = id++;
         t.size_m = 0.12;
-        t.T_map_tag = testing::wall_tag_pose(Eigen::Vector3d(2.0, -0.3 + 0.3 * c, 1.1 + 0.3 * r),
+        t.X_WT = testing::wall_tag_pose(Eigen::Vector3d(2.0, -0.3 + 0.3 * c, 1.1 + 0.3 * r),
                                              Eigen::Vector3d(-1, 0, 0), 0.1 * c);
         map.bodies.front().tags.push_back(t);
       }
@@ -70,13 +70,13 @@ TEST(Localizer, AccuracyOnASurveyAgainstTheTrueMap) {
   for (std::size_t i = 0; i < s.rec.frames.size(); ++i) {
     const auto m = loc.localize(s.rec.frames[i]);
     if (!m) continue;
-    const double e2 = (m->T_map_rig.translation() - s.truth[i].translation()).squaredNorm();
+    const double e2 = (m->X_WG.translation() - s.truth[i].translation()).squaredNorm();
     const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(m->tags_used), 3);
     sq_by_tags[k] += e2;
     ++n_by_tags[k];
     worst = std::max(worst, std::sqrt(e2));
     pos_sq += e2;
-    yaw_sq += std::pow(angle_diff(yaw_from_rotation(m->T_map_rig.linear()), yaw_from_rotation(s.truth[i].linear())), 2);
+    yaw_sq += std::pow(angle_diff(yaw_from_rotation(m->X_WG.linear()), yaw_from_rotation(s.truth[i].linear())), 2);
     ++n;
   }
   ASSERT_GT(n, 500);
@@ -109,9 +109,9 @@ TEST(Localizer, SpoofedTagIsRejectedAndBarelyMovesTheEstimate) {
     clean.tags.push_back(o);
   }
   MapTag fake = *w.map.find(3);
-  fake.T_map_tag = w.map.find(4)->T_map_tag;
-  fake.T_map_tag.translation() += Eigen::Vector3d(0, 0.1, 0.1);
-  fake.T_map_tag.linear() = fake.T_map_tag.linear() * Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  fake.X_WT = w.map.find(4)->X_WT;
+  fake.X_WT.translation() += Eigen::Vector3d(0, 0.1, 0.1);
+  fake.X_WT.linear() = fake.X_WT.linear() * Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   TagObservation spoof;
   ASSERT_TRUE(testing::observe_tag(w.cam, truth, fake, 0.3, rng, &spoof));
   DetectionFrame spoofed = clean;
@@ -122,10 +122,10 @@ TEST(Localizer, SpoofedTagIsRejectedAndBarelyMovesTheEstimate) {
   const auto ma = a.localize(clean);
   const auto mb = b.localize(spoofed);
   ASSERT_TRUE(ma && mb);
-  const double moved = (ma->T_map_rig.translation() - mb->T_map_rig.translation()).norm();
+  const double moved = (ma->X_WG.translation() - mb->X_WG.translation()).norm();
   std::printf("spoofed tag moved the estimate by %.3f mm\n", moved * 1e3);
   EXPECT_LT(moved, 0.01);
-  EXPECT_LT((mb->T_map_rig.translation() - truth.translation()).norm(), 0.01);
+  EXPECT_LT((mb->X_WG.translation() - truth.translation()).norm(), 0.01);
   EXPECT_EQ(mb->tags_used, 3);
   EXPECT_EQ(b.stats().tags_rejected, 1);
   EXPECT_EQ(a.stats().tags_rejected, 0);
@@ -149,7 +149,7 @@ TEST(Localizer, UnknownAndInvalidTagsAreCountedNotUsed) {
   ASSERT_TRUE(m);
   EXPECT_EQ(loc.stats().tags_unknown, 1);
   EXPECT_EQ(loc.stats().observations_invalid, 1);
-  EXPECT_LT((m->T_map_rig.translation() - truth.translation()).norm(), 0.005);
+  EXPECT_LT((m->X_WG.translation() - truth.translation()).norm(), 0.005);
   // A frame of nothing but unknown tags gives no estimate and is counted.
   DetectionFrame only_unknown;
   only_unknown.tags = {unknown};
@@ -177,7 +177,7 @@ TEST(Localizer, CovarianceIsConsistentOverManySeeds) {
     const auto m = loc.localize(f);
     if (!m) continue;
     Vector6d e;
-    e << rot_error(m->T_map_rig, truth), truth.translation() - m->T_map_rig.translation();
+    e << rot_error(m->X_WG, truth), truth.translation() - m->X_WG.translation();
     nees_sum += e.dot(m->covariance.ldlt().solve(e));
     ++n;
   }
@@ -203,8 +203,8 @@ TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
     const auto a = warm.localize(f);
     const auto b = cold.localize(f);
     ASSERT_TRUE(a && b) << k;
-    worst_p = std::max(worst_p, (a->T_map_rig.translation() - b->T_map_rig.translation()).norm());
-    worst_r = std::max(worst_r, rot_error(a->T_map_rig, b->T_map_rig).norm());
+    worst_p = std::max(worst_p, (a->X_WG.translation() - b->X_WG.translation()).norm());
+    worst_r = std::max(worst_r, rot_error(a->X_WG, b->X_WG).norm());
     EXPECT_EQ(a->tags_used, b->tags_used);
     // Both paths end in internal::refine_rig_pose, from different starting poses: the same optimum
     // gives the same covariance (RefinementCovarianceIsCeresCovariance checks what it is).
@@ -236,14 +236,14 @@ TEST(Localizer, RefinementCovarianceIsCeresCovariance) {
     const auto m = loc.localize(f);
     ASSERT_TRUE(m) << k;
     ASSERT_EQ(m->tags_used, static_cast<int>(f.tags.size())) << k;
-    auto q = internal::to_qstore(m->T_map_rig.linear());
-    Eigen::Vector3d t = m->T_map_rig.translation();
+    auto q = internal::to_qstore(m->X_WG.linear());
+    Eigen::Vector3d t = m->X_WG.translation();
     ceres::Problem problem;
     problem.AddParameterBlock(q.data(), 4, new internal::RightQuaternionManifold);
     problem.AddParameterBlock(t.data(), 3);
     for (const TagObservation& tag : f.tags) {
       internal::RigObs o;
-      o.T_map_tag = w.map.find(tag.id)->T_map_tag;
+      o.X_WT = w.map.find(tag.id)->X_WT;
       o.size_m = w.map.find(tag.id)->size_m;
       ASSERT_TRUE(internal::prepare_rig_corners(w.cam, tag, p.corner_sigma_px, &o));
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::RigCornersResidual, 8, 4, 3>(
@@ -292,14 +292,14 @@ TEST(Localizer, WarmStartCovarianceMatchesAnIndependentJacobian) {
     ASSERT_TRUE(m);
     if (k == 0) continue;
     ASSERT_EQ(loc.stats().frames_warm_started, k);
-    auto project_all = [&](const Pose3& T_map_rig) {
+    auto project_all = [&](const Pose3& X_WG) {
       Eigen::VectorXd out(8 * static_cast<int>(f.tags.size()));
-      const Pose3 T_cam_map = (T_map_rig * w.cam.T_rig_camera()).inverse();
+      const Pose3 X_CW = (X_WG * w.cam.X_GC()).inverse();
       for (std::size_t j = 0; j < f.tags.size(); ++j) {
         const MapTag& t = *w.map.find(f.tags[j].id);
         for (int c = 0; c < 4; ++c) {
           Eigen::Vector2d px;
-          EXPECT_TRUE(w.cam.project(T_cam_map * (t.T_map_tag * tag_corner_in_tag(c, t.size_m)), &px));
+          EXPECT_TRUE(w.cam.project(X_CW * (t.X_WT * tag_corner_in_tag(c, t.size_m)), &px));
           out.segment<2>(8 * static_cast<int>(j) + 2 * c) = px;
         }
       }
@@ -311,8 +311,8 @@ TEST(Localizer, WarmStartCovarianceMatchesAnIndependentJacobian) {
       Vector6d delta = Vector6d::Zero();
       delta[d] = h;
       auto perturbed = [&](double sgn) {
-        Pose3 T = m->T_map_rig;
-        T.linear() = m->T_map_rig.linear() * Eigen::AngleAxisd(sgn * delta.head<3>().norm(),
+        Pose3 T = m->X_WG;
+        T.linear() = m->X_WG.linear() * Eigen::AngleAxisd(sgn * delta.head<3>().norm(),
                                                               delta.head<3>().norm() > 0 ? delta.head<3>().normalized()
                                                                                          : Eigen::Vector3d::UnitX())
                                                  .toRotationMatrix();
@@ -345,7 +345,7 @@ TEST(Localizer, WarmStartCovarianceIsConsistent) {
     const auto m = loc.localize(f);
     if (!m || seed == 0) continue;
     Vector6d e;
-    e << rot_error(m->T_map_rig, truth), truth.translation() - m->T_map_rig.translation();
+    e << rot_error(m->X_WG, truth), truth.translation() - m->X_WG.translation();
     nees_sum += e.dot(m->covariance.ldlt().solve(e));
     ++n;
   }
@@ -374,7 +374,7 @@ TEST(Localizer, WarmStartRejectsASlightlyMovedTag) {
     clean.tags.push_back(o);
   }
   MapTag moved = *w.map.find(3);
-  moved.T_map_tag.translation() += Eigen::Vector3d(0, 0.02, 0.0);
+  moved.X_WT.translation() += Eigen::Vector3d(0, 0.02, 0.0);
   TagObservation o;
   ASSERT_TRUE(testing::observe_tag(w.cam, truth, moved, 0.3, rng, &o));
   DetectionFrame spoofed = clean;
@@ -386,7 +386,7 @@ TEST(Localizer, WarmStartRejectsASlightlyMovedTag) {
   EXPECT_EQ(loc.stats().frames_warm_started, 1);
   EXPECT_EQ(ms->tags_used, 3);
   EXPECT_EQ(loc.stats().tags_rejected, 1);
-  EXPECT_LT((ms->T_map_rig.translation() - mc->T_map_rig.translation()).norm(), 0.01);
+  EXPECT_LT((ms->X_WG.translation() - mc->X_WG.translation()).norm(), 0.01);
 }
 
 // Oblique single-tag views (15-35 deg off the tag normal, 1.6 m): weak perspective makes the two
@@ -421,8 +421,8 @@ bool on_true_branch(const WallScene& w, const TagObservation& o, const Pose3& tr
     Eigen::Matrix3d R;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R(r, c) = Rcv(r, c);
-    // R_map_rig = R_map_tag * R_cam_tag^T * R_cam_rig
-    R_rig.push_back(tag.T_map_tag.linear() * R.transpose() * w.cam.T_rig_camera().linear().transpose());
+    // R_WG = R_WT * R_CT^T * R_CG
+    R_rig.push_back(tag.X_WT.linear() * R.transpose() * w.cam.X_GC().linear().transpose());
   }
   if (R_rig.size() < 2) return true;
   auto dist = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return Eigen::AngleAxisd(a.transpose() * b).angle(); };
@@ -469,8 +469,8 @@ TEST(Localizer, GravityResolvesSingleTagFlipsThatTiltTheRig) {
     by_gravity += static_cast<int>(loc.stats().flips_by_gravity);
     if (!m) continue;
     ++localized;
-    if (!on_true_branch(w, f.tags[0], truth, m->T_map_rig)) ++wrong;
-    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->T_map_rig, truth).norm()));
+    if (!on_true_branch(w, f.tags[0], truth, m->X_WG)) ++wrong;
+    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->X_WG, truth).norm()));
   }
   std::printf("elevated single-tag frames: %d localized, %d decided by gravity, %d on the wrong flip, worst rotation "
               "error %.2f deg (noise-limited: one small tag)\n",
@@ -507,8 +507,8 @@ TEST(Localizer, PreviousEstimateResolvesSingleTagYawFlips) {
     const auto m = loc.localize(f);
     if (!m) continue;
     ++localized;
-    if (!on_true_branch(w, f.tags[0], truth, m->T_map_rig)) ++wrong;
-    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->T_map_rig, truth).norm()));
+    if (!on_true_branch(w, f.tags[0], truth, m->X_WG)) ++wrong;
+    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->X_WG, truth).norm()));
   }
   std::printf("side-view sequence: %d localized, %ld decided by the previous estimate, %d on the wrong flip, worst "
               "%.2f deg\n", localized, loc.stats().flips_by_previous, wrong, worst_deg);
@@ -532,8 +532,8 @@ TEST(Localizer, UndecidableSingleTagFlipsGiveNoPoseRatherThanAWrongOne) {
     ambiguous += static_cast<int>(loc.stats().frames_ambiguous);
     if (!m) continue;
     ++localized;
-    if (!on_true_branch(w, f.tags[0], truth, m->T_map_rig)) ++wrong;
-    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->T_map_rig, truth).norm()));
+    if (!on_true_branch(w, f.tags[0], truth, m->X_WG)) ++wrong;
+    worst_deg = std::max(worst_deg, rad_to_deg(rot_error(m->X_WG, truth).norm()));
   }
   std::printf("side-view fresh frames: %d localized, %d refused as ambiguous, %d on the wrong flip, worst %.2f deg\n",
               localized, ambiguous, wrong, worst_deg);
@@ -570,8 +570,8 @@ TEST(Localizer, TheFlipSceneReallyIsAmbiguous) {
     Eigen::Matrix3d R;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R(r, c) = Rcv(r, c);
-    const Pose3 T_cam_tag_true = (truth * w.cam.T_rig_camera()).inverse() * tag.T_map_tag;
-    if (rad_to_deg(Eigen::AngleAxisd(R.transpose() * T_cam_tag_true.linear()).angle()) > 10.0) ++wrong;
+    const Pose3 X_CT_true = (truth * w.cam.X_GC()).inverse() * tag.X_WT;
+    if (rad_to_deg(Eigen::AngleAxisd(R.transpose() * X_CT_true.linear()).angle()) > 10.0) ++wrong;
     ++n;
   }
   std::printf("lowest-error IPPE solution is the wrong flip in %d / %d frames\n", wrong, n);

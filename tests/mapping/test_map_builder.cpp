@@ -30,15 +30,15 @@ struct MapError {
 // Compares in the map frame after aligning on the reference tag: T_align maps the estimated map onto
 // the true one so that the reference tag coincides (identity when the builder was anchored on it).
 MapError compare(const TagMap& truth, const TagMap& est, int reference_id) {
-  const Pose3 T_align = truth.find(reference_id)->T_map_tag * est.find(reference_id)->T_map_tag.inverse();
+  const Pose3 T_align = truth.find(reference_id)->X_WT * est.find(reference_id)->X_WT.inverse();
   MapError e;
   double ps = 0, rs = 0;
   for (const auto& t : est.all_tags()) {
     const MapTag* g = truth.find(t.id);
     if (!g) continue;
-    const Pose3 a = T_align * t.T_map_tag;
-    ps += (a.translation() - g->T_map_tag.translation()).squaredNorm();
-    const double r = rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * g->T_map_tag.linear()).angle());
+    const Pose3 a = T_align * t.X_WT;
+    ps += (a.translation() - g->X_WT.translation()).squaredNorm();
+    const double r = rad_to_deg(Eigen::AngleAxisd(a.linear().transpose() * g->X_WT.linear()).angle());
     rs += r * r;
     e.rotation_max_deg = std::max(e.rotation_max_deg, r);
     ++e.tags;
@@ -68,7 +68,7 @@ testing::SyntheticSurvey* MapBuilderTest::survey_ = nullptr;
 TEST_F(MapBuilderTest, MapMatchesTruthOnTheReferenceTag) {
   MapBuilderParams p = default_params();
   p.reference_tag_id = 0;
-  p.T_map_reference_tag = truth_->find(0)->T_map_tag;
+  p.T_map_reference_tag = truth_->find(0)->X_WT;
   MapBuildReport rep;
   const TagMap map = MapBuilder(p).build(survey_->rec, &rep);
   const MapError e = compare(*truth_, map, 0);
@@ -91,7 +91,7 @@ TEST_F(MapBuilderTest, MapMatchesTruthOnTheReferenceTag) {
   EXPECT_GT(rep.gravity_priors, 0);
   EXPECT_GT(rep.depth_priors, 0);
   // The reference tag sits exactly where it was anchored.
-  EXPECT_NEAR((map.find(0)->T_map_tag.matrix() - p.T_map_reference_tag.matrix()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((map.find(0)->X_WT.matrix() - p.T_map_reference_tag.matrix()).norm(), 0.0, 1e-12);
   // Per-tag report: observation counts and RMS close to the injected noise.
   ASSERT_EQ(rep.tags.size(), 60u);
   for (const auto& t : rep.tags) {
@@ -126,7 +126,7 @@ TEST_F(MapBuilderTest, WrongIdDetectionsAreRejectedBeforeTheGraph) {
   }
   MapBuilderParams p = default_params();
   p.reference_tag_id = 0;
-  p.T_map_reference_tag = truth_->find(0)->T_map_tag;
+  p.T_map_reference_tag = truth_->find(0)->X_WT;
   MapBuildReport rep;
   const TagMap map = MapBuilder(p).build(rec, &rep);
   const MapError e = compare(*truth_, map, 0);

@@ -78,7 +78,7 @@ Survey make_ring_survey(unsigned seed, const RingConfig& c = kSmallRing) {
     MapTag t;
     t.id = i;
     t.size_m = kTagSize;
-    t.T_map_tag = testing::wall_tag_pose(centre, -Eigen::Vector3d(centre.x(), centre.y(), 0));
+    t.X_WT = testing::wall_tag_pose(centre, -Eigen::Vector3d(centre.x(), centre.y(), 0));
     s.truth.bodies.front().tags.push_back(t);
   }
   std::mt19937 rng(seed);
@@ -125,7 +125,7 @@ Survey make_ring_survey(unsigned seed, const RingConfig& c = kSmallRing) {
     s.rec.dvl.push_back(d);
   }
   s.distance_m = c.path_radius * angle_at(c, s.duration_s).a;
-  s.rec.reference_tag = SurveyRecording::ReferenceTag{0, s.truth.find(0)->T_map_tag};
+  s.rec.reference_tag = SurveyRecording::ReferenceTag{0, s.truth.find(0)->X_WT};
   return s;
 }
 
@@ -198,7 +198,7 @@ TEST_F(OdometryTest, WithOdometryEveryTagIsMappedWithinTheDeadReckoningBound) {
   const double bound_m = 3.0 * std::sqrt(3.0) * sigma_p + 0.01;
   double worst = 0;
   for (const auto& t : map.all_tags()) {
-    const double e = (t.T_map_tag.translation() - survey_->truth.find(t.id)->T_map_tag.translation()).norm();
+    const double e = (t.X_WT.translation() - survey_->truth.find(t.id)->X_WT.translation()).norm();
     worst = std::max(worst, e);
     EXPECT_LT(e, bound_m) << "tag " << t.id;
   }
@@ -284,7 +284,7 @@ TEST(OdometryLargeRing, DriftingBiasWithoutStationaryStartMapsEveryTagWithinTheB
   const double bound_m = 3.0 * std::sqrt(3.0) * sigma_p + 0.01;
   double worst = 0, sq = 0;
   for (const auto& t : map.all_tags()) {
-    const double e = (t.T_map_tag.translation() - s.truth.find(t.id)->T_map_tag.translation()).norm();
+    const double e = (t.X_WT.translation() - s.truth.find(t.id)->X_WT.translation()).norm();
     worst = std::max(worst, e);
     sq += e * e;
     EXPECT_LT(e, bound_m) << "tag " << t.id;
@@ -301,8 +301,8 @@ TEST(OdometryLargeRing, DriftingBiasWithoutStationaryStartMapsEveryTagWithinTheB
   double worst_gap = 0;
   for (int i = 0; i < c.tags; ++i) {
     const int j = (i + 1) % c.tags;
-    const double built = (map.find(j)->T_map_tag.translation() - map.find(i)->T_map_tag.translation()).norm();
-    const double truth = (s.truth.find(j)->T_map_tag.translation() - s.truth.find(i)->T_map_tag.translation()).norm();
+    const double built = (map.find(j)->X_WT.translation() - map.find(i)->X_WT.translation()).norm();
+    const double truth = (s.truth.find(j)->X_WT.translation() - s.truth.find(i)->X_WT.translation()).norm();
     worst_gap = std::max(worst_gap, std::abs(built - truth));
     EXPECT_LT(std::abs(built - truth), gap_bound_m) << "tags " << i << "-" << j;
   }
@@ -404,9 +404,9 @@ TEST(NetPrior, HoldsASparseRingWhereDeadReckoningDrifts) {
   auto errors = [&s](const TagMap& map, double* worst_m, double* worst_rad) {
     *worst_m = *worst_rad = 0;
     for (const auto& t : map.all_tags()) {
-      const Pose3& truth = s.truth.find(t.id)->T_map_tag;
-      *worst_m = std::max(*worst_m, (t.T_map_tag.translation() - truth.translation()).norm());
-      *worst_rad = std::max(*worst_rad, Eigen::AngleAxisd(t.T_map_tag.linear().transpose() * truth.linear()).angle());
+      const Pose3& truth = s.truth.find(t.id)->X_WT;
+      *worst_m = std::max(*worst_m, (t.X_WT.translation() - truth.translation()).norm());
+      *worst_rad = std::max(*worst_rad, Eigen::AngleAxisd(t.X_WT.linear().transpose() * truth.linear()).angle());
     }
   };
   MapBuildReport with_report, without_report;

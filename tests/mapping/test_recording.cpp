@@ -61,7 +61,7 @@ TEST_F(RecordingTest, RoundTripIsExact) {
   EXPECT_EQ(a.cy, b.cy);
   EXPECT_EQ(a.distortion, b.distortion);
   EXPECT_EQ(a.model, b.model);
-  EXPECT_NEAR((survey_.cameras[0].T_rig_camera().matrix() - r.cameras[0].T_rig_camera().matrix()).norm(), 0, 1e-12);
+  EXPECT_NEAR((survey_.cameras[0].X_GC().matrix() - r.cameras[0].X_GC().matrix()).norm(), 0, 1e-12);
   ASSERT_EQ(r.frames.size(), survey_.frames.size());
   std::size_t tags = 0;
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
@@ -136,7 +136,7 @@ TEST_F(RecordingTest, SetupFactsRoundTripAndAreValidated) {
   survey_.tag_sizes_m = {{0, 0.08}, {7, 0.16}};
   SurveyRecording::ReferenceTag ref;
   ref.id = 7;
-  ref.T_map_tag = make_pose(rotation_from_rpy(0.1, -0.2, 2.5), Eigen::Vector3d(1.0, -2.0, 0.5));
+  ref.X_WT = make_pose(rotation_from_rpy(0.1, -0.2, 2.5), Eigen::Vector3d(1.0, -2.0, 0.5));
   survey_.reference_tag = ref;
   write_recording(dir_, survey_);
   const SurveyRecording r = read_recording(dir_);
@@ -146,7 +146,7 @@ TEST_F(RecordingTest, SetupFactsRoundTripAndAreValidated) {
   ASSERT_TRUE(r.reference_tag);
   EXPECT_EQ(r.reference_tag->id, 7);
   // Through degrees in text: equal to rounding, not bit-exact.
-  EXPECT_LT((r.reference_tag->T_map_tag.matrix() - ref.T_map_tag.matrix()).norm(), 1e-12);
+  EXPECT_LT((r.reference_tag->X_WT.matrix() - ref.X_WT.matrix()).norm(), 1e-12);
   // A recording without the section reads as "not stated".
   survey_.tag_sizes_m.clear();
   survey_.reference_tag.reset();

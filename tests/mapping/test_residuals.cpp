@@ -76,19 +76,19 @@ Eigen::Matrix3d rot(double rx, double ry, double rz) {
 
 // A camera 2 m in front of a tag, slightly off-axis, on a rig with an offset camera.
 struct Scene {
-  Pose3 T_map_rig = make_pose(rot(0.05, -0.03, 0.4), Eigen::Vector3d(1.0, 2.0, 3.0));
+  Pose3 X_WG = make_pose(rot(0.05, -0.03, 0.4), Eigen::Vector3d(1.0, 2.0, 3.0));
   // Rig x forward, camera z forward.
-  Pose3 T_rig_cam = make_pose((Eigen::Matrix3d() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished() * rot(0.02, 0.01, -0.03),
+  Pose3 X_GC = make_pose((Eigen::Matrix3d() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished() * rot(0.02, 0.01, -0.03),
                               Eigen::Vector3d(0.15, 0.02, 0.05));
-  Pose3 T_map_tag;
+  Pose3 X_WT;
   double size_m = 0.16;
   double fx = 520, fy = 515, cx = 322, cy = 238;
   std::array<Eigen::Matrix2d, 4> W;
   std::array<Eigen::Vector2d, 4> u_meas;
   Scene() {
     // The tag 2 m ahead of the camera, facing it, turned a little.
-    const Pose3 T_cam_tag = make_pose(rot(3.0, 0.2, 0.1), Eigen::Vector3d(0.1, -0.05, 2.0));
-    T_map_tag = T_map_rig * T_rig_cam * T_cam_tag;
+    const Pose3 X_CT = make_pose(rot(3.0, 0.2, 0.1), Eigen::Vector3d(0.1, -0.05, 2.0));
+    X_WT = X_WG * X_GC * X_CT;
     for (int i = 0; i < 4; ++i) {
       W[static_cast<std::size_t>(i)] << 2.0, 0.1 * i, -0.05, 1.8;
       u_meas[static_cast<std::size_t>(i)] = Eigen::Vector2d(300 + 10 * i, 240 - 7 * i);
@@ -117,18 +117,18 @@ TEST(Residuals, TagCornersValueAndJacobians) {
   f.u_meas = s.u_meas;
   f.W = s.W;
   f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
-  const auto x = pose_block(s.T_map_rig);
-  const auto qt = q_block(s.T_map_tag.linear()), pt = v_block(s.T_map_tag.translation());
-  const auto qc = q_block(s.T_rig_cam.linear()), pc = v_block(s.T_rig_cam.translation());
+  const auto x = pose_block(s.X_WG);
+  const auto qt = q_block(s.X_WT.linear()), pt = v_block(s.X_WT.translation());
+  const auto qc = q_block(s.X_GC.linear()), pc = v_block(s.X_GC.translation());
   double r[8];
   ASSERT_TRUE(f(x.data(), qt.data(), pt.data(), qc.data(), pc.data(), r));
-  const auto e = s.expected(s.T_map_rig, s.T_map_tag, s.T_rig_cam);
+  const auto e = s.expected(s.X_WG, s.X_WT, s.X_GC);
   for (int i = 0; i < 8; ++i) EXPECT_NEAR(r[i], e[static_cast<std::size_t>(i)], 1e-9) << i;
   EXPECT_GT(std::abs(e[0]), 1.0);  // not a trivially zero residual
   const ceres::AutoDiffCostFunction<TagCornersResidual, 8, 7, 4, 3, 4, 3> cost(new TagCornersResidual(f));
   expect_jacobians_match(cost, {x, qt, pt, qc, pc}, 1e-7, 1e-5);
   // Turned around (the camera looks away from the tag): the step is rejected.
-  const auto xb = pose_block(s.T_map_rig * make_pose(rot(0, 0, 3.14159), Eigen::Vector3d::Zero()));
+  const auto xb = pose_block(s.X_WG * make_pose(rot(0, 0, 3.14159), Eigen::Vector3d::Zero()));
   EXPECT_FALSE(f(xb.data(), qt.data(), pt.data(), qc.data(), pc.data(), r));
 }
 
@@ -140,9 +140,9 @@ TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
   f.u_meas = s.u_meas;
   f.W = s.W;
   f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
-  const auto x = pose_block(s.T_map_rig);
-  const auto qt = q_block(s.T_map_tag.linear()), pt = v_block(s.T_map_tag.translation());
-  const auto qc = q_block(s.T_rig_cam.linear()), pc = v_block(s.T_rig_cam.translation());
+  const auto x = pose_block(s.X_WG);
+  const auto qt = q_block(s.X_WT.linear()), pt = v_block(s.X_WT.translation());
+  const auto qc = q_block(s.X_GC.linear()), pc = v_block(s.X_GC.translation());
   const ceres::AutoDiffCostFunction<TagCornersResidual, 8, 7, 4, 3, 4, 3> cost(new TagCornersResidual(f));
   const double* ptrs[5] = {x.data(), qt.data(), pt.data(), qc.data(), pc.data()};
   Eigen::Matrix<double, 8, 7, Eigen::RowMajor> J_pose;
@@ -167,13 +167,13 @@ TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
     if (k < 3) dth[k] = h; else dp[k - 3] = h;
     const auto pose_plus = [&](double sgn) {
       const Eigen::Vector3d t = sgn * dth;
-      return make_pose(s.T_map_rig.linear() * Eigen::AngleAxisd(t.norm(), t.normalized()).toRotationMatrix(),
-                       s.T_map_rig.translation() + sgn * dp);
+      return make_pose(s.X_WG.linear() * Eigen::AngleAxisd(t.norm(), t.normalized()).toRotationMatrix(),
+                       s.X_WG.translation() + sgn * dp);
     };
-    const auto ep = s.expected(k < 3 ? pose_plus(1.0) : make_pose(s.T_map_rig.linear(), s.T_map_rig.translation() + dp),
-                               s.T_map_tag, s.T_rig_cam);
-    const auto em = s.expected(k < 3 ? pose_plus(-1.0) : make_pose(s.T_map_rig.linear(), s.T_map_rig.translation() - dp),
-                               s.T_map_tag, s.T_rig_cam);
+    const auto ep = s.expected(k < 3 ? pose_plus(1.0) : make_pose(s.X_WG.linear(), s.X_WG.translation() + dp),
+                               s.X_WT, s.X_GC);
+    const auto em = s.expected(k < 3 ? pose_plus(-1.0) : make_pose(s.X_WG.linear(), s.X_WG.translation() - dp),
+                               s.X_WT, s.X_GC);
     double rp[8], rm[8];
     ASSERT_TRUE(f(xp.data(), qt.data(), pt.data(), qc.data(), pc.data(), rp));
     ASSERT_TRUE(f(xm.data(), qt.data(), pt.data(), qc.data(), pc.data(), rm));
@@ -189,7 +189,7 @@ TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
 TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
   const Scene s;
   RigObs o;
-  o.T_map_tag = s.T_map_tag;
+  o.X_WT = s.X_WT;
   o.size_m = s.size_m;
   o.ideal_px = s.u_meas;
   o.W = s.W;
@@ -197,18 +197,18 @@ TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
   k.width_px = 640;
   k.height_px = 480;
   k.fx = s.fx, k.fy = s.fy, k.cx = s.cx, k.cy = s.cy;
-  const vision::CameraModel cam(k, s.T_rig_cam);
+  const vision::CameraModel cam(k, s.X_GC);
   const RigCornersResidual f = make_rig_residual(o, cam);
-  const auto q = q_block(s.T_map_rig.linear()), p = v_block(s.T_map_rig.translation());
+  const auto q = q_block(s.X_WG.linear()), p = v_block(s.X_WG.translation());
   double r[8];
   ASSERT_TRUE(f(q.data(), p.data(), r));
-  const auto e = s.expected(s.T_map_rig, s.T_map_tag, s.T_rig_cam);
+  const auto e = s.expected(s.X_WG, s.X_WT, s.X_GC);
   double sq = 0;
   for (int i = 0; i < 8; ++i) {
     EXPECT_NEAR(r[i], e[static_cast<std::size_t>(i)], 1e-9) << i;
     sq += e[static_cast<std::size_t>(i)] * e[static_cast<std::size_t>(i)];
   }
-  EXPECT_NEAR(whitened_rms_px(f, s.T_map_rig, 0.5), std::sqrt(sq / 4.0) * 0.5, 1e-9);
+  EXPECT_NEAR(whitened_rms_px(f, s.X_WG, 0.5), std::sqrt(sq / 4.0) * 0.5, 1e-9);
   const ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3> cost(new RigCornersResidual(f));
   expect_jacobians_match(cost, {q, p}, 1e-7, 1e-5);
 }

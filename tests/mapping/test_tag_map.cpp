@@ -51,9 +51,9 @@ TEST(TagMapYaml, ParsesTagSlamSchemaAndConvertsEnuToNed) {
   ASSERT_NE(t3, nullptr);
   EXPECT_DOUBLE_EQ(t3->size_m, 0.1);
   // ENU (1, 2, -0.5) is NED (2, 1, 0.5): x_ned = y_enu (north), y_ned = x_enu (east), z_ned = -z_enu.
-  EXPECT_NEAR((t3->T_map_tag.translation() - Eigen::Vector3d(2, 1, 0.5)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((t3->X_WT.translation() - Eigen::Vector3d(2, 1, 0.5)).norm(), 0.0, 1e-12);
   // A +90 deg turn about ENU up maps the tag x axis from ENU east to ENU north = NED north (x).
-  const Eigen::Vector3d x_axis_ned = t3->T_map_tag.linear().col(0);
+  const Eigen::Vector3d x_axis_ned = t3->X_WT.linear().col(0);
   EXPECT_NEAR((x_axis_ned - Eigen::Vector3d(1, 0, 0)).norm(), 0.0, 1e-12);
   const MapTag* t4 = m.find(4);
   ASSERT_NE(t4, nullptr);
@@ -80,7 +80,7 @@ TEST(TagMapYaml, SaveLoadRoundTripIsExactToPrintPrecision) {
   for (const auto& t : m.all_tags()) {
     const MapTag* u = r.find(t.id);
     ASSERT_NE(u, nullptr);
-    EXPECT_NEAR((u->T_map_tag.matrix() - t.T_map_tag.matrix()).cwiseAbs().maxCoeff(), 0.0, 1e-10);
+    EXPECT_NEAR((u->X_WT.matrix() - t.X_WT.matrix()).cwiseAbs().maxCoeff(), 0.0, 1e-10);
     EXPECT_DOUBLE_EQ(u->size_m, t.size_m);
     EXPECT_EQ(u->observations, t.observations);
     EXPECT_NEAR((u->position_sigma_m - t.position_sigma_m).norm(), 0.0, 1e-12);
@@ -88,7 +88,7 @@ TEST(TagMapYaml, SaveLoadRoundTripIsExactToPrintPrecision) {
   // The file is in ENU: the first tag's file x is its NED y.
   const io::YamlNode y = io::YamlNode::load_file(dir / "map.yaml");
   const double x_file = y.raw()["bodies"][0]["map"]["tags"][0]["pose"]["position"]["x"].as<double>();
-  EXPECT_NEAR(x_file, m.bodies.front().tags[0].T_map_tag.translation().y(), 1e-10);
+  EXPECT_NEAR(x_file, m.bodies.front().tags[0].X_WT.translation().y(), 1e-10);
   std::filesystem::remove_all(dir);
 }
 

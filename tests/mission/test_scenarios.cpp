@@ -125,10 +125,10 @@ TEST(Scenarios, ProfilesMatchTheirWorldsExactly) {
       EXPECT_EQ(t.size_m, setup.tag_size_m) << t.id;
       if (t.mount != sim::TagMount::kNet) continue;
       net_ids.push_back(t.id);
-      offset_sum += std::abs(net.signed_distance_m(t.T_W_tag.translation().head<2>()));
+      offset_sum += std::abs(net.signed_distance_m(t.X_WT.translation().head<2>()));
     }
     ASSERT_NE(ref, nullptr);
-    EXPECT_TRUE(ref->T_W_tag.matrix() == mb.T_map_reference_tag.matrix()) << mb.T_map_reference_tag.matrix();
+    EXPECT_TRUE(ref->X_WT.matrix() == mb.T_map_reference_tag.matrix()) << mb.T_map_reference_tag.matrix();
     EXPECT_EQ(mb.default_tag_size_m, setup.tag_size_m);
     EXPECT_EQ(setup.net_tag_ids, net_ids);
     EXPECT_EQ(setup.net_tag_offset_m, offset_sum / static_cast<double>(net_ids.size()));
@@ -274,11 +274,11 @@ TEST(Scenarios, WorldRejectsUnknownKeys) {
 TEST(Scenarios, InstallationMountsReachTheStackAndTheSimulator) {
   const Scenario sc = load_scenario(config("scenarios/tank-line.yaml"));
   const Pose3& X_BC = sc.onboard.installation.X_B("camera0");
-  EXPECT_EQ(sc.onboard.cameras[0].T_rig_camera().matrix(), X_BC.matrix());
-  EXPECT_EQ(sc.sim.cameras[0].T_rig_camera().matrix(), sc.sim.installation.X_B("camera0").matrix());
-  EXPECT_EQ(sc.onboard.ekf.imu.T_body_imu.matrix(), sc.onboard.installation.X_B("imu").matrix());
-  EXPECT_EQ(sc.sim.sensors.imu.T_body_imu.matrix(), sc.sim.installation.X_B("imu").matrix());
-  EXPECT_EQ(sc.onboard.ekf.rig_pose.T_body_rig.matrix(), Pose3::Identity().matrix());
+  EXPECT_EQ(sc.onboard.cameras[0].X_GC().matrix(), X_BC.matrix());
+  EXPECT_EQ(sc.sim.cameras[0].X_GC().matrix(), sc.sim.installation.X_B("camera0").matrix());
+  EXPECT_EQ(sc.onboard.ekf.imu.X_BI.matrix(), sc.onboard.installation.X_B("imu").matrix());
+  EXPECT_EQ(sc.sim.sensors.imu.X_BI.matrix(), sc.sim.installation.X_B("imu").matrix());
+  EXPECT_EQ(sc.onboard.ekf.rig_pose.X_BG.matrix(), Pose3::Identity().matrix());
   EXPECT_NE(sc.onboard.installation_path, sc.sim.installation_path);  // belief and truth: two files
   EXPECT_NEAR(X_BC.translation().x(), 0.05, 0.0);
 }

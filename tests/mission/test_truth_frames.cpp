@@ -36,17 +36,17 @@ TEST(TruthFrames, RoundTripAndDamagedFiles) {
     DetectionFrame f;
     f.capture_stamp = from_seconds(0.05 * i);
     r.recording.frames.push_back(f);
-    r.truth_T_W_B.push_back(make_pose(rotation_from_rpy(0.1 * u(rng), 0.1 * u(rng), u(rng)),
+    r.truth_X_WB.push_back(make_pose(rotation_from_rpy(0.1 * u(rng), 0.1 * u(rng), u(rng)),
                                       Eigen::Vector3d(u(rng), u(rng), u(rng))));
   }
   const auto path = dir / "truth_frames.csv";
   write_truth_frames(path, r);
   const std::vector<Pose3> back = read_truth_frames(path);
-  ASSERT_EQ(back.size(), r.truth_T_W_B.size());
+  ASSERT_EQ(back.size(), r.truth_X_WB.size());
   for (std::size_t i = 0; i < back.size(); ++i) {
     // %.17g round-trips the numbers; the rotation goes through a quaternion.
-    EXPECT_EQ(back[i].translation(), r.truth_T_W_B[i].translation());
-    EXPECT_LT((back[i].linear() - r.truth_T_W_B[i].linear()).norm(), 1e-14);
+    EXPECT_EQ(back[i].translation(), r.truth_X_WB[i].translation());
+    EXPECT_LT((back[i].linear() - r.truth_X_WB[i].linear()).norm(), 1e-14);
   }
   const std::string good = io::read_file(path);
   const std::string header = good.substr(0, good.find('\n') + 1);

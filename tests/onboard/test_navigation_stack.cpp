@@ -120,7 +120,7 @@ TEST(Navigator, PosesWaitForTheirDeliveryStampAndSetThePoseAge) {
   pose.capture_stamp = from_seconds(1.0);
   pose.delivery_stamp = from_seconds(1.1);
   pose.covariance = Matrix6d::Identity() * 1e-4;
-  pose.T_map_rig = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1.0, 0.5, 0.3));
+  pose.X_WG = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1.0, 0.5, 0.3));
   nav.add_pose(pose);
   nav.tick(from_seconds(1.099));
   EXPECT_EQ(nav.stats().poses_delivered, 0);

@@ -33,7 +33,7 @@ TEST(ImuSim, AtRestReadsMinusGravityAlongZ) {
 
 TEST(ImuSim, ExtrinsicsRotateAndLeverArmAddsCentripetal) {
   ImuParams p = quiet_imu();
-  p.T_body_imu = make_pose(rotation_from_rpy(0, 0, kPi / 2), Eigen::Vector3d(0.1, 0, 0));
+  p.X_BI = make_pose(rotation_from_rpy(0, 0, kPi / 2), Eigen::Vector3d(0.1, 0, 0));
   ImuSim imu(p, 1);
   TruthState t;
   t.w_B_rad_s = {0, 0, 2.0};  // spinning about z at 2 rad/s
@@ -113,7 +113,7 @@ TEST(DvlSim, VelocityInItsFrameAndDropoutBeyondRange) {
   p.enabled = true;
   p.noise_m_s = 0.0;
   p.max_range_m = 10.0;
-  p.T_body_dvl = make_pose(rotation_from_rpy(0, 0, kPi / 2), Eigen::Vector3d(0.0, 0.0, 0.1));
+  p.X_BD = make_pose(rotation_from_rpy(0, 0, kPi / 2), Eigen::Vector3d(0.0, 0.0, 0.1));
   DvlSim dvl(p, w, 1);
   TruthState t;
   t.p_WB_m.z() = 15.0;
@@ -135,7 +135,7 @@ TEST(DvlSim, VelocityInItsFrameAndDropoutBeyondRange) {
   cage.net.top_depth_m = 0.0;
   cage.net.bottom_depth_m = 10.0;
   DvlParams f = p;
-  f.T_body_dvl = make_pose(rotation_from_rpy(0, kPi / 2, 0), Eigen::Vector3d::Zero());  // +z -> body +x
+  f.X_BD = make_pose(rotation_from_rpy(0, kPi / 2, 0), Eigen::Vector3d::Zero());  // +z -> body +x
   DvlSim fwd(f, cage, 1);
   TruthState c;
   c.p_WB_m = {3.0, 0.0, 2.0};
@@ -153,7 +153,7 @@ TEST(SensorParams, ParsesTheExampleAndRejectsBadKeys) {
   EXPECT_DOUBLE_EQ(p.imu.rate_hz, 200.0);
   EXPECT_DOUBLE_EQ(p.depth.rate_hz, 50.0);
   EXPECT_TRUE(p.dvl.enabled);
-  EXPECT_NEAR(p.imu.T_body_imu.translation().z(), -0.05, 1e-15);
+  EXPECT_NEAR(p.imu.X_BI.translation().z(), -0.05, 1e-15);
   auto bad = [](const std::string& text) {
     try {
       parse_sensor_params(io::YamlNode::parse_string(text, "s.yaml"));

@@ -52,16 +52,16 @@ TEST(World, GridTagsLieOnTheNetAndFaceInward) {
   const Eigen::Vector2d centre(1.3, 0.85);
   for (const auto& t : w.tags) {
     if (t.mount != TagMount::kNet) continue;
-    const Eigen::Vector3d p = t.T_W_tag.translation();
+    const Eigen::Vector3d p = t.X_WT.translation();
     EXPECT_NEAR(distance_to_net_m(w, p), 0.0, 1e-12);
-    const Eigen::Matrix3d R = t.T_W_tag.linear();
+    const Eigen::Matrix3d R = t.X_WT.linear();
     EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
     EXPECT_TRUE((R.transpose() * R).isIdentity(1e-12));
     // Face (+z) toward the polygon interior, printed "up" (+y) toward the surface (-z NED).
     EXPECT_GT(R.col(2).head<2>().dot(centre - p.head<2>()), 0.0);
     EXPECT_NEAR(R.col(1).z(), -1.0, 1e-12);
     // Tag corner 0 (top-left) is shallower than corner 3 (bottom-left).
-    EXPECT_LT((t.T_W_tag * tag_corner_in_tag(0, t.size_m)).z(), (t.T_W_tag * tag_corner_in_tag(3, t.size_m)).z());
+    EXPECT_LT((t.X_WT * tag_corner_in_tag(0, t.size_m)).z(), (t.X_WT * tag_corner_in_tag(3, t.size_m)).z());
   }
 }
 
@@ -78,7 +78,7 @@ void expect_printed_tags_inside_convex_net(const WorldSpec& w) {
   for (const auto& t : w.tags) {
     if (t.mount != TagMount::kNet) continue;
     for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector2d c = (t.T_W_tag * (1.25 * tag_corner_in_tag(k, t.size_m))).head<2>();
+      const Eigen::Vector2d c = (t.X_WT * (1.25 * tag_corner_in_tag(k, t.size_m))).head<2>();
       for (std::size_t i = 0; i < poly.size(); ++i) {
         const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
         Eigen::Vector2d n((b - a).y(), -(b - a).x());
@@ -106,7 +106,7 @@ seabed_depth_m: 5
 tag_grids:
   - {on: net, first_id: 0, size_m: 0.08, spacing_m: 0.3, depths_m: [0.5], facing: inward, offset_m: 0.005}
 )", "tight.yaml"));
-  for (const auto& t : tight.tags) EXPECT_GT(std::abs(t.T_W_tag.translation().x() - 0.045), 0.03) << t.id;  // none on the 0.09 m edges
+  for (const auto& t : tight.tags) EXPECT_GT(std::abs(t.X_WT.translation().x() - 0.045), 0.03) << t.id;  // none on the 0.09 m edges
   expect_printed_tags_inside_convex_net(tight);
 }
 

@@ -22,7 +22,7 @@ namespace netpen::vision::testing {
 struct SceneTag {
   int id = 0;
   double size_m = 0.16;
-  Pose3 T_camera_tag = Pose3::Identity();
+  Pose3 X_CT = Pose3::Identity();
 };
 
 // A tag facing the camera at distance `z_m`, offset (x, y) in the camera frame, rolled about its own
@@ -84,7 +84,7 @@ inline cv::Mat render_tags(const CameraModel& cam, const std::vector<SceneTag>& 
     for (double sx : {-1.0, 1.0}) {
       for (double sy : {-1.0, 1.0}) {
         Eigen::Vector2d px;
-        if (!cam.project(tag.T_camera_tag * Eigen::Vector3d(sx * half_total, sy * half_total, 0.0), &px)) continue;
+        if (!cam.project(tag.X_CT * Eigen::Vector3d(sx * half_total, sy * half_total, 0.0), &px)) continue;
         x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
       }
     }
@@ -102,8 +102,8 @@ inline cv::Mat render_tags(const CameraModel& cam, const std::vector<SceneTag>& 
     }
     const std::vector<Eigen::Vector2d> ideal = cam.undistort_px(samples);
     // Ray through each ideal pixel, intersected with the tag plane z_tag = 0.
-    const Eigen::Matrix3d R = tag.T_camera_tag.linear();
-    const Eigen::Vector3d t = tag.T_camera_tag.translation();
+    const Eigen::Matrix3d R = tag.X_CT.linear();
+    const Eigen::Vector3d t = tag.X_CT.translation();
     const Eigen::Vector3d n = R.col(2);
     std::size_t k = 0;
     for (int v = v0; v <= v1; ++v) {
@@ -141,7 +141,7 @@ inline cv::Mat render_tags(const CameraModel& cam, const std::vector<SceneTag>& 
 // The true corners (distorted px, netpen order) of a scene tag.
 inline std::array<Eigen::Vector2d, 4> true_corners(const CameraModel& cam, const SceneTag& tag) {
   std::array<Eigen::Vector2d, 4> c{};
-  for (int i = 0; i < 4; ++i) cam.project(tag.T_camera_tag * tag_corner_in_tag(i, tag.size_m), &c[i]);
+  for (int i = 0; i < 4; ++i) cam.project(tag.X_CT * tag_corner_in_tag(i, tag.size_m), &c[i]);
   return c;
 }
 

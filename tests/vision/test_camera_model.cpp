@@ -169,6 +169,27 @@ TEST(CameraModel, ImageSizeCheckNamesBothSizes) {
   }
 }
 
+// The installation's camera mount replaces the file's; a file that repeats it may differ only by
+// rounding, and a contradicting one is refused.
+TEST(CameraModel, MountOnBodyTakesTheInstallationsPoseAndRefusesAContradiction) {
+  const Pose3 X_BC = make_pose(rotation_from_rpy(0.1, -0.2, 1.5), Eigen::Vector3d(0.2, -0.05, 0.1));
+  const CameraModel unmounted(plumb_bob_intrinsics());
+  const auto a = mount_on_body(unmounted, X_BC);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->X_GC().matrix(), X_BC.matrix());
+  EXPECT_EQ(a->intrinsics().fx, unmounted.intrinsics().fx);
+  EXPECT_EQ(a->intrinsics().distortion, unmounted.intrinsics().distortion);
+
+  Pose3 rounded = X_BC;
+  rounded.translation().x() += 5e-10;
+  EXPECT_TRUE(mount_on_body(CameraModel(plumb_bob_intrinsics(), rounded), X_BC).has_value());
+  Pose3 moved = X_BC;
+  moved.translation().x() += 1e-3;  // a millimetre off
+  EXPECT_FALSE(mount_on_body(CameraModel(plumb_bob_intrinsics(), moved), X_BC).has_value());
+  const Pose3 turned = X_BC * make_pose(rotation_from_rpy(0.0, 0.0, 1e-6), Eigen::Vector3d::Zero());
+  EXPECT_FALSE(mount_on_body(CameraModel(plumb_bob_intrinsics(), turned), X_BC).has_value());
+}
+
 TEST(CameraFiles, SimCameraIsForwardLookingWithEightyDegreeFov) {
   const CameraModel cam = load_camera_file(kCameras / "sim-640x480.yaml");
   EXPECT_EQ(cam.width_px(), 640);
@@ -176,11 +197,11 @@ TEST(CameraFiles, SimCameraIsForwardLookingWithEightyDegreeFov) {
   EXPECT_EQ(cam.intrinsics().model, DistortionModel::kPlumbBob);
   const double hfov_deg = 2.0 * std::atan(320.0 / cam.intrinsics().fx) * 180.0 / M_PI;
   EXPECT_NEAR(hfov_deg, 80.0, 1.0);
-  const Eigen::Matrix3d R = cam.T_rig_camera().linear();
+  const Eigen::Matrix3d R = cam.X_GC().linear();
   EXPECT_LT((R * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(), 1e-12);  // optical axis = body x
   EXPECT_LT((R * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-12);  // image right = body y
   EXPECT_LT((R * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(), 1e-12);  // image down = body z
-  EXPECT_GT(cam.T_rig_camera().translation().x(), 0.0);
+  EXPECT_GT(cam.X_GC().translation().x(), 0.0);
   // The radial map is monotonic well beyond the image corners.
   EXPECT_GT(cam.max_normalized_radius(), 1.2 * std::hypot(320.0, 240.0) / cam.intrinsics().fx);
 }
@@ -192,7 +213,7 @@ TEST(CameraFiles, RosExampleLoads) {
   EXPECT_DOUBLE_EQ(cam.intrinsics().cy, 358.9);
   ASSERT_EQ(cam.intrinsics().distortion.size(), 5u);
   EXPECT_DOUBLE_EQ(cam.intrinsics().distortion[4], 0.0934);
-  EXPECT_TRUE(cam.T_rig_camera().isApprox(Pose3::Identity()));
+  EXPECT_TRUE(cam.X_GC().isApprox(Pose3::Identity()));
 }
 
 TEST(CameraFiles, KalibrExampleLoadsBothCamerasAndInvertsTCamImu) {
@@ -200,10 +221,10 @@ TEST(CameraFiles, KalibrExampleLoadsBothCamerasAndInvertsTCamImu) {
   EXPECT_EQ(cam0.intrinsics().model, DistortionModel::kEquidistant);
   EXPECT_EQ(cam0.width_px(), 752);
   EXPECT_DOUBLE_EQ(cam0.intrinsics().fy, 460.3);
-  // T_cam_imu maps IMU x to camera y; so the camera's y axis is the rig's x axis.
-  const Pose3 T = cam0.T_rig_camera();
+  // X_CI maps IMU x to camera y; so the camera's y axis is the rig's x axis.
+  const Pose3 T = cam0.X_GC();
   EXPECT_LT((T.linear() * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitX()).norm(), 1e-12);
-  // Camera origin in the rig: -R^T t of T_cam_imu.
+  // Camera origin in the rig: -R^T t of X_CI.
   EXPECT_LT((T.translation() - Eigen::Vector3d(0.06, -0.02, -0.01)).norm(), 1e-12);
   const CameraModel cam1 = load_camera_file(kCameras / "example-kalibr-camchain.yaml", "cam1");
   EXPECT_EQ(cam1.intrinsics().model, DistortionModel::kPlumbBob);

@@ -93,7 +93,7 @@ TEST(TagDetector, UndistortedCornersAreTheIdealPinholeProjection) {
   accumulate(&dist, obs[0].corners_px, testing::true_corners(cam, tag));
   std::array<Eigen::Vector2d, 4> want{};
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d p = tag.T_camera_tag * tag_corner_in_tag(i, tag.size_m);
+    const Eigen::Vector3d p = tag.X_CT * tag_corner_in_tag(i, tag.size_m);
     want[i] = Eigen::Vector2d(in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy);
   }
   accumulate(&ideal, obs[0].corners_undistorted_px, want);

@@ -19,11 +19,11 @@
 namespace netpen::vision {
 namespace {
 
-TagObservation observe(const CameraModel& cam, const Pose3& T_camera_tag, double size_m) {
+TagObservation observe(const CameraModel& cam, const Pose3& X_CT, double size_m) {
   TagObservation obs;
   obs.id = 1;
   for (int i = 0; i < 4; ++i) {
-    EXPECT_TRUE(cam.project(T_camera_tag * tag_corner_in_tag(i, size_m), &obs.corners_px[i]));
+    EXPECT_TRUE(cam.project(X_CT * tag_corner_in_tag(i, size_m), &obs.corners_px[i]));
   }
   obs.corners_undistorted_px = obs.corners_px;
   for (int i = 0; i < 4; ++i) obs.corners_undistorted_px[i] = cam.undistort_px(obs.corners_px[i]);
@@ -41,8 +41,8 @@ TEST(TagPose, ExactCornersGiveTheConstructedPose) {
     const TagPoseResult r = estimate_tag_pose(observe(cam, truth, 0.16), 0.16, cam);
     ASSERT_TRUE(r.accepted) << r.reason;
     EXPECT_EQ(r.status, TagPoseStatus::kAccepted);
-    EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6);
-    EXPECT_LT(rotation_error_deg(r.T_camera_tag(), truth), 1e-5);
+    EXPECT_LT((r.X_CT().translation() - truth.translation()).norm(), 1e-6);
+    EXPECT_LT(rotation_error_deg(r.X_CT(), truth), 1e-5);
     EXPECT_LT(r.solutions[0].reprojection_rms_px, 1e-6);
     // View angle by construction: the tag normal is the camera's -z tilted by `tilt` about the tag's y
     // axis, and the line of sight runs from the tag centre to the camera.
@@ -89,8 +89,8 @@ TEST(TagPose, ExactlyMirrorSymmetricQuadsAreSolved) {
       worst_raw = std::max(worst_raw, std::isfinite(raw_best) ? raw_best : 1e9);
       const TagPoseResult r = estimate_tag_pose(obs, size, cam);
       ASSERT_TRUE(r.accepted) << r.reason;
-      EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6) << tilt << " " << size;
-      EXPECT_LT(rotation_error_deg(r.T_camera_tag(), truth), 1e-4) << tilt << " " << size;
+      EXPECT_LT((r.X_CT().translation() - truth.translation()).norm(), 1e-6) << tilt << " " << size;
+      EXPECT_LT(rotation_error_deg(r.X_CT(), truth), 1e-4) << tilt << " " << size;
     }
   }
   EXPECT_GT(worst_raw, 1.0);  // the degenerate case really is exercised
@@ -105,11 +105,11 @@ TEST(TagPose, DistortedCameraUsesUndistortedCorners) {
   TagObservation obs = observe(cam, truth, 0.16);
   const TagPoseResult r = estimate_tag_pose(obs, 0.16, cam);
   ASSERT_TRUE(r.accepted) << r.reason;
-  EXPECT_LT((r.T_camera_tag().translation() - truth.translation()).norm(), 1e-6);
+  EXPECT_LT((r.X_CT().translation() - truth.translation()).norm(), 1e-6);
   // Feeding the distorted corners as if undistorted gives a visibly worse pose: the check is real.
   obs.corners_undistorted_px = obs.corners_px;
   const TagPoseResult wrong = estimate_tag_pose(obs, 0.16, cam);
-  EXPECT_GT((wrong.T_camera_tag().translation() - truth.translation()).norm(), 1e-3);
+  EXPECT_GT((wrong.X_CT().translation() - truth.translation()).norm(), 1e-3);
 }
 
 TEST(TagPose, SecondSolutionIsTheMirrorOfTheFirst) {
@@ -157,7 +157,7 @@ TEST(TagPose, DefaultRulesRemoveMostFlips) {
         TagObservation obs = observe(cam, truth, size);
         for (auto& c : obs.corners_undistorted_px) c += Eigen::Vector2d(noise(rng), noise(rng));
         const TagPoseResult r = estimate_tag_pose(obs, size, cam);
-        const bool flipped = rotation_error_deg(r.T_camera_tag(), truth) > 15.0;
+        const bool flipped = rotation_error_deg(r.X_CT(), truth) > 15.0;
         flips_all += flipped;
         if (r.accepted) {
           ++accepted;
@@ -188,8 +188,8 @@ TEST(TagPose, DetectedSyntheticTagGivesPoseWithinMillimetres) {
   ASSERT_EQ(obs.size(), 1u);
   const TagPoseResult r = estimate_tag_pose(obs[0], tag.size_m, cam);
   ASSERT_TRUE(r.accepted) << r.reason;
-  EXPECT_LT((r.T_camera_tag().translation() - tag.T_camera_tag.translation()).norm(), 0.005);
-  EXPECT_LT(rotation_error_deg(r.T_camera_tag(), tag.T_camera_tag), 1.5);
+  EXPECT_LT((r.X_CT().translation() - tag.X_CT.translation()).norm(), 0.005);
+  EXPECT_LT(rotation_error_deg(r.X_CT(), tag.X_CT), 1.5);
 }
 
 TEST(TagPoseParams, ParsesAndRejects) {

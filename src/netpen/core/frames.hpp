@@ -7,32 +7,32 @@
 
 namespace netpen {
 
-// R_enu_ned: swaps x/y and negates z. It is its own inverse.
-inline Eigen::Matrix3d R_enu_ned() {
+// R_EW: swaps x/y and negates z. It is its own inverse.
+inline Eigen::Matrix3d R_EW() {
   Eigen::Matrix3d R;
   R << 0, 1, 0, 1, 0, 0, 0, 0, -1;
   return R;
 }
 
-// R_frd_flu: a rotation of pi about x. Its own inverse.
-inline Eigen::Matrix3d R_frd_flu() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
+// R_BF: a rotation of pi about x. Its own inverse.
+inline Eigen::Matrix3d R_BF() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
 
-inline Eigen::Vector3d ned_to_enu(const Eigen::Vector3d& p_ned) { return R_enu_ned() * p_ned; }
-inline Eigen::Vector3d enu_to_ned(const Eigen::Vector3d& p_enu) { return R_enu_ned() * p_enu; }
+inline Eigen::Vector3d ned_to_enu(const Eigen::Vector3d& p_ned) { return R_EW() * p_ned; }
+inline Eigen::Vector3d enu_to_ned(const Eigen::Vector3d& p_enu) { return R_EW() * p_enu; }
 
-// Vehicle pose T_ned_frd -> T_enu_flu (what a ROS consumer calls map -> base_link).
-inline Pose3 body_pose_ned_to_enu(const Pose3& T_ned_frd) {
-  return make_pose(R_enu_ned() * T_ned_frd.linear() * R_frd_flu(), R_enu_ned() * T_ned_frd.translation());
+// Vehicle pose X_WB -> X_EF (what a ROS consumer calls map -> base_link).
+inline Pose3 body_pose_ned_to_enu(const Pose3& X_WB) {
+  return make_pose(R_EW() * X_WB.linear() * R_BF(), R_EW() * X_WB.translation());
 }
-inline Pose3 body_pose_enu_to_ned(const Pose3& T_enu_flu) {
-  return make_pose(R_enu_ned() * T_enu_flu.linear() * R_frd_flu(), R_enu_ned() * T_enu_flu.translation());
+inline Pose3 body_pose_enu_to_ned(const Pose3& X_EF) {
+  return make_pose(R_EW() * X_EF.linear() * R_BF(), R_EW() * X_EF.translation());
 }
 
 // Pose of an object frame that is not a vehicle body (a tag): only the world frame changes.
-inline Pose3 object_pose_ned_to_enu(const Pose3& T_ned_obj) {
-  return make_pose(R_enu_ned() * T_ned_obj.linear(), R_enu_ned() * T_ned_obj.translation());
+inline Pose3 object_pose_ned_to_enu(const Pose3& X_WO) {
+  return make_pose(R_EW() * X_WO.linear(), R_EW() * X_WO.translation());
 }
-inline Pose3 object_pose_enu_to_ned(const Pose3& T_enu_obj) { return object_pose_ned_to_enu(T_enu_obj); }
+inline Pose3 object_pose_enu_to_ned(const Pose3& X_EO) { return object_pose_ned_to_enu(X_EO); }
 
 // ---- covariances ----------------------------------------------------------------------------
 // netpen's pose covariance (core/msgs.hpp) is 6x6 over [dtheta_B (rad), dp_W (m)]: the attitude error
@@ -43,8 +43,8 @@ inline Pose3 object_pose_enu_to_ned(const Pose3& T_enu_obj) { return object_pose
 // [dtheta_FRD, dp_NED] -> [dtheta_FLU, dp_ENU], for the pose X_NED_FRD -> X_ENU_FLU (the same order).
 inline Matrix6d body_pose_covariance_ned_to_enu(const Matrix6d& P_ned_frd) {
   Matrix6d J = Matrix6d::Zero();
-  J.block<3, 3>(0, 0) = R_frd_flu();  // R_flu_frd: its own inverse
-  J.block<3, 3>(3, 3) = R_enu_ned();
+  J.block<3, 3>(0, 0) = R_BF();  // R_FB: its own inverse
+  J.block<3, 3>(3, 3) = R_EW();
   return J * P_ned_frd * J.transpose();
 }
 inline Matrix6d body_pose_covariance_enu_to_ned(const Matrix6d& P_enu_flu) {

@@ -80,7 +80,7 @@ struct DetectionFrame {
 struct RigPoseMeasurement {
   Time capture_stamp = 0;
   Time delivery_stamp = 0;
-  Pose3 T_map_rig = Pose3::Identity();
+  Pose3 X_WG = Pose3::Identity();
   Matrix6d covariance = Matrix6d::Identity();
   int tags_used = 0;
   double reprojection_rms_px = 0.0;

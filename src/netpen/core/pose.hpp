@@ -1,6 +1,7 @@
 #pragma once
 // SE(3)/SO(3) helpers on Eigen types.
-// Naming: T_a_b maps a point expressed in frame b into frame a (p_a = T_a_b * p_b); R_a_b likewise.
+// Naming (docs/frames.md): X_AB is the pose of frame B in frame A and maps a point expressed in B
+// into A (p_AQ = X_AB * p_BQ); R_AB is its rotation.
 // Euler angles are Fossen's ZYX convention: R = Rz(yaw) * Ry(pitch) * Rx(roll).
 #include <algorithm>
 #include <cmath>

@@ -99,12 +99,12 @@ const char* sensor_name(Sensor s) {
 
 Ekf::Ekf(const EkfParams& params)
     : params_(params),
-      R_BI_(params.imu.T_body_imu.linear()),
-      R_BD_(params.dvl.T_body_dvl.linear()),
-      R_BR_(params.rig_pose.T_body_rig.linear()),
-      r_BI_(params.imu.T_body_imu.translation()),
-      r_BD_(params.dvl.T_body_dvl.translation()),
-      r_BR_(params.rig_pose.T_body_rig.translation()),
+      R_BI_(params.imu.X_BI.linear()),
+      R_BD_(params.dvl.X_BD.linear()),
+      R_BG_(params.rig_pose.X_BG.linear()),
+      p_BI_(params.imu.X_BI.translation()),
+      p_BD_(params.dvl.X_BD.translation()),
+      p_BG_(params.rig_pose.X_BG.translation()),
       history_length_(from_seconds(params.history_length_s)),
       history_(static_cast<std::size_t>(std::max(2, params.history_capacity))) {
   const InitialState& in = params_.initial;
@@ -173,14 +173,14 @@ void Ekf::add_dvl(const DvlSample& m) {
 void Ekf::add_rig_pose(const RigPoseMeasurement& m) {
   SensorStats& st = stats_.sensors[static_cast<int>(Sensor::kRigPose)];
   ++st.received;
-  if (!m.T_map_rig.matrix().allFinite() || !m.covariance.allFinite() || !std::isfinite(m.reprojection_rms_px)) {
+  if (!m.X_WG.matrix().allFinite() || !m.covariance.allFinite() || !std::isfinite(m.reprojection_rms_px)) {
     ++st.rejected_non_finite;
     return;
   }
-  const Eigen::RowVector4d bottom = m.T_map_rig.matrix().row(3);
+  const Eigen::RowVector4d bottom = m.X_WG.matrix().row(3);
   const bool latency_ok = m.delivery_stamp >= m.capture_stamp &&
                           to_seconds(m.delivery_stamp - m.capture_stamp) <= params_.rig_pose.max_latency_s;
-  if (!rotation_ok(m.T_map_rig.linear()) || !bottom.isApprox(Eigen::RowVector4d(0, 0, 0, 1)) ||
+  if (!rotation_ok(m.X_WG.linear()) || !bottom.isApprox(Eigen::RowVector4d(0, 0, 0, 1)) ||
       !covariance_ok(m.covariance) || !latency_ok || m.tags_used < 0 || m.reprojection_rms_px < 0.0) {
     ++st.rejected_invalid;
     return;
@@ -192,14 +192,14 @@ void Ekf::add_rig_pose(const RigPoseMeasurement& m) {
   process(Sensor::kRigPose, m.capture_stamp, Payload(m));
 }
 
-void Ekf::initialize(const Pose3& T_W_B, Time stamp) {
+void Ekf::initialize(const Pose3& X_WB, Time stamp) {
   history_.clear();
   FilterState s;
   s.has_imu = cur_.has_imu;
   s.last_imu = cur_.last_imu;
   Nominal x = initial_nominal();
-  x.q_WB = Eigen::Quaterniond(T_W_B.linear()).normalized();
-  x.p_W = T_W_B.translation();
+  x.q_WB = Eigen::Quaterniond(X_WB.linear()).normalized();
+  x.p_W = X_WB.translation();
   x.v_W = Vector3d::Zero();
   initialize_state(s, stamp, x, nullptr);
   cur_ = s;
@@ -446,7 +446,7 @@ Ekf::Outcome Ekf::apply_depth(FilterState& s, const DepthSample& m, bool first_t
   if (!maybe_initialize_from_config(s, m.stamp, first_time)) return Outcome::kBeforeInit;
   propagate(s, m.stamp, nullptr);
   const Matrix3d R = s.x.q_WB.toRotationMatrix();
-  const Vector3d& r_B = params_.depth.lever_arm_B_m;
+  const Vector3d& r_B = params_.depth.p_BP_m;
   const double z_pred = s.x.p_W.z() + (R * r_B).z() - params_.depth.surface_z_m;
   Eigen::Matrix<double, 1, 1> r;
   r(0) = m.depth_m - z_pred;
@@ -466,11 +466,11 @@ Ekf::Outcome Ekf::apply_dvl(FilterState& s, const DvlSample& m, bool first_time)
   const Matrix3d R_DB = R_BD_.transpose();
   const Vector3d v_B = R.transpose() * s.x.v_W;
   // The DVL moves with the body at its lever arm: v_D = R_DB (v_B + w_B x r_BD).
-  const Vector3d pred = R_DB * (v_B + s.x.w_B.cross(r_BD_));
+  const Vector3d pred = R_DB * (v_B + s.x.w_B.cross(p_BD_));
   Eigen::Matrix<double, 3, kErrorDim> Hf = Eigen::Matrix<double, 3, kErrorDim>::Zero();
   Hf.block<3, 3>(0, I::v) = R_DB * R.transpose();
   Hf.block<3, 3>(0, I::theta) = R_DB * skew(v_B);
-  Hf.block<3, 3>(0, I::w) = -R_DB * skew(r_BD_);
+  Hf.block<3, 3>(0, I::w) = -R_DB * skew(p_BD_);
   const DvlParams& dp = params_.dvl;
   const std::array<bool, 3> sel{dp.mask.x, dp.mask.y, dp.mask.z};
   Vector3d r = Vector3d::Zero();
@@ -488,15 +488,15 @@ Ekf::Outcome Ekf::apply_dvl(FilterState& s, const DvlSample& m, bool first_time)
 
 Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bool first_time) {
   const RigPoseParams& rp = params_.rig_pose;
-  // The measured body pose: T_W_B = T_map_rig * T_body_rig^-1, with its covariance carried
+  // The measured body pose: X_WB = X_WG * X_BG^-1, with its covariance carried
   // through the extrinsic (rig rotation error n -> body rotation error R_BR n; the lever arm
   // turns rotation error into position error).
-  const Matrix3d R_Wr = m.T_map_rig.linear();
-  const Matrix3d R_Bm = R_Wr * R_BR_.transpose();
-  const Vector3d p_Bm = m.T_map_rig.translation() - R_Bm * r_BR_;
+  const Matrix3d R_Wr = m.X_WG.linear();
+  const Matrix3d R_Bm = R_Wr * R_BG_.transpose();
+  const Vector3d p_Bm = m.X_WG.translation() - R_Bm * p_BG_;
   Matrix6d J = Matrix6d::Zero();
-  J.block<3, 3>(0, 0) = R_BR_;
-  J.block<3, 3>(3, 0) = R_Bm * skew(r_BR_) * R_BR_;
+  J.block<3, 3>(0, 0) = R_BG_;
+  J.block<3, 3>(3, 0) = R_Bm * skew(p_BG_) * R_BG_;
   J.block<3, 3>(3, 3).setIdentity();
   Matrix6d C = J * (rp.covariance_scale * m.covariance) * J.transpose();  // [rot, pos], body
   for (int k = 0; k < 3; ++k) {
@@ -583,8 +583,8 @@ void Ekf::propagate_strapdown(FilterState& s, double dt, const ImuSample& next) 
   const Vector3d w_mean = 0.5 * (w0 + w1);
   // Specific force at the body origin: remove the centripetal term of the IMU lever arm
   // (the angular-acceleration term is neglected; see docs/estimation.md).
-  const Vector3d f0 = R_BI_ * (s.last_imu.accel_m_s2 - x.ba) - w0.cross(w0.cross(r_BI_));
-  const Vector3d f1 = R_BI_ * (next.accel_m_s2 - x.ba) - w1.cross(w1.cross(r_BI_));
+  const Vector3d f0 = R_BI_ * (s.last_imu.accel_m_s2 - x.ba) - w0.cross(w0.cross(p_BI_));
+  const Vector3d f1 = R_BI_ * (next.accel_m_s2 - x.ba) - w1.cross(w1.cross(p_BI_));
   const Vector3d f_mean = 0.5 * (f0 + f1);
   const Matrix3d R0 = x.q_WB.toRotationMatrix();
   const Matrix3d dR = so3_exp(w_mean * dt);

@@ -93,9 +93,9 @@ class Ekf {
   // Fused at m.capture_stamp; m.delivery_stamp only validates the latency.
   void add_rig_pose(const RigPoseMeasurement& m);
 
-  // Starts the filter at T_W_B, at rest, with the configured initial covariance. Clears the
+  // Starts the filter at X_WB, at rest, with the configured initial covariance. Clears the
   // history. Needed with init_mode "explicit"; optional otherwise.
-  void initialize(const Pose3& T_W_B, Time stamp);
+  void initialize(const Pose3& X_WB, Time stamp);
 
   bool initialized() const { return cur_.initialized; }
   // The estimate at the newest stamp fused so far (the IMU rate when an IMU runs).
@@ -178,8 +178,8 @@ class Ekf {
 
   EkfParams params_;
   // Extrinsics, cached.
-  Eigen::Matrix3d R_BI_, R_BD_, R_BR_;
-  Eigen::Vector3d r_BI_, r_BD_, r_BR_;
+  Eigen::Matrix3d R_BI_, R_BD_, R_BG_;
+  Eigen::Vector3d p_BI_, p_BD_, p_BG_;
   ErrorCovariance P0_;
   Time history_length_;
 

@@ -29,7 +29,7 @@ Eigen::Vector3d positive3(const YamlNode& n, const std::string& key) { return n.
 ImuParams parse_imu(const YamlNode& n) {
   ImuParams p;
   p.enabled = n.get_bool("enabled");
-  p.T_body_imu = parse_pose(n, "T_body_imu");
+  p.X_BI = parse_pose(n, "T_body_imu");
   p.gyro_noise_density_rad_s_sqrt_hz = n.get_double("gyro_noise_density_rad_s_sqrt_hz", Range::positive());
   p.accel_noise_density_m_s2_sqrt_hz = n.get_double("accel_noise_density_m_s2_sqrt_hz", Range::positive());
   p.gyro_bias_random_walk_rad_s2_sqrt_hz = n.get_double("gyro_bias_random_walk_rad_s2_sqrt_hz", Range::non_negative());
@@ -57,7 +57,7 @@ GravityAlignmentParams parse_gravity(const YamlNode& n) {
 DepthParams parse_depth(const YamlNode& n) {
   DepthParams p;
   p.enabled = n.get_bool("enabled");
-  p.lever_arm_B_m = n.has("lever_arm_B_m") ? n.get_vector3("lever_arm_B_m") : Eigen::Vector3d::Zero();
+  p.p_BP_m = n.has("lever_arm_B_m") ? n.get_vector3("lever_arm_B_m") : Eigen::Vector3d::Zero();
   p.surface_z_m = n.get_double("surface_z_m");
   p.noise_std_m = n.get_double("noise_std_m", Range::positive());
   p.rejection_threshold = n.get_double("rejection_threshold", Range::positive());
@@ -69,7 +69,7 @@ DepthParams parse_depth(const YamlNode& n) {
 DvlParams parse_dvl(const YamlNode& n) {
   DvlParams p;
   p.enabled = n.get_bool("enabled");
-  p.T_body_dvl = parse_pose(n, "T_body_dvl");
+  p.X_BD = parse_pose(n, "T_body_dvl");
   const YamlNode m = n.at("mask");
   p.mask.x = m.get_bool("x");
   p.mask.y = m.get_bool("y");
@@ -86,7 +86,7 @@ DvlParams parse_dvl(const YamlNode& n) {
 RigPoseParams parse_rig(const YamlNode& n) {
   RigPoseParams p;
   p.enabled = n.get_bool("enabled");
-  p.T_body_rig = parse_pose(n, "T_body_rig");
+  p.X_BG = parse_pose(n, "T_body_rig");
   const YamlNode m = n.at("mask");
   p.mask.x = m.get_bool("x");
   p.mask.y = m.get_bool("y");

@@ -36,7 +36,7 @@ struct VelocityMask {
 
 struct ImuParams {
   bool enabled = true;
-  Pose3 T_body_imu = Pose3::Identity();
+  Pose3 X_BI = Pose3::Identity();
   double gyro_noise_density_rad_s_sqrt_hz = 2e-4;
   double accel_noise_density_m_s2_sqrt_hz = 2e-3;
   double gyro_bias_random_walk_rad_s2_sqrt_hz = 2e-5;
@@ -61,7 +61,7 @@ struct GravityAlignmentParams {
 
 struct DepthParams {
   bool enabled = true;
-  Eigen::Vector3d lever_arm_B_m = Eigen::Vector3d::Zero();  // sensor position in the body frame
+  Eigen::Vector3d p_BP_m = Eigen::Vector3d::Zero();  // sensor position in the body frame
   double surface_z_m = 0.0;   // world z of the water surface (depth 0)
   double noise_std_m = 0.002;
   double rejection_threshold = 5.0;
@@ -70,7 +70,7 @@ struct DepthParams {
 
 struct DvlParams {
   bool enabled = true;
-  Pose3 T_body_dvl = Pose3::Identity();
+  Pose3 X_BD = Pose3::Identity();
   VelocityMask mask;
   Eigen::Vector3d noise_std_m_s = Eigen::Vector3d::Constant(0.005);
   double rejection_threshold = 5.0;
@@ -79,7 +79,7 @@ struct DvlParams {
 
 struct RigPoseParams {
   bool enabled = true;
-  Pose3 T_body_rig = Pose3::Identity();
+  Pose3 X_BG = Pose3::Identity();
   PoseMask mask;
   double covariance_scale = 1.0;        // multiplies the localizer's covariance
   double min_position_std_m = 0.0;      // floors added (in quadrature) to the covariance

@@ -98,7 +98,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
     }
     internal::RigObs o;
     o.camera = frame.camera_index;
-    o.T_map_tag = mt->T_map_tag;
+    o.X_WT = mt->X_WT;
     o.size_m = mt->size_m;
     if (!internal::prepare_rig_corners(cam, t, params_.corner_sigma_px, &o)) {
       ++stats_.observations_invalid;
@@ -114,7 +114,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   std::optional<Pose3> previous;
   if (last_ && frame.capture_stamp >= last_->capture_stamp &&
       to_seconds(frame.capture_stamp - last_->capture_stamp) <= params_.prev_max_age_s) {
-    previous = last_->T_map_rig;
+    previous = last_->X_WG;
   }
 
   // Warm start (two or more tags, a recent previous estimate that every tag agrees with): this is
@@ -177,7 +177,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   RigPoseMeasurement m;
   m.capture_stamp = frame.capture_stamp;
   m.delivery_stamp = frame.delivery_stamp;
-  m.T_map_rig = r.T_map_rig;
+  m.X_WG = r.X_WG;
   m.covariance = r.covariance * params_.covariance_scale;
   m.tags_used = r.used_count;
   m.reprojection_rms_px = r.rms_px;
@@ -197,7 +197,7 @@ std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
   RigPoseMeasurement m;
   m.capture_stamp = frame.capture_stamp;
   m.delivery_stamp = frame.delivery_stamp;
-  m.T_map_rig = r.T_map_rig;
+  m.X_WG = r.X_WG;
   m.covariance = r.covariance * params_.covariance_scale;
   m.tags_used = r.used_count;
   m.reprojection_rms_px = r.rms_px;

@@ -1,11 +1,11 @@
 #pragma once
-// Map-based localization: one DetectionFrame + the fixed TagMap -> T_map_rig with covariance.
+// Map-based localization: one DetectionFrame + the fixed TagMap -> X_WG with covariance.
 //
 // Per frame:
 //  1. Observations with non-finite corners, too high a Hamming distance or too low a decision
 //     margin are dropped (counted); tags absent from the map are ignored (counted).
 //  2. Hypotheses: each known tag gives two rig poses (its two IPPE solutions through the map and
-//     T_rig_camera); the recent previous estimate is a hypothesis too. Each hypothesis is scored by
+//     X_GC); the recent previous estimate is a hypothesis too. Each hypothesis is scored by
 //     how many tags reproject within `consensus_px` (ideal pixels). The best-supported one wins;
 //     ties break on (a) closeness to the previous estimate when it is recent, else (b) tilt against
 //     the gravity hint (the vehicle is passively level), else (c) total error. Tags outside the

@@ -175,7 +175,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   MapBuilderParams P = params_;
   if (P.reference_tag_id < 0 && rec.reference_tag) {
     P.reference_tag_id = rec.reference_tag->id;
-    P.T_map_reference_tag = rec.reference_tag->T_map_tag;
+    P.T_map_reference_tag = rec.reference_tag->X_WT;
   }
   MapBuildReport report;
   report.reference_tag_id = P.reference_tag_id;
@@ -331,7 +331,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       MapTag mt;
       mt.id = id;
       mt.size_m = tv.size_m;
-      mt.T_map_tag = internal::pose_of(tv.q, tv.p);
+      mt.X_WT = internal::pose_of(tv.q, tv.p);
       mt.observations = tr.observations_used;
       mt.reprojection_rms_px = tr.reprojection_rms_px;
       if (id == P.reference_tag_id) {

@@ -179,8 +179,8 @@ struct MapBuildReport {
   int solver_iterations = 0;
   double final_cost = 0.0;
   std::vector<TagReport> tags;          // by id
-  std::vector<Pose3> camera_extrinsics; // final T_rig_camera per camera
-  std::vector<std::pair<Time, Pose3>> keyframe_poses;  // T_map_rig at each keyframe
+  std::vector<Pose3> camera_extrinsics; // final X_GC per camera
+  std::vector<std::pair<Time, Pose3>> keyframe_poses;  // X_WG at each keyframe
   std::string summary;                  // Ceres' brief report
 };
 

@@ -169,7 +169,7 @@ std::string format_camera_yaml(const vision::CameraModel& camera, const std::str
     os << "  - [";
     for (int c = 0; c < 4; ++c) {
       std::string v;
-      append_double(v, camera.T_rig_camera().matrix()(r, c));
+      append_double(v, camera.X_GC().matrix()(r, c));
       os << (c ? ", " : "") << v;
     }
     os << "]\n";
@@ -301,8 +301,8 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
       setup += "}\n";
     }
     if (rec.reference_tag) {
-      const Eigen::Vector3d p = rec.reference_tag->T_map_tag.translation();
-      const Eigen::Vector3d rpy = rad_to_deg(1.0) * rpy_from_rotation(rec.reference_tag->T_map_tag.linear());
+      const Eigen::Vector3d p = rec.reference_tag->X_WT.translation();
+      const Eigen::Vector3d rpy = rad_to_deg(1.0) * rpy_from_rotation(rec.reference_tag->X_WT.linear());
       if (!p.allFinite() || !rpy.allFinite() || rec.reference_tag->id < 0) {
         throw std::runtime_error(dir.string() + ": invalid reference tag");
       }
@@ -398,7 +398,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
       r.id = ref->get_int("id", io::Range::closed(0, 2e9));
       const Eigen::Vector3d pos = ref->get_vector3("position_m");
       const Eigen::Vector3d rpy = deg_to_rad(1.0) * ref->get_vector3("rpy_deg", io::Range::closed(-360, 360));
-      r.T_map_tag = make_pose(rotation_from_rpy(rpy.x(), rpy.y(), rpy.z()), pos);
+      r.X_WT = make_pose(rotation_from_rpy(rpy.x(), rpy.y(), rpy.z()), pos);
       ref->expect_done();
       rec.reference_tag = r;
     }

@@ -52,7 +52,7 @@ struct SurveyRecording {
   std::vector<std::pair<int, double>> tag_sizes_m;  // id -> black-square edge, m
   struct ReferenceTag {
     int id = -1;
-    Pose3 T_map_tag = Pose3::Identity();  // NED
+    Pose3 X_WT = Pose3::Identity();  // NED
   };
   std::optional<ReferenceTag> reference_tag;
   std::optional<NetSpec> net;       // polygon_W_m in the map frame (NED)

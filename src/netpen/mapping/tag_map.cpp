@@ -41,7 +41,7 @@ void TagMap::validate() const {
       const std::string where = "body '" + b.name + "' tag " + std::to_string(t.id);
       if (t.id < 0) throw std::invalid_argument(where + ": negative id");
       if (!(t.size_m > 0.0) || !std::isfinite(t.size_m)) throw std::invalid_argument(where + ": size must be > 0");
-      if (!t.T_map_tag.matrix().allFinite()) throw std::invalid_argument(where + ": non-finite pose");
+      if (!t.X_WT.matrix().allFinite()) throw std::invalid_argument(where + ": non-finite pose");
       const auto [it, inserted] = seen.emplace(t.id, b.name);
       if (!inserted) throw std::invalid_argument(where + ": duplicate id (also in body '" + it->second + "')");
     }
@@ -84,7 +84,7 @@ FilePose read_pose(const io::YamlNode& n) {
   return out;
 }
 
-MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const Pose3& T_enu_body) {
+MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const Pose3& X_EK) {
   if (!n.is_map()) n.fail("expected a tag map {id, size, pose}");
   MapTag t;
   t.id = n.get_int("id", io::Range::non_negative());
@@ -96,9 +96,9 @@ MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const
     n.fail("size", "missing required key (and the body has no default_tag_size)");
   }
   const FilePose fp = read_pose(n.at("pose"));
-  const Pose3 T_enu_tag = T_enu_body * fp.T;
-  t.T_map_tag = object_pose_enu_to_ned(T_enu_tag);
-  if (fp.position_noise) t.position_sigma_m = (R_enu_ned() * *fp.position_noise).cwiseAbs();
+  const Pose3 X_ET = X_EK * fp.T;
+  t.X_WT = object_pose_enu_to_ned(X_ET);
+  if (fp.position_noise) t.position_sigma_m = (R_EW() * *fp.position_noise).cwiseAbs();
   if (fp.rotation_noise) t.rotation_sigma_rad = *fp.rotation_noise;  // tag frame: unchanged
   if (auto q = n.find("quality")) {
     if (!q->is_map()) q->fail("expected a map {observations, reprojection_rms_px}");
@@ -129,13 +129,13 @@ TagMap parse_root(const io::YamlNode& root) {
     (void)type;
     std::optional<double> default_size;
     if (b.has("default_tag_size")) default_size = b.get_double("default_tag_size", io::Range::positive());
-    Pose3 T_enu_body = Pose3::Identity();
-    if (auto bp = b.find("pose")) T_enu_body = read_pose(*bp).T;
+    Pose3 X_EK = Pose3::Identity();
+    if (auto bp = b.find("pose")) X_EK = read_pose(*bp).T;
     if (auto tags = b.find("tags")) {
       if (!tags->is_sequence()) tags->fail("expected a list of tags");
       for (std::size_t k = 0; k < tags->size(); ++k) {
         const io::YamlNode tn = (*tags)[k];
-        MapTag t = read_tag(tn, default_size, T_enu_body);
+        MapTag t = read_tag(tn, default_size, X_EK);
         const auto [it, inserted] = id_line.emplace(t.id, tn.line());
         if (!inserted) {
           tn.fail("id", "duplicate tag id " + std::to_string(t.id) + " (first defined at line " +
@@ -172,7 +172,7 @@ std::string format_tag_map(const TagMap& map) {
   std::ostringstream os;
   os << std::setprecision(12);
   os << "# netpen tag map (TagSLAM poses.yaml schema). Frame: ENU map (x east, y north, z up);\n"
-        "# rotation = rotation vector (rad) of R_map_tag; *_noise = 1-sigma (m, rad).\n"
+        "# rotation = rotation vector (rad) of R_ET (tag T in this file's ENU map frame E); *_noise = 1-sigma (m, rad).\n"
         "# quality = netpen extension: observations used and corner reprojection RMS (px).\n";
   os << "bodies:\n";
   for (const auto& b : map.bodies) {
@@ -181,14 +181,14 @@ std::string format_tag_map(const TagMap& map) {
     os << "      type: simple\n";
     os << "      tags:\n";
     for (const auto& t : b.tags) {
-      const Pose3 T_enu = object_pose_ned_to_enu(t.T_map_tag);
+      const Pose3 T_enu = object_pose_ned_to_enu(t.X_WT);
       const std::string ind = "            ";
       os << "        - id: " << t.id << "\n";
       os << "          size: " << t.size_m << "\n";
       os << "          pose:\n";
       write_xyz(os, ind, "position", T_enu.translation());
       write_xyz(os, ind, "rotation", so3_log(T_enu.linear()));
-      write_xyz(os, ind, "position_noise", (R_enu_ned() * t.position_sigma_m).cwiseAbs());
+      write_xyz(os, ind, "position_noise", (R_EW() * t.position_sigma_m).cwiseAbs());
       write_xyz(os, ind, "rotation_noise", t.rotation_sigma_rad);
       os << "          quality:\n";
       os << "            observations: " << t.observations << "\n";

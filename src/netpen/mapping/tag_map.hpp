@@ -4,7 +4,7 @@
 // In memory the map frame is netpen's world frame, NED (core/frames.hpp). On disk the map is a
 // TagSLAM poses.yaml (`bodies:` -> body -> `tags:` -> id, size, pose{position, rotation}), written
 // in ENU because that is what ROS tools expect (REP-103); load/save convert at the file boundary.
-// A tag's pose is an object pose, so only the world frame changes: T_enu_tag = R_enu_ned * T_ned_tag.
+// A tag's pose is an object pose, so only the world frame changes: X_ET = R_EW * X_WT.
 //
 // TagSLAM's optional `position_noise` / `rotation_noise` (1-sigma, m and rad) carry the tag's
 // uncertainty; netpen adds a per-tag `quality:` map {observations, reprojection_rms_px}.
@@ -20,7 +20,7 @@ namespace netpen::mapping {
 struct MapTag {
   int id = -1;
   double size_m = 0.0;                          // black-square edge (core/tag_geometry.hpp)
-  Pose3 T_map_tag = Pose3::Identity();          // map = NED
+  Pose3 X_WT = Pose3::Identity();          // map = NED
   // 1-sigma of the tag pose: rotation error (rad, right-multiplied) and position (m), map frame.
   Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Constant(1e-3);
   Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Constant(1e-3);

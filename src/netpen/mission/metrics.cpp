@@ -13,7 +13,7 @@ mapping::TagMap true_tag_map(const sim::WorldSpec& world) {
     mapping::MapTag m;
     m.id = t.id;
     m.size_m = t.size_m;
-    m.T_map_tag = t.T_W_tag;
+    m.X_WT = t.X_WT;
     map.bodies.front().tags.push_back(m);
   }
   return map;

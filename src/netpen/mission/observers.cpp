@@ -48,9 +48,9 @@ void RunMetrics::on_frame(const FrameEvent& e) {
   if (!e.frame.tags.empty()) ++frames_with_detections_;
   tags_detected_ += static_cast<long>(e.frame.tags.size());
   if (e.pose) {
-    frame_pos_.add((e.pose->T_map_rig.translation() - e.T_WB_true.translation()).norm());
+    frame_pos_.add((e.pose->X_WG.translation() - e.X_WB_true.translation()).norm());
     frame_yaw_.add(
-        angle_diff(yaw_from_rotation(e.pose->T_map_rig.linear()), yaw_from_rotation(e.T_WB_true.linear())));
+        angle_diff(yaw_from_rotation(e.pose->X_WG.linear()), yaw_from_rotation(e.X_WB_true.linear())));
   }
 }
 
@@ -71,7 +71,7 @@ void RunMetrics::on_control(const ControlEvent& e) {
     loc_vel_.add((nav.v_B_m_s - truth.v_B_m_s).norm());
   }
   min_net_distance_m_ = std::min(min_net_distance_m_, e.net_distance_m);
-  const auto contacts = sim::detect_contacts(sc_.sim.world, truth.T_W_B());
+  const auto contacts = sim::detect_contacts(sc_.sim.world, truth.X_WB());
   if (!contacts.empty()) {
     ++contact_steps_;
     for (const auto& c : contacts) ++contacts_by_surface_[sim::to_string(c.surface)];
@@ -163,7 +163,7 @@ void RunLogWriter::on_control(const ControlEvent& e) {
                       c[1], c[2], c[3], c[4], c[5], thrust[0], thrust[1], thrust[2], thrust[3], thrust[4], thrust[5],
                       e.env.plant.electrical_power_W(), cov, vc.x(), vc.y(), static_cast<double>(e.tags_in_view),
                       e.net_distance_m});
-  write_tum_line(f_->truth_tum.get(), t_s, e.truth.T_W_B());
+  write_tum_line(f_->truth_tum.get(), t_s, e.truth.X_WB());
   if (nav.valid) write_tum_line(f_->est_tum.get(), t_s, make_pose(nav.q_WB, nav.p_WB_m));
 }
 

@@ -56,7 +56,7 @@ struct LogSample {
 struct FrameEvent {
   const DetectionFrame& frame;                    // after the scenario's injected dropouts
   const std::optional<RigPoseMeasurement>& pose;  // the front end's pose (delivered later)
-  const Pose3& T_WB_true;                         // truth at capture (evaluation)
+  const Pose3& X_WB_true;                         // truth at capture (evaluation)
   bool dropped_by_scenario = false;
 };
 

@@ -33,7 +33,7 @@ io::PlotSeries path_series(const planning::OffsetPath& path) {
 
 io::PlotSeries tag_series(const Scenario& sc) {
   io::PlotSeries s{"tags", "points pt 5 ps 0.8 lc rgb '#d62728'", {}, "2:1"};
-  for (const auto& t : sc.sim.world.tags) s.rows.push_back({t.T_W_tag.translation().x(), t.T_W_tag.translation().y()});
+  for (const auto& t : sc.sim.world.tags) s.rows.push_back({t.X_WT.translation().x(), t.X_WT.translation().y()});
   return s;
 }
 

@@ -260,7 +260,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       if (dropped) frame.tags.clear();
       const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame);
       tags_in_view = static_cast<int>(frame.tags.size());
-      const Pose3 X_WB = truth.T_W_B();
+      const Pose3 X_WB = truth.X_WB();
       for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, X_WB, dropped});
     }
 

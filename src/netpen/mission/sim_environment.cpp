@@ -38,10 +38,10 @@ SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed)
 
 ImageU8 SimEnvironment::render(std::uint64_t frame_index) const {
   const sim::TruthState& t = plant.state();
-  const Pose3& T_B_C = camera.T_rig_camera();
-  const Eigen::Matrix3d R_CB = T_B_C.linear().transpose();
-  const Eigen::Vector3d v_C = R_CB * (t.v_B_m_s + t.w_B_rad_s.cross(T_B_C.translation()));
-  return renderer.render(t.T_W_B() * T_B_C, v_C, R_CB * t.w_B_rad_s, camera_params.frame_seed(frame_index));
+  const Pose3& X_BC = camera.X_GC();
+  const Eigen::Matrix3d R_CB = X_BC.linear().transpose();
+  const Eigen::Vector3d v_C = R_CB * (t.v_B_m_s + t.w_B_rad_s.cross(X_BC.translation()));
+  return renderer.render(t.X_WB() * X_BC, v_C, R_CB * t.w_B_rad_s, camera_params.frame_seed(frame_index));
 }
 
 void SimEnvironment::step(const ThrusterCommands& commands, const Eigen::Vector3d& extra_current_W_m_s) {

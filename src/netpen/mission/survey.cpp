@@ -133,7 +133,7 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       // The recording holds body-frame rates and specific force: rotated out of the IMU's mount as
       // the profile's installation states it (the specific force's lever-arm terms, at most
       // |w|^2 |r_BI| at survey rates, are left in).
-      const Eigen::Matrix3d& R_BI = ob.ekf.imu.T_body_imu.linear();
+      const Eigen::Matrix3d& R_BI = ob.ekf.imu.X_BI.linear();
       ImuSample s = *m;
       s.gyro_rad_s = R_BI * m->gyro_rad_s;
       s.accel_m_s2 = R_BI * m->accel_m_s2;
@@ -144,10 +144,10 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       // The recording holds the rig-origin velocity in the rig frame: rotate out of the DVL's
       // mounting and remove the lever-arm term with the latest gyro sample (sensor data only; the
       // mounting is an installation fact, as for the EKF).
-      const Pose3& T_BD = ob.ekf.dvl.T_body_dvl;
+      const Pose3& X_BD = ob.ekf.dvl.X_BD;
       const Eigen::Vector3d w = rec.imu.empty() ? Eigen::Vector3d::Zero() : rec.imu.back().gyro_rad_s;
       DvlSample d = *m;
-      if (d.valid) d.velocity_m_s = T_BD.linear() * m->velocity_m_s - w.cross(T_BD.translation());
+      if (d.valid) d.velocity_m_s = X_BD.linear() * m->velocity_m_s - w.cross(X_BD.translation());
       else d.velocity_m_s.setZero();
       rec.dvl.push_back(d);
     }
@@ -165,7 +165,7 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
         rec.image_paths.push_back((opt.image_dir.filename() / name).string());
       }
       rec.frames.push_back(std::move(f));
-      result.truth_T_W_B.push_back(truth.T_W_B());
+      result.truth_X_WB.push_back(truth.X_WB());
       ++frame_index;
     }
     if (control_gate.due(t)) {
@@ -198,8 +198,8 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
 
 void write_truth_frames(const std::filesystem::path& path, const SurveyResult& survey) {
   std::string text = "frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw\n";
-  for (std::size_t i = 0; i < survey.truth_T_W_B.size() && i < survey.recording.frames.size(); ++i) {
-    const Pose3& T = survey.truth_T_W_B[i];
+  for (std::size_t i = 0; i < survey.truth_X_WB.size() && i < survey.recording.frames.size(); ++i) {
+    const Pose3& T = survey.truth_X_WB[i];
     const Eigen::Quaterniond q(T.linear());
     char line[320];
     std::snprintf(line, sizeof line, "%zu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", i,

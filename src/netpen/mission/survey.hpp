@@ -27,8 +27,8 @@ struct SurveyOptions {
 
 struct SurveyResult {
   mapping::SurveyRecording recording;
-  // Evaluation only (never part of the recording): the true T_W_B at each frame's capture stamp.
-  std::vector<Pose3> truth_T_W_B;
+  // Evaluation only (never part of the recording): the true X_WB at each frame's capture stamp.
+  std::vector<Pose3> truth_X_WB;
   double sim_time_s = 0.0;
   long frames_with_detections = 0;
   bool interrupted = false;
@@ -37,7 +37,7 @@ struct SurveyResult {
 SurveyResult run_survey(const Scenario& scenario, const SurveyOptions& options);
 
 // Evaluation only: `truth_frames.csv` beside a recording (`netpen survey` writes it, `netpen map
-// --compare-scenario` and bench/sweep_localization read it), the true T_W_B at each frame's capture:
+// --compare-scenario` and bench/sweep_localization read it), the true X_WB at each frame's capture:
 // frame,capture_ns,x_m,y_m,z_m,qx,qy,qz,qw. Not part of the recording format; the map builder never
 // reads it. Writing is atomic; reading throws std::runtime_error "file:line: what" for a malformed
 // row, a frame index out of sequence or a non-unit quaternion.

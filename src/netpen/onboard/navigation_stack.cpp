@@ -94,7 +94,7 @@ void Navigator::add_imu(const ImuSample& m) {
   if (!m.accel_m_s2.allFinite()) return;
   const estimation::EkfParams& ep = ekf_.params();
   const Eigen::Vector3d f_rig =
-      ep.rig_pose.T_body_rig.linear().transpose() * (ep.imu.T_body_imu.linear() * m.accel_m_s2);
+      ep.rig_pose.X_BG.linear().transpose() * (ep.imu.X_BI.linear() * m.accel_m_s2);
   const double tau = params_.gravity_hint_time_constant_s;
   if (!has_gravity_ || tau == 0.0) {
     gravity_hint_ = f_rig;

@@ -25,8 +25,8 @@ MapSetup::ReferenceTag parse_reference_tag(const io::YamlNode& n) {
   r.id = n.get_int("id", io::Range::closed(0, 2e9));
   if (!n.has("position_m")) n.fail("position_m", "required: the surveyed position of the tag (NED map frame, m)");
   if (n.has("rpy_deg") == n.has("rotation")) n.fail("give exactly one of 'rpy_deg' or 'rotation'");
-  r.T_map_tag = io::parse_mount_pose(n);
-  if (!(r.T_map_tag.translation().cwiseAbs().maxCoeff() <= 1e7)) n.fail("position_m", "beyond 1e7 m");
+  r.X_WT = io::parse_mount_pose(n);
+  if (!(r.X_WT.translation().cwiseAbs().maxCoeff() <= 1e7)) n.fail("position_m", "beyond 1e7 m");
   n.expect_done();
   return r;
 }
@@ -63,7 +63,7 @@ void apply_map_setup(const MapSetup& s, mapping::MapBuilderParams* p) {
   }
   if (s.reference_tag) {
     p->reference_tag_id = s.reference_tag->id;
-    p->T_map_reference_tag = s.reference_tag->T_map_tag;
+    p->T_map_reference_tag = s.reference_tag->X_WT;
   }
 }
 
@@ -78,8 +78,8 @@ void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
   const io::Installation& inst = o->installation;
   const auto identity = [](const Pose3& X) { return X.matrix() == Pose3::Identity().matrix(); };
   const estimation::EkfParams& e = o->ekf;
-  if (!identity(e.imu.T_body_imu) || !identity(e.dvl.T_body_dvl) || !identity(e.rig_pose.T_body_rig) ||
-      !e.depth.lever_arm_B_m.isZero(0.0)) {
+  if (!identity(e.imu.X_BI) || !identity(e.dvl.X_BD) || !identity(e.rig_pose.X_BG) ||
+      !e.depth.p_BP_m.isZero(0.0)) {
     root.fail("estimator", o->estimator_path.string() +
                                " states a sensor mount (imu.T_body_imu, depth.lever_arm_B_m, dvl.T_body_dvl or "
                                "rig_pose.T_body_rig): mounts belong to the installation file " +
@@ -87,18 +87,17 @@ void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
   }
   for (std::size_t i = 0; i < o->cameras.size(); ++i) {
     const std::string name = "camera" + std::to_string(i);
-    const Pose3& X_BC = inst.X_B(name);
-    const Pose3& stated = o->cameras[i].T_rig_camera();
-    if (!identity(stated) && !stated.isApprox(X_BC, 1e-9)) {
+    const auto mounted = vision::mount_on_body(o->cameras[i], inst.X_B(name));
+    if (!mounted) {
       root.fail("camera", o->camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's " + name +
                               " (" + o->installation_path.string() + "); remove it from the camera file or make them agree");
     }
-    o->cameras[i] = vision::CameraModel(o->cameras[i].intrinsics(), X_BC);
+    o->cameras[i] = *mounted;
   }
-  o->ekf.imu.T_body_imu = inst.X_B("imu");
-  o->ekf.depth.lever_arm_B_m = inst.X_B("depth").translation();
-  if (inst.has("dvl")) o->ekf.dvl.T_body_dvl = inst.X_B("dvl");
-  o->ekf.rig_pose.T_body_rig = Pose3::Identity();  // the localizer's rig is the body
+  o->ekf.imu.X_BI = inst.X_B("imu");
+  o->ekf.depth.p_BP_m = inst.X_B("depth").translation();
+  if (inst.has("dvl")) o->ekf.dvl.X_BD = inst.X_B("dvl");
+  o->ekf.rig_pose.X_BG = Pose3::Identity();  // the localizer's rig is the body
 }
 
 }  // namespace

@@ -18,7 +18,7 @@
 //   localizer: path|map    mapping::load/parse_localizer_params
 //   map_builder: path|map  mapping::load/parse_map_builder_params
 //   map_setup:             optional: {tag_size_m, tag_sizes_m: {id: m}, reference_tag: {id, position_m,
-//                          rpy_deg | rotation: [9 numbers, R_map_tag row-major, exact to the bit]},
+//                          rpy_deg | rotation: [9 numbers, R_WT row-major, exact to the bit]},
 //                          net_tag_ids: [...], net_tag_offset_m}: installation facts for the map
 //   map: path              optional default tag map
 //   detector: map          vision::parse_tag_detector_params
@@ -72,7 +72,7 @@ struct MapSetup {
   std::vector<std::pair<int, double>> tag_sizes_m;  // id -> printed black-square edge (m)
   struct ReferenceTag {
     int id = -1;
-    Pose3 T_map_tag = Pose3::Identity();  // surveyed pose (NED map frame)
+    Pose3 X_WT = Pose3::Identity();  // surveyed pose (NED map frame)
   };
   std::optional<ReferenceTag> reference_tag;
   std::vector<int> net_tag_ids;  // tags the crew mounted on the net (the map builder's net prior)

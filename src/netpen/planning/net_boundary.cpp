@@ -157,12 +157,12 @@ NetBoundary NetBoundary::from_circle(const Eigen::Vector2d& centre_W_m, double r
   return from_polygon(io::polygonise_circle(centre_W_m, radius_m, max_chord_error_m), top_depth_m, bottom_depth_m);
 }
 
-NetBoundary NetBoundary::from_tag_positions(const std::vector<Eigen::Vector3d>& p_W_tag_m, double top_depth_m,
+NetBoundary NetBoundary::from_tag_positions(const std::vector<Eigen::Vector3d>& p_WT_m, double top_depth_m,
                                             double bottom_depth_m, TagOrdering ordering, double merge_distance_m) {
   // Merge tags that share a net location (several tags on one post, noise in a built map).
   std::vector<Eigen::Vector2d> pts;
   std::vector<int> counts;
-  for (const auto& p : p_W_tag_m) {
+  for (const auto& p : p_WT_m) {
     if (!p.allFinite()) throw PlanningError("tag position is not finite");
     const Eigen::Vector2d q = p.head<2>();
     bool merged = false;

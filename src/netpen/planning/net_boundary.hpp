@@ -46,7 +46,7 @@ class NetBoundary {
   // cage and convex tank net); it keeps concave corners. kConvexHull drops concave detail but
   // tolerates a tag set that is not star-shaped. Tags closer than merge_distance_m (horizontally)
   // are merged into their mean. Throws if fewer than 3 distinct positions remain.
-  static NetBoundary from_tag_positions(const std::vector<Eigen::Vector3d>& p_W_tag_m, double top_depth_m,
+  static NetBoundary from_tag_positions(const std::vector<Eigen::Vector3d>& p_WT_m, double top_depth_m,
                                         double bottom_depth_m,
                                         TagOrdering ordering = TagOrdering::kAngleAroundCentroid,
                                         double merge_distance_m = 0.05);

@@ -33,7 +33,7 @@ struct TruthState {
   Eigen::Vector3d a_W_m_s2 = Eigen::Vector3d::Zero();        // linear acceleration of the body origin in W
   Eigen::Vector3d alpha_B_rad_s2 = Eigen::Vector3d::Zero();  // angular acceleration in B
 
-  Pose3 T_W_B() const { return make_pose(q_WB, p_WB_m); }
+  Pose3 X_WB() const { return make_pose(q_WB, p_WB_m); }
   // The paper's 4-DoF view: eta = [x y z psi], nu = [u v w r].
   Vector4d eta() const { return {p_WB_m.x(), p_WB_m.y(), p_WB_m.z(), yaw_from_rotation(q_WB.toRotationMatrix())}; }
   Vector4d nu() const { return {v_B_m_s.x(), v_B_m_s.y(), v_B_m_s.z(), w_B_rad_s.z()}; }

@@ -38,16 +38,15 @@ SimWorld parse_sim_world(const io::YamlNode& root, const std::filesystem::path& 
   std::vector<std::string> required{"camera0", "imu", "depth"};
   if (w.sensors.dvl.enabled) required.emplace_back("dvl");
   w.installation = io::Installation::load(w.installation_path, required);
-  const Pose3& X_BC = w.installation.X_B("camera0");
-  const Pose3& stated = w.cameras[0].T_rig_camera();
-  if (!(stated.matrix() == Pose3::Identity().matrix()) && !stated.isApprox(X_BC, 1e-9)) {
+  const auto mounted = vision::mount_on_body(w.cameras[0], w.installation.X_B("camera0"));
+  if (!mounted) {
     root.fail("camera", w.camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's camera0 (" +
-                            w.installation_path.string() + ")");
+                            w.installation_path.string() + "); remove it from the camera file or make them agree");
   }
-  w.cameras[0] = vision::CameraModel(w.cameras[0].intrinsics(), X_BC);
-  w.sensors.imu.T_body_imu = w.installation.X_B("imu");
+  w.cameras[0] = *mounted;
+  w.sensors.imu.X_BI = w.installation.X_B("imu");
   w.sensors.depth.position_B_m = w.installation.X_B("depth").translation();
-  if (w.installation.has("dvl")) w.sensors.dvl.T_body_dvl = w.installation.X_B("dvl");
+  if (w.installation.has("dvl")) w.sensors.dvl.X_BD = w.installation.X_B("dvl");
   w.camera_sim = parse_camera_sim_params(root.at("camera_sim"));
   root.expect_done();
   return w;

@@ -84,7 +84,7 @@ void add_edge_tags(const Polygon2& poly, const io::YamlNode& grid, TagMount moun
         tag.id = id++;
         tag.size_m = size;
         tag.mount = mount;
-        tag.T_W_tag = make_pose(vertical_tag_rotation(n), Eigen::Vector3d(xy.x(), xy.y(), z));
+        tag.X_WT = make_pose(vertical_tag_rotation(n), Eigen::Vector3d(xy.x(), xy.y(), z));
         tags->push_back(tag);
       }
     }
@@ -140,7 +140,7 @@ WorldSpec parse_world_spec(const io::YamlNode& node) {
       const Eigen::Vector3d rpy = t.get_vector3("rpy_deg", io::Range::closed(-360.0, 360.0));
       tag.mount = parse_mount(t);
       t.expect_done();
-      tag.T_W_tag = make_pose(rotation_from_rpy(deg_to_rad(rpy.x()), deg_to_rad(rpy.y()), deg_to_rad(rpy.z())), p);
+      tag.X_WT = make_pose(rotation_from_rpy(deg_to_rad(rpy.x()), deg_to_rad(rpy.y()), deg_to_rad(rpy.z())), p);
       w.tags.push_back(tag);
     }
   }
@@ -190,12 +190,12 @@ const char* to_string(ContactSurface s) {
   return "unknown";
 }
 
-std::vector<Contact> detect_contacts(const WorldSpec& world, const Pose3& T_W_B, const VehicleBox& box,
+std::vector<Contact> detect_contacts(const WorldSpec& world, const Pose3& X_WB, const VehicleBox& box,
                                      double net_clearance_m) {
   std::array<Eigen::Vector3d, 8> c;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
-    c[static_cast<std::size_t>(i)] = T_W_B * (box.centre_B_m + s.cwiseProduct(box.size_m));
+    c[static_cast<std::size_t>(i)] = X_WB * (box.centre_B_m + s.cwiseProduct(box.size_m));
   }
   std::vector<Contact> out;
   auto record = [&out](ContactSurface s, double pen, const Eigen::Vector3d& p) {
@@ -226,7 +226,7 @@ std::vector<Contact> detect_contacts(const WorldSpec& world, const Pose3& T_W_B,
       zmax = std::max(zmax, p.z());
     }
     if (zmax >= world.net.top_depth_m && zmin <= world.net.bottom_depth_m) {
-      const bool centre_inside = point_in_polygon(poly, (T_W_B * box.centre_B_m).head<2>());
+      const bool centre_inside = point_in_polygon(poly, (X_WB * box.centre_B_m).head<2>());
       double pen = -1.0;
       Eigen::Vector3d at = Eigen::Vector3d::Zero();
       for (const auto& p : c) {

@@ -21,7 +21,7 @@ enum class TagMount { kNet, kWall, kFloor, kFree };
 struct TagPlacement {
   int id = -1;
   double size_m = 0.0;          // black-square edge, as in core/tag_geometry.hpp
-  Pose3 T_W_tag = Pose3::Identity();  // tag frame (core/tag_geometry.hpp) in world NED
+  Pose3 X_WT = Pose3::Identity();  // tag frame (core/tag_geometry.hpp) in world NED
   TagMount mount = TagMount::kFree;
 };
 
@@ -76,10 +76,10 @@ struct Contact {
   Eigen::Vector3d point_W_m = Eigen::Vector3d::Zero();  // that corner
 };
 
-// Every surface the box touches or crosses at pose T_W_B (empty = free). The net counts when the box
+// Every surface the box touches or crosses at pose X_WB (empty = free). The net counts when the box
 // corners straddle the curtain (some inside the polygon, some outside) within its depth range, or a
 // corner is closer to it than `net_clearance_m`. Breaking the water surface (z < 0) is reported too.
-std::vector<Contact> detect_contacts(const WorldSpec& world, const Pose3& T_W_B, const VehicleBox& box = {},
+std::vector<Contact> detect_contacts(const WorldSpec& world, const Pose3& X_WB, const VehicleBox& box = {},
                                      double net_clearance_m = 0.0);
 
 }  // namespace netpen::sim

@@ -115,10 +115,10 @@ void validate_intrinsics(const CameraIntrinsics& in) {
   }
 }
 
-CameraModel::CameraModel(CameraIntrinsics intrinsics, const Pose3& T_rig_camera)
-    : intrinsics_(std::move(intrinsics)), T_rig_camera_(T_rig_camera) {
+CameraModel::CameraModel(CameraIntrinsics intrinsics, const Pose3& X_GC)
+    : intrinsics_(std::move(intrinsics)), X_GC_(X_GC) {
   validate_intrinsics(intrinsics_);
-  if (!T_rig_camera_.matrix().allFinite()) throw std::invalid_argument("camera: T_rig_camera must be finite");
+  if (!X_GC_.matrix().allFinite()) throw std::invalid_argument("camera: X_GC (the camera's pose in the rig) must be finite");
   // With every coefficient zero the lens is a pinhole; skipping OpenCV then is exact and cheaper.
   bool all_zero = true;
   for (double v : intrinsics_.distortion) all_zero = all_zero && v == 0.0;
@@ -375,6 +375,13 @@ CameraModel parse_camera(const io::YamlNode& node, const std::string& kalibr_cam
 
 CameraModel load_camera_file(const std::filesystem::path& path, const std::string& kalibr_camera) {
   return parse_camera(io::YamlNode::load_file(path), kalibr_camera);
+}
+
+std::optional<CameraModel> mount_on_body(const CameraModel& camera, const Pose3& X_BC) {
+  const Pose3& stated = camera.X_GC();
+  const bool states_a_mount = !(stated.matrix() == Pose3::Identity().matrix());
+  if (states_a_mount && !((stated.matrix() - X_BC.matrix()).cwiseAbs().maxCoeff() <= 1e-9)) return std::nullopt;
+  return CameraModel(camera.intrinsics(), X_BC);
 }
 
 }  // namespace netpen::vision

@@ -1,5 +1,5 @@
 #pragma once
-// A calibrated monocular camera: pinhole intrinsics, lens distortion and the extrinsic T_rig_camera.
+// A calibrated monocular camera: pinhole intrinsics, lens distortion and the extrinsic X_GC.
 //
 // Camera frame C is OpenCV's: x right, y down, z forward (out of the lens). Pixel (0, 0) is the
 // centre of the top-left pixel, as in OpenCV and libapriltag.
@@ -15,6 +15,7 @@
 // beyond it points fold back into the image. project() refuses such points instead of returning a
 // wrong pixel, so a renderer can trust every pixel it gets.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,7 @@ void validate_intrinsics(const CameraIntrinsics& intrinsics);
 class CameraModel {
  public:
   // Validates the intrinsics (throws std::invalid_argument) and precomputes the valid radius.
-  explicit CameraModel(CameraIntrinsics intrinsics, const Pose3& T_rig_camera = Pose3::Identity());
+  explicit CameraModel(CameraIntrinsics intrinsics, const Pose3& X_GC = Pose3::Identity());
 
   // Projects a point in C to distorted pixels. False (px untouched) when the point is not in front of
   // the camera (z <= 1e-9 m), not finite, or beyond the lens model's valid radius. The pixel may lie
@@ -74,7 +75,7 @@ class CameraModel {
   bool in_image(const Eigen::Vector2d& px, double margin_px = 0.0) const;
 
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
-  const Pose3& T_rig_camera() const { return T_rig_camera_; }
+  const Pose3& X_GC() const { return X_GC_; }
   int width_px() const { return intrinsics_.width_px; }
   int height_px() const { return intrinsics_.height_px; }
   cv::Matx33d K() const;
@@ -88,7 +89,7 @@ class CameraModel {
 
  private:
   CameraIntrinsics intrinsics_;
-  Pose3 T_rig_camera_;
+  Pose3 X_GC_;
   double max_radius_ = 0.0;
 };
 
@@ -101,11 +102,17 @@ class CameraModel {
 //    optionally T_cam_imu, T_cn_cnm1, cam_overlaps, rostopic, timeshift_cam_imu. `kalibr_camera` picks
 //    the entry; every entry is validated.
 // netpen extension (either format; in Kalibr inside the camera's map): netpen_T_rig_camera, a 4x4
-// row-major rigid transform. Without it, a Kalibr T_cam_imu gives T_rig_camera = T_cam_imu^-1 (the rig
-// is the IMU frame); otherwise T_rig_camera is the identity.
+// row-major rigid transform. Without it, a Kalibr T_cam_imu (X_CI) gives X_GC = X_CI^-1 (the rig
+// is the IMU frame); otherwise X_GC is the identity.
 // Strict: unknown keys, missing keys, NaN and bad sizes are io::ConfigError "file:line: key: message".
 CameraModel load_camera_file(const std::filesystem::path& path, const std::string& kalibr_camera = "cam0");
 // The same on an already loaded node (for a camera embedded in another config).
 CameraModel parse_camera(const io::YamlNode& node, const std::string& kalibr_camera = "cam0");
+
+// `camera` mounted at X_BC, the pose an installation file gives it (the rig is then the body). A
+// camera file may repeat its mount (netpen_T_rig_camera, any X_GC but the identity) but not
+// contradict it: when its X_GC differs from X_BC by more than 1e-9 in any matrix entry, returns
+// std::nullopt and the caller reports the two files. The intrinsics are kept as they are.
+std::optional<CameraModel> mount_on_body(const CameraModel& camera, const Pose3& X_BC);
 
 }  // namespace netpen::vision

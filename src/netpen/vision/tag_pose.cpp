@@ -29,10 +29,10 @@ Pose3 pose_from_rt(const cv::Mat& rvec, const cv::Mat& tvec) {
   return make_pose(Re, t);
 }
 
-double rms_px(const Pose3& T_camera_tag, const TagObservation& obs, double size_m, const cv::Matx33d& K) {
+double rms_px(const Pose3& X_CT, const TagObservation& obs, double size_m, const cv::Matx33d& K) {
   double sum = 0.0;
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d p = T_camera_tag * tag_corner_in_tag(i, size_m);
+    const Eigen::Vector3d p = X_CT * tag_corner_in_tag(i, size_m);
     if (p.z() <= 0.0) return std::numeric_limits<double>::infinity();
     const Eigen::Vector2d px(K(0, 0) * p.x() / p.z() + K(0, 2), K(1, 1) * p.y() / p.z() + K(1, 2));
     sum += (px - obs.corners_undistorted_px[i]).squaredNorm();
@@ -50,8 +50,8 @@ std::vector<TagPoseSolution> solve_ippe(const std::vector<cv::Point3d>& object, 
   for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(std::max(n, 0)), 2); ++i) {
     if (!cv::checkRange(rvecs[i]) || !cv::checkRange(tvecs[i])) continue;
     TagPoseSolution s;
-    s.T_camera_tag = pose_from_rt(rvecs[i], tvecs[i]);
-    s.reprojection_rms_px = rms_px(s.T_camera_tag, obs, size_m, K);
+    s.X_CT = pose_from_rt(rvecs[i], tvecs[i]);
+    s.reprojection_rms_px = rms_px(s.X_CT, obs, size_m, K);
     if (std::isfinite(s.reprojection_rms_px)) sols.push_back(s);
   }
   if (sols.size() == 2 && sols[1].reprojection_rms_px < sols[0].reprojection_rms_px) std::swap(sols[0], sols[1]);
@@ -63,21 +63,21 @@ std::vector<TagPoseSolution> solve_ippe(const std::vector<cv::Point3d>& object, 
 // polishing it would pull it into the best one's basin and erase the ambiguity it stands for.
 void polish_best(const std::vector<cv::Point3d>& object, const std::vector<cv::Point2d>& image,
                  const TagObservation& obs, double size_m, const cv::Matx33d& K, TagPoseSolution* best) {
-  const Eigen::AngleAxisd aa(best->T_camera_tag.linear());
+  const Eigen::AngleAxisd aa(best->X_CT.linear());
   const Eigen::Vector3d rv = aa.angle() * aa.axis();
   cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
-  const Eigen::Vector3d& t = best->T_camera_tag.translation();
+  const Eigen::Vector3d& t = best->X_CT.translation();
   cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
   cv::solvePnPRefineLM(object, image, K, cv::noArray(), rvec, tvec);
   TagPoseSolution s;
-  s.T_camera_tag = pose_from_rt(rvec, tvec);
-  s.reprojection_rms_px = rms_px(s.T_camera_tag, obs, size_m, K);
-  if (s.T_camera_tag.matrix().allFinite() && s.reprojection_rms_px <= best->reprojection_rms_px) *best = s;
+  s.X_CT = pose_from_rt(rvec, tvec);
+  s.reprojection_rms_px = rms_px(s.X_CT, obs, size_m, K);
+  if (s.X_CT.matrix().allFinite() && s.reprojection_rms_px <= best->reprojection_rms_px) *best = s;
 }
 
-double view_angle(const Pose3& T_camera_tag) {
-  const Eigen::Vector3d normal_C = T_camera_tag.linear().col(2);
-  const Eigen::Vector3d to_camera_C = -T_camera_tag.translation();
+double view_angle(const Pose3& X_CT) {
+  const Eigen::Vector3d normal_C = X_CT.linear().col(2);
+  const Eigen::Vector3d to_camera_C = -X_CT.translation();
   const double c = normal_C.dot(to_camera_C) / std::max(to_camera_C.norm(), 1e-12);
   return std::acos(std::clamp(c, -1.0, 1.0));
 }
@@ -195,7 +195,7 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
   if (sols.empty()) return reject(TagPoseStatus::kSolverFailed, "IPPE returned no finite pose");
   res.num_solutions = static_cast<int>(sols.size());
   for (std::size_t i = 0; i < sols.size(); ++i) res.solutions[i] = sols[i];
-  const Pose3& best = res.solutions[0].T_camera_tag;
+  const Pose3& best = res.solutions[0].X_CT;
   res.view_angle_rad = view_angle(best);
   res.distance_m = best.translation().norm();
   if (res.num_solutions == 2) {
@@ -203,7 +203,7 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
     const double e1 = res.solutions[1].reprojection_rms_px + kRmsFloorPx;
     res.ambiguity_ratio = std::isfinite(e1) ? e0 / e1 : 0.0;
     const Eigen::Vector3d n0 = best.linear().col(2);
-    const Eigen::Vector3d n1 = res.solutions[1].T_camera_tag.linear().col(2);
+    const Eigen::Vector3d n1 = res.solutions[1].X_CT.linear().col(2);
     res.flip_angle_rad = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0));
   }
 

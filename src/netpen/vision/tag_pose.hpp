@@ -62,7 +62,7 @@ enum class TagPoseStatus {
 const char* to_string(TagPoseStatus status);
 
 struct TagPoseSolution {
-  Pose3 T_camera_tag = Pose3::Identity();  // tag frame of core/tag_geometry.hpp in camera frame C
+  Pose3 X_CT = Pose3::Identity();  // tag frame of core/tag_geometry.hpp in camera frame C
   double reprojection_rms_px = 0.0;         // RMS corner distance in ideal (undistorted) pixels
 };
 
@@ -79,7 +79,7 @@ struct TagPoseResult {
   TagPoseStatus status = TagPoseStatus::kInvalidInput;
   std::string reason;  // human-readable; empty when accepted
 
-  const Pose3& T_camera_tag() const { return solutions[0].T_camera_tag; }
+  const Pose3& X_CT() const { return solutions[0].X_CT; }
 };
 
 // `size_m` is the black-square edge (core/tag_geometry.hpp). Uses obs.corners_undistorted_px and the

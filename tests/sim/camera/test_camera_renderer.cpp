@@ -30,7 +30,7 @@ struct CornerErrors {
 
 // Detects tags and compares each corner with the ground-truth projection of the world's tag corner.
 CornerErrors corner_errors(const WorldSpec& world, const vision::CameraModel& cam, const ImageU8& img,
-                           const Pose3& T_W_C, const vision::TagDetectorParams& dp) {
+                           const Pose3& X_WC, const vision::TagDetectorParams& dp) {
   vision::TagDetector det(dp);
   const auto obs = det.detect(img, &cam);
   CornerErrors e;
@@ -41,7 +41,7 @@ CornerErrors corner_errors(const WorldSpec& world, const vision::CameraModel& ca
     if (it == world.tags.end()) continue;
     ++e.tags;
     for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector3d p_C = T_W_C.inverse() * (it->T_W_tag * tag_corner_in_tag(i, it->size_m));
+      const Eigen::Vector3d p_C = X_WC.inverse() * (it->X_WT * tag_corner_in_tag(i, it->size_m));
       Eigen::Vector2d px;
       EXPECT_TRUE(cam.project(p_C, &px));
       const double d = (px - o.corners_px[i]).norm();
@@ -76,7 +76,7 @@ const char* setup_name(Setup s) {
   return s == Setup::kReference ? "decimate 1" : (s == Setup::kDefault ? "decimate 2" : "decimate 2 + subpixel_refine");
 }
 
-CornerErrors render_and_measure(Setup setup, bool distorted, const Pose3& T_W_C) {
+CornerErrors render_and_measure(Setup setup, bool distorted, const Pose3& X_WC) {
   const WorldSpec world = example_world(0.1, false);
   const auto cam = example_camera(distorted);
   auto params = CameraSimParams::clear_water();
@@ -85,16 +85,16 @@ CornerErrors render_and_measure(Setup setup, bool distorted, const Pose3& T_W_C)
   if (setup == Setup::kReference) dp.decimate = 1.0;
   if (setup == Setup::kSubpixel) dp.subpixel_refine = true;
   const CameraRenderer r(world, cam, params);
-  const ImageU8 img = r.render(T_W_C, kZero, kZero, 1);
-  return corner_errors(world, cam, img, T_W_C, dp);
+  const ImageU8 img = r.render(X_WC, kZero, kZero, 1);
+  return corner_errors(world, cam, img, X_WC, dp);
 }
 
 class RendererAgainstProjection : public ::testing::TestWithParam<std::tuple<Setup, bool>> {};
 
 TEST_P(RendererAgainstProjection, HeadOnAt1m) {
   const auto [setup, distorted] = GetParam();
-  const Pose3 T_W_C = look_at(kTagBlockCentre - Eigen::Vector3d(1.0, 0, 0), kTagBlockCentre);
-  const CornerErrors e = render_and_measure(setup, distorted, T_W_C);
+  const Pose3 X_WC = look_at(kTagBlockCentre - Eigen::Vector3d(1.0, 0, 0), kTagBlockCentre);
+  const CornerErrors e = render_and_measure(setup, distorted, X_WC);
   EXPECT_EQ(e.tags, 4);
   EXPECT_LT(e.mean_px, mean_limit(setup));
   EXPECT_LT(e.max_px, kMaxLimitPx);
@@ -131,15 +131,15 @@ TEST(CameraRenderer, EdgesAreSubPixelExact) {
   const auto cam = example_camera(false);
   const auto params = CameraSimParams::clear_water();
   const CameraRenderer r(world, cam, params);
-  const Eigen::Vector3d c = world.tags[0].T_W_tag.translation();
+  const Eigen::Vector3d c = world.tags[0].X_WT.translation();
   const double a = deg_to_rad(45.0);
-  const Pose3 T_W_C = look_at(c + Eigen::Vector3d(-std::cos(a), std::sin(a), 0.0), c) *
+  const Pose3 X_WC = look_at(c + Eigen::Vector3d(-std::cos(a), std::sin(a), 0.0), c) *
                       make_pose(rotation_from_rpy(0, 0, deg_to_rad(10.0)), Eigen::Vector3d::Zero());
   SceneBuffers scene;
-  r.render_scene(T_W_C, &scene);
+  r.render_scene(X_WC, &scene);
   Eigen::Vector2d top, bottom;  // corners 0 and 3 of the black square: its left edge
-  ASSERT_TRUE(cam.project(T_W_C.inverse() * (world.tags[0].T_W_tag * tag_corner_in_tag(0, 0.3)), &top));
-  ASSERT_TRUE(cam.project(T_W_C.inverse() * (world.tags[0].T_W_tag * tag_corner_in_tag(3, 0.3)), &bottom));
+  ASSERT_TRUE(cam.project(X_WC.inverse() * (world.tags[0].X_WT * tag_corner_in_tag(0, 0.3)), &top));
+  ASSERT_TRUE(cam.project(X_WC.inverse() * (world.tags[0].X_WT * tag_corner_in_tag(3, 0.3)), &bottom));
   const double black = params.tag_black, white = params.tag_white;
   double sum = 0, worst = 0;
   int rows = 0;
@@ -164,13 +164,13 @@ TEST(CameraRenderer, EdgesAreSubPixelExact) {
 
 // Expected albedo at a pixel centre from an independent ray cast (CameraModel::ray_C, Eigen plane
 // intersection): the tag cell it hits.
-int expected_cell(const vision::CameraModel& cam, const Pose3& T_W_C, const TagPlacement& tag, int total, int border,
+int expected_cell(const vision::CameraModel& cam, const Pose3& X_WC, const TagPlacement& tag, int total, int border,
                   const Eigen::Vector2d& px, bool* hit) {
-  const Eigen::Vector3d d_W = T_W_C.linear() * cam.ray_C(px);
-  const Eigen::Vector3d o_W = T_W_C.translation();
-  const Eigen::Vector3d n = tag.T_W_tag.linear().col(2);
-  const double lambda = n.dot(tag.T_W_tag.translation() - o_W) / n.dot(d_W);
-  const Eigen::Vector3d q = tag.T_W_tag.inverse() * (o_W + lambda * d_W);
+  const Eigen::Vector3d d_W = X_WC.linear() * cam.ray_C(px);
+  const Eigen::Vector3d o_W = X_WC.translation();
+  const Eigen::Vector3d n = tag.X_WT.linear().col(2);
+  const double lambda = n.dot(tag.X_WT.translation() - o_W) / n.dot(d_W);
+  const Eigen::Vector3d q = tag.X_WT.inverse() * (o_W + lambda * d_W);
   const double cell = tag.size_m / border;
   const double u = (q.x() + 0.5 * total * cell) / cell, v = (0.5 * total * cell - q.y()) / cell;
   *hit = lambda > 0 && u >= 0 && v >= 0 && u < total && v < total;
@@ -185,11 +185,11 @@ TEST(CameraRenderer, PartialViewAtImageBorderIsExactWhereVisible) {
   const auto cam = example_camera(true);
   const CameraRenderer r(world, cam, CameraSimParams::clear_water());
   // The tag centre sits near the left edge of the image.
-  const Eigen::Vector3d c = world.tags[0].T_W_tag.translation();
-  const Pose3 T_W_C = look_at(c - Eigen::Vector3d(0.8, 0, 0) - Eigen::Vector3d(0, 0.55, 0),
+  const Eigen::Vector3d c = world.tags[0].X_WT.translation();
+  const Pose3 X_WC = look_at(c - Eigen::Vector3d(0.8, 0, 0) - Eigen::Vector3d(0, 0.55, 0),
                               c - Eigen::Vector3d(0, 0.55, 0));
   SceneBuffers scene;
-  r.render_scene(T_W_C, &scene);
+  r.render_scene(X_WC, &scene);
   EXPECT_EQ(scene.primitives_drawn, 1);
   const auto params = CameraSimParams::clear_water();
   int checked = 0, inside_tag = 0, bad = 0;
@@ -197,13 +197,13 @@ TEST(CameraRenderer, PartialViewAtImageBorderIsExactWhereVisible) {
     for (int x = 0; x < 640; x += 3) {
       bool hit = false;
       // Only pixels whose whole footprint is in one cell (check the 4 corners too).
-      const int cell = expected_cell(cam, T_W_C, world.tags[0], 10, 8, {double(x), double(y)}, &hit);
+      const int cell = expected_cell(cam, X_WC, world.tags[0], 10, 8, {double(x), double(y)}, &hit);
       if (!hit) continue;
       bool same = true;
       for (const auto& d : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(0.5, -0.5), Eigen::Vector2d(-0.5, 0.5),
                             Eigen::Vector2d(0.5, 0.5)}) {
         bool h2 = false;
-        same &= expected_cell(cam, T_W_C, world.tags[0], 10, 8, Eigen::Vector2d(x, y) + d, &h2) == cell && h2;
+        same &= expected_cell(cam, X_WC, world.tags[0], 10, 8, Eigen::Vector2d(x, y) + d, &h2) == cell && h2;
       }
       if (!same) continue;
       ++inside_tag;
@@ -232,27 +232,27 @@ TEST(CameraRenderer, NearerTagOccludesFartherTag) {
   TagPlacement front = world.tags[0];
   front.id = 7;
   front.mount = TagMount::kFree;
-  front.T_W_tag.translation() += Eigen::Vector3d(-0.3, 0.02, 0.0);
+  front.X_WT.translation() += Eigen::Vector3d(-0.3, 0.02, 0.0);
   // Draw order in the list must not matter: put the occluder first.
   world.tags.insert(world.tags.begin(), front);
   const auto cam = example_camera(false);
   const CameraRenderer r(world, cam, CameraSimParams::clear_water());
-  const Eigen::Vector3d c = world.tags[1].T_W_tag.translation();
-  const Pose3 T_W_C = look_at(c - Eigen::Vector3d(1.0, 0, 0), c);
-  const ImageU8 img = r.render(T_W_C, kZero, kZero, 1);
+  const Eigen::Vector3d c = world.tags[1].X_WT.translation();
+  const Pose3 X_WC = look_at(c - Eigen::Vector3d(1.0, 0, 0), c);
+  const ImageU8 img = r.render(X_WC, kZero, kZero, 1);
   vision::TagDetector det;
   const auto obs = det.detect(img, &cam);
   ASSERT_EQ(obs.size(), 1u);
   EXPECT_EQ(obs[0].id, 7);
   // Every pixel that the independent ray cast puts on the front tag shows the front tag's cell.
   SceneBuffers scene;
-  r.render_scene(T_W_C, &scene);
+  r.render_scene(X_WC, &scene);
   const auto params = CameraSimParams::clear_water();
   int checked = 0, bad = 0;
   for (int y = 0; y < 480; ++y) {
     for (int x = 0; x < 640; ++x) {
       bool hit = false;
-      const int cell = expected_cell(cam, T_W_C, world.tags[0], 10, 8, {double(x), double(y)}, &hit);
+      const int cell = expected_cell(cam, X_WC, world.tags[0], 10, 8, {double(x), double(y)}, &hit);
       if (!hit) continue;
       const int row = cell / 10, col = cell % 10;
       if (!(row == 0 || row == 9 || col == 0 || col == 9)) continue;  // the white ring
@@ -260,7 +260,7 @@ TEST(CameraRenderer, NearerTagOccludesFartherTag) {
       for (const auto& d : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(-0.5, 0.5),
                             Eigen::Vector2d(0.5, -0.5)}) {
         bool h2 = false;
-        const int c2 = expected_cell(cam, T_W_C, world.tags[0], 10, 8, Eigen::Vector2d(x, y) + d, &h2);
+        const int c2 = expected_cell(cam, X_WC, world.tags[0], 10, 8, Eigen::Vector2d(x, y) + d, &h2);
         same &= h2 && (c2 / 10 == 0 || c2 / 10 == 9 || c2 % 10 == 0 || c2 % 10 == 9);
       }
       if (!same) continue;
@@ -301,9 +301,9 @@ TEST(CameraRenderer, NetCoverageMatchesMeshGeometry) {
   const CameraRenderer r(world, cam, params);
   // The net is along x at y = 0.3, the wall at y = 0; look west from y = 1.3, 1 m from the net.
   for (double dist : {0.5, 1.0, 2.5}) {
-    const Pose3 T_W_C = look_at(Eigen::Vector3d(2.0, 0.3 + dist, 1.0), Eigen::Vector3d(2.0, 0.0, 1.0));
+    const Pose3 X_WC = look_at(Eigen::Vector3d(2.0, 0.3 + dist, 1.0), Eigen::Vector3d(2.0, 0.0, 1.0));
     SceneBuffers scene;
-    r.render_scene(T_W_C, &scene);
+    r.render_scene(X_WC, &scene);
     const double pitch = world.net_appearance.mesh_size_m, w = world.net_appearance.twine_diameter_m;
     const double cov = 1.0 - (1.0 - w / pitch) * (1.0 - w / pitch);
     const double expected = cov * 0.8 + (1 - cov) * 0.2;
@@ -335,9 +335,9 @@ TEST(CameraRenderer, NetPixelsMatchSupersampledMesh) {
   const double pitch = world.net_appearance.mesh_size_m, w = world.net_appearance.twine_diameter_m;
   for (double dist : {0.45, 1.0, 4.0}) {  // mesh period 24, 11 and 2.7 px
     const Eigen::Vector3d eye(2.0, 0.3 + dist, 1.0);
-    const Pose3 T_W_C = look_at(eye, Eigen::Vector3d(2.0, 0.0, 1.0));
+    const Pose3 X_WC = look_at(eye, Eigen::Vector3d(2.0, 0.0, 1.0));
     SceneBuffers scene;
-    r.render_scene(T_W_C, &scene);
+    r.render_scene(X_WC, &scene);
     constexpr int kN = 48;
     double sum = 0, worst = 0;
     int n = 0;
@@ -347,7 +347,7 @@ TEST(CameraRenderer, NetPixelsMatchSupersampledMesh) {
         for (int b = 0; b < kN; ++b) {
           for (int a = 0; a < kN; ++a) {
             const double u = x - 0.5 + (a + 0.5) / kN, v = y - 0.5 + (b + 0.5) / kN;
-            const Eigen::Vector3d d = T_W_C.linear() * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+            const Eigen::Vector3d d = X_WC.linear() * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
             const Eigen::Vector3d q = eye + ((0.3 - eye.y()) / d.y()) * d;  // the net plane y = 0.3
             const double s = q.x() - 0.3, t = q.z() - 0.1;                  // panel coordinates
             const bool on = std::fmod(s, pitch) < w || std::fmod(t, pitch) < w;
@@ -378,9 +378,9 @@ TEST(CameraRenderer, BeerLambertAttenuationAndBackscatter) {
   const auto cam = example_camera(false);
   const CameraRenderer r(world, cam, params);
   for (double range : {0.5, 1.5, 3.0}) {
-    const Pose3 T_W_C = look_at(Eigen::Vector3d(4.0 - range, 1.5, 1.0), Eigen::Vector3d(4.0, 1.5, 1.0));
+    const Pose3 X_WC = look_at(Eigen::Vector3d(4.0 - range, 1.5, 1.0), Eigen::Vector3d(4.0, 1.5, 1.0));
     SceneBuffers scene;
-    r.render_scene(T_W_C, &scene);
+    r.render_scene(X_WC, &scene);
     const double T = std::exp(-0.7 * range);
     const double expected = params.wall * T + 0.3 * (1 - T);
     EXPECT_NEAR(scene.radiance.at<float>(240, 320), expected, 2e-3 * expected) << range;

@@ -25,7 +25,7 @@ const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
 struct FlatField {
   WorldSpec world;
   CameraSimParams params;
-  Pose3 T_W_C;
+  Pose3 X_WC;
 };
 
 FlatField flat_field(double dn, double read_noise_dn) {
@@ -36,7 +36,7 @@ FlatField flat_field(double dn, double read_noise_dn) {
   f.params.texture_contrast = 0.0;
   f.params.wall = f.params.floor = f.params.surface = dn / f.params.white_level_dn;
   f.params.read_noise_dn = read_noise_dn;
-  f.T_W_C = look_at(Eigen::Vector3d(1.0, 1.5, 1.0), Eigen::Vector3d(4.0, 1.5, 1.0));
+  f.X_WC = look_at(Eigen::Vector3d(1.0, 1.5, 1.0), Eigen::Vector3d(4.0, 1.5, 1.0));
   return f;
 }
 
@@ -62,7 +62,7 @@ TEST(CameraRendererNoise, ReadNoiseIsNormalWithTheConfiguredSigma) {
   const double sigma = 20.0, mean = 128.0;
   const FlatField f = flat_field(mean, sigma);
   const CameraRenderer r(f.world, example_camera(false), f.params);
-  const ImageU8 img = r.render(f.T_W_C, kZero, kZero, f.params.frame_seed(1));
+  const ImageU8 img = r.render(f.X_WC, kZero, kZero, f.params.frame_seed(1));
   const double n = static_cast<double>(img.pixels.size());
   double s1 = 0, s2 = 0, s4 = 0, in1 = 0, in2 = 0, out3 = 0;
   for (const auto p : img.pixels) {
@@ -95,7 +95,7 @@ TEST(CameraRendererNoise, FramesAndPixelsAreIndependent) {
   const std::vector<std::uint64_t> seeds = {f.params.frame_seed(1), f.params.frame_seed(2), 7, 7 + (1u << 19),
                                             7 ^ (1ull << 40)};
   std::vector<std::vector<double>> frames;
-  for (const auto s : seeds) frames.push_back(centred(r.render(f.T_W_C, kZero, kZero, s), mean));
+  for (const auto s : seeds) frames.push_back(centred(r.render(f.X_WC, kZero, kZero, s), mean));
   // A correlation's standard error is 1 / sqrt(307200) = 0.0018.
   const double limit = 0.01;
   for (std::size_t a = 0; a < frames.size(); ++a) {
@@ -118,7 +118,7 @@ TEST(CameraRendererNoise, ShotNoiseVarianceFollowsTheSignal) {
     FlatField f = flat_field(mean, 0.0);
     f.params.gain_e_per_dn = 2.0;
     const CameraRenderer r(f.world, example_camera(false), f.params);
-    const ImageU8 img = r.render(f.T_W_C, kZero, kZero, 5);
+    const ImageU8 img = r.render(f.X_WC, kZero, kZero, 5);
     double s1 = 0, s2 = 0;
     for (const auto p : img.pixels) {
       s1 += p;
@@ -170,9 +170,9 @@ TEST(CameraRendererBackground, InsideTheTankMatchesRayBoxIntersection) {
   };
   for (const auto& [eye, target] : {std::pair{Eigen::Vector3d(1.0, 1.0, 1.2), Eigen::Vector3d(4.0, 3.0, 2.0)},
                                     std::pair{Eigen::Vector3d(3.0, 2.5, 0.6), Eigen::Vector3d(0.0, 0.0, 0.0)}}) {
-    const Pose3 T_W_C = look_at(eye, target);
+    const Pose3 X_WC = look_at(eye, target);
     SceneBuffers scene;
-    r.render_scene(T_W_C, &scene);
+    r.render_scene(X_WC, &scene);
     // The face every ray on a 3 px grid hits (one undistortion per grid point).
     constexpr int kStep = 3, kGw = 640 / kStep, kGh = 480 / kStep;
     std::vector<int> face(kGw * kGh);
@@ -182,7 +182,7 @@ TEST(CameraRendererBackground, InsideTheTankMatchesRayBoxIntersection) {
         int a = -1;
         bool s = false;
         range[gy * kGw + gx] =
-            box_exit(eye, T_W_C.linear() * cam.ray_C(Eigen::Vector2d(gx * kStep, gy * kStep)), size, &a, &s);
+            box_exit(eye, X_WC.linear() * cam.ray_C(Eigen::Vector2d(gx * kStep, gy * kStep)), size, &a, &s);
         face[gy * kGw + gx] = 2 * a + (s ? 1 : 0);
       }
     }
@@ -222,10 +222,10 @@ TEST(CameraRendererSensor, DefocusAndRowMotionInOnePassMatchTheFiltersInTurn) {
   params.exposure_s = 0.01;
   const auto cam = example_camera(false);
   const CameraRenderer r(world, cam, params);
-  const Pose3 T_W_C = look_at(Eigen::Vector3d(3.0, 1.4, 0.95), Eigen::Vector3d(4.0, 1.5, 1.0));
+  const Pose3 X_WC = look_at(Eigen::Vector3d(3.0, 1.4, 0.95), Eigen::Vector3d(4.0, 1.5, 1.0));
   for (const Eigen::Vector3d& v_C : {Eigen::Vector3d(1.0, 0, 0), Eigen::Vector3d(0, 0.8, 0)}) {
     SceneBuffers scene;
-    r.render_scene(T_W_C, &scene);
+    r.render_scene(X_WC, &scene);
     const double L = r.motion_blur_px(v_C, kZero, scene.centre_range_m);
     ASSERT_GT(L, 2.0);
     cv::Mat expected;
@@ -242,7 +242,7 @@ TEST(CameraRendererSensor, DefocusAndRowMotionInOnePassMatchTheFiltersInTurn) {
     }
     k /= cv::sum(k)[0];
     cv::filter2D(expected, expected, -1, k, cv::Point(along_x ? half : 0, along_x ? 0 : half), 0, cv::BORDER_REPLICATE);
-    const ImageU8 img = r.apply_sensor(scene, T_W_C, v_C, kZero, 1);
+    const ImageU8 img = r.apply_sensor(scene, X_WC, v_C, kZero, 1);
     int differ = 0, worst = 0, n = 0;
     for (int y = 16; y < 480 - 16; ++y) {
       for (int x = 16; x < 640 - 16; ++x) {

@@ -80,7 +80,7 @@ class GraphInitialiser {
           const TagVar& tk = g.tags[k.ro.id];
           if (!tk.known) continue;
           RigObs r = k.ro;
-          r.T_map_tag = pose_of(tk.q, tk.p);
+          r.X_WT = pose_of(tk.q, tk.p);
           ros.push_back(r);
         }
         if (g.odo.dr && ros.size() < 2) continue;  // as above: the chain holds it
@@ -89,12 +89,12 @@ class GraphInitialiser {
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
         const bool depth_ok =
             !ep.depth_m ||
-            std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+            std::abs(r.X_WG.translation().z() + (r.X_WG.linear() * P.depth_sensor_in_rig_m).z() -
                      *ep.depth_m) < kInitMaxDepthError_m;
         if (r.ok && depth_ok) {
-          const auto q = to_qstore(r.T_map_rig.linear());
+          const auto q = to_qstore(r.X_WG.linear());
           std::copy(q.begin(), q.end(), ep.x.begin());
-          for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = r.T_map_rig.translation()[i];
+          for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = r.X_WG.translation()[i];
         }
       }
     }
@@ -149,11 +149,11 @@ class GraphInitialiser {
       if (ep.known) {
         // Place the tag; of its two IPPE solutions take the one that best explains every observation
         // of this tag from keyframes already placed (the planar flip, decided by more views).
-        const Pose3 T_map_cam = pose_of(ep.x) * g.T_rig_cam[static_cast<std::size_t>(o.ro.camera)];
+        const Pose3 X_WC = pose_of(ep.x) * g.X_GC[static_cast<std::size_t>(o.ro.camera)];
         int best = 0;
         double best_err = std::numeric_limits<double>::infinity();
         for (int s = 0; s < o.ro.cand.count; ++s) {
-          const Pose3 T = T_map_cam * o.ro.cand.T_cam_tag[s];
+          const Pose3 T = X_WC * o.ro.cand.X_CT[s];
           double err = 0;
           for (int oj : tv.obs) {
             const Obs& k = g.obs[static_cast<std::size_t>(oj)];
@@ -163,7 +163,7 @@ class GraphInitialiser {
           }
           if (err < best_err) best_err = err, best = s;
         }
-        set_tag(o.ro.id, T_map_cam * o.ro.cand.T_cam_tag[best]);
+        set_tag(o.ro.id, X_WC * o.ro.cand.X_CT[best]);
         push_tag(o.ro.id);
       } else {
         // Place the keyframe from every placed tag it sees, robustly, with IMU gravity for flips.
@@ -173,7 +173,7 @@ class GraphInitialiser {
           const TagVar& tk = g.tags[k.ro.id];
           if (!tk.known) continue;
           RigObs r = k.ro;
-          r.T_map_tag = pose_of(tk.q, tk.p);
+          r.X_WT = pose_of(tk.q, tk.p);
           ros.push_back(r);
         }
         // With odometry, a keyframe that sees a single placed tag waits for the dead-reckoning chain:
@@ -184,11 +184,11 @@ class GraphInitialiser {
         if (!r.ok) continue;  // retried when another of its tags is placed
         // The depth sensor vetoes a placement far from its reading (a misread id seen alone).
         if (ep.depth_m &&
-            std::abs(r.T_map_rig.translation().z() + (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() -
+            std::abs(r.X_WG.translation().z() + (r.X_WG.linear() * P.depth_sensor_in_rig_m).z() -
                      *ep.depth_m) > kInitMaxDepthError_m) {
           continue;
         }
-        set_epoch(o.epoch, r.T_map_rig);
+        set_epoch(o.epoch, r.X_WG);
         push_epoch(o.epoch);
       }
     }
@@ -300,7 +300,7 @@ class GraphInitialiser {
         }
         if (recent) continue;
         RigObs r = k.ro;
-        r.T_map_tag = pose_of(tk.q, tk.p);
+        r.X_WT = pose_of(tk.q, tk.p);
         ros.push_back(r);
       }
       if (!ros.empty()) {
@@ -309,11 +309,11 @@ class GraphInitialiser {
         o.prev_max_rotation_rad = kPi;  // the chain may have drifted far; only the flip is asked
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
         const bool depth_ok =
-            !ep.depth_m || std::abs(r.T_map_rig.translation().z() +
-                                    (r.T_map_rig.linear() * P.depth_sensor_in_rig_m).z() - *ep.depth_m) <
+            !ep.depth_m || std::abs(r.X_WG.translation().z() +
+                                    (r.X_WG.linear() * P.depth_sensor_in_rig_m).z() - *ep.depth_m) <
                                kInitMaxDepthError_m;
         if (r.ok && depth_ok) {
-          T_place = r.T_map_rig;
+          T_place = r.X_WG;
           closure = true;
         }
       }
@@ -339,8 +339,8 @@ class GraphInitialiser {
       const Obs& o = g.obs[static_cast<std::size_t>(oi)];
       const Epoch& ep = g.epochs[static_cast<std::size_t>(o.epoch)];
       if (!ep.known) continue;
-      const Pose3 T_map_cam = pose_of(ep.x) * g.T_rig_cam[static_cast<std::size_t>(o.ro.camera)];
-      for (int s2 = 0; s2 < o.ro.cand.count; ++s2) cands.push_back(T_map_cam * o.ro.cand.T_cam_tag[s2]);
+      const Pose3 X_WC = pose_of(ep.x) * g.X_GC[static_cast<std::size_t>(o.ro.camera)];
+      for (int s2 = 0; s2 < o.ro.cand.count; ++s2) cands.push_back(X_WC * o.ro.cand.X_CT[s2]);
     }
     int best_support = -1;
     double best_err = 0;

@@ -25,7 +25,7 @@ void select_keyframes(const KeyframeRule& rule, const std::vector<Obs>& obs, std
     }
     if (!kf && to_seconds(ep.stamp - E[static_cast<std::size_t>(last)].stamp) > rule.max_interval_s) kf = true;
     if (!kf) {
-      // Motion through a tag seen by the same camera in both: T_kf_e = T_cam_tag(kf) * T_cam_tag(e)^-1.
+      // Motion through a tag seen by the same camera in both: X_CkCe = X_CT(kf) * X_CT(e)^-1.
       bool common = false;
       for (int oi : ep.obs) {
         const Obs& o = obs[static_cast<std::size_t>(oi)];
@@ -33,7 +33,7 @@ void select_keyframes(const KeyframeRule& rule, const std::vector<Obs>& obs, std
           const Obs& k = obs[static_cast<std::size_t>(oj)];
           if (k.ro.id != o.ro.id || k.ro.camera != o.ro.camera) continue;
           common = true;
-          const Pose3 d = k.ro.cand.T_cam_tag[0] * o.ro.cand.T_cam_tag[0].inverse();
+          const Pose3 d = k.ro.cand.X_CT[0] * o.ro.cand.X_CT[0].inverse();
           if (d.translation().norm() > rule.min_translation_m ||
               Eigen::AngleAxisd(d.linear()).angle() > deg_to_rad(rule.min_rotation_deg)) {
             kf = true;

@@ -5,8 +5,8 @@
 // the first; or sees a tag, or a pair of tags together, that no earlier keyframe saw; or comes more
 // than max_interval_s after the last keyframe; or shares no (tag, camera) with the last keyframe;
 // or, through the first such common tag, the camera moved by more than min_translation_m or
-// min_rotation_deg since the last keyframe (T_kf_e = T_cam_tag(kf) * T_cam_tag(e)^-1, best IPPE
-// candidates). Reads only obs[i].ro.id / camera / cand.T_cam_tag[0] and the epochs' stamps and
+// min_rotation_deg since the last keyframe (X_CkCe = X_CT(kf) * X_CT(e)^-1, best IPPE
+// candidates). Reads only obs[i].ro.id / camera / cand.X_CT[0] and the epochs' stamps and
 // obs lists.
 #include <vector>
 

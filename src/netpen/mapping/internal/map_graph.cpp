@@ -25,17 +25,17 @@ double min_edge_px(const std::array<Eigen::Vector2d, 4>& c) {
 void MapGraph::set_cameras(const std::vector<vision::CameraModel>& cams) {
   cameras = &cams;
   const std::size_t ncam = cams.size();
-  T_rig_cam.assign(ncam, Pose3::Identity());
-  T_cam_rig.assign(ncam, Pose3::Identity());
+  X_GC.assign(ncam, Pose3::Identity());
+  X_CG.assign(ncam, Pose3::Identity());
   for (std::size_t c = 0; c < ncam; ++c) {
-    T_rig_cam[c] = cams[c].T_rig_camera();
-    T_cam_rig[c] = T_rig_cam[c].inverse();
+    X_GC[c] = cams[c].X_GC();
+    X_CG[c] = X_GC[c].inverse();
   }
   cam_q.assign(ncam, std::array<double, 4>{});
   cam_p.assign(ncam, Eigen::Vector3d::Zero());
   for (std::size_t c = 0; c < ncam; ++c) {
-    cam_q[c] = to_qstore(T_rig_cam[c].linear());
-    cam_p[c] = T_rig_cam[c].translation();
+    cam_q[c] = to_qstore(X_GC[c].linear());
+    cam_p[c] = X_GC[c].translation();
   }
 }
 
@@ -43,9 +43,9 @@ const std::optional<OdometryLink>& MapGraph::link_between(int ea, int eb) {
   return odo.link(ea, eb, epochs[static_cast<std::size_t>(ea)].stamp, epochs[static_cast<std::size_t>(eb)].stamp);
 }
 
-double MapGraph::obs_rms(const Obs& o, const Pose3& T_map_rig, const Pose3& T_map_tag) const {
-  const Pose3 T_cam_tag = T_cam_rig[static_cast<std::size_t>(o.ro.camera)] * T_map_rig.inverse() * T_map_tag;
-  return corners_rms_px(Pinhole::of((*cameras)[static_cast<std::size_t>(o.ro.camera)]), T_cam_tag, o.ro.size_m,
+double MapGraph::obs_rms(const Obs& o, const Pose3& X_WG, const Pose3& X_WT) const {
+  const Pose3 X_CT = X_CG[static_cast<std::size_t>(o.ro.camera)] * X_WG.inverse() * X_WT;
+  return corners_rms_px(Pinhole::of((*cameras)[static_cast<std::size_t>(o.ro.camera)]), X_CT, o.ro.size_m,
                         o.ro.ideal_px);
 }
 

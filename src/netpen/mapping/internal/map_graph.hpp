@@ -27,7 +27,7 @@ namespace netpen::mapping::internal {
 
 struct Obs {
   int epoch = -1;
-  RigObs ro;  // ro.T_map_tag unused here
+  RigObs ro;  // ro.X_WT unused here
   double quality = 0.0;
   bool keep = true;
 };
@@ -37,7 +37,7 @@ struct Epoch {
   std::vector<int> obs;
   bool keyframe = false;
   bool known = false;
-  std::array<double, 7> x{0, 0, 0, 1, 0, 0, 0};  // T_map_rig: q (x,y,z,w), p
+  std::array<double, 7> x{0, 0, 0, 1, 0, 0, 0};  // X_WG: q (x,y,z,w), p
   std::optional<Eigen::Vector3d> up_rig;  // unit specific force
   double up_sigma_rad = 0;
   std::optional<double> depth_m;
@@ -66,18 +66,18 @@ struct MapGraph {
   int anchor_epoch = -1;  // the keyframe held fixed when no reference tag sets the gauge
 
   const std::vector<vision::CameraModel>* cameras = nullptr;
-  std::vector<Pose3> T_rig_cam, T_cam_rig;
-  std::vector<std::array<double, 4>> cam_q;  // extrinsics blocks (T_rig_cam)
+  std::vector<Pose3> X_GC, X_CG;
+  std::vector<std::array<double, 4>> cam_q;  // extrinsics blocks (X_GC)
   std::vector<Eigen::Vector3d> cam_p;
 
   OdometryChain odo;
 
-  // Sets cameras and the extrinsics (T_rig_cam, T_cam_rig, cam_q, cam_p) from them.
+  // Sets cameras and the extrinsics (X_GC, X_CG, cam_q, cam_p) from them.
   void set_cameras(const std::vector<vision::CameraModel>& cams);
   // odo.link between two epochs.
   const std::optional<OdometryLink>& link_between(int ea, int eb);
-  // Ideal-pixel corner RMS of o's tag at T_map_tag seen from the rig at T_map_rig (fixed extrinsics).
-  double obs_rms(const Obs& o, const Pose3& T_map_rig, const Pose3& T_map_tag) const;
+  // Ideal-pixel corner RMS of o's tag at X_WT seen from the rig at X_WG (fixed extrinsics).
+  double obs_rms(const Obs& o, const Pose3& X_WG, const Pose3& X_WT) const;
   // The map problem's residual functor for one observation.
   TagCornersResidual make_residual(const Obs& o) const;
   // Distorted-pixel corner RMS of o at the current parameter blocks (extrinsics included); +inf

@@ -29,12 +29,12 @@ bool corner_whitening(const vision::CameraModel& camera, const Eigen::Vector2d& 
   return true;
 }
 
-double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
+double corners_rms_px(const Pinhole& cam, const Pose3& X_CT, double size_m,
                       const std::array<Eigen::Vector2d, 4>& ideal_px) {
   double sum = 0.0;
   for (int i = 0; i < 4; ++i) {
     Eigen::Vector2d u;
-    if (!cam.project(T_cam_tag * tag_corner_in_tag(i, size_m), &u)) return std::numeric_limits<double>::infinity();
+    if (!cam.project(X_CT * tag_corner_in_tag(i, size_m), &u)) return std::numeric_limits<double>::infinity();
     sum += (u - ideal_px[i]).squaredNorm();
   }
   return std::sqrt(sum / 4.0);

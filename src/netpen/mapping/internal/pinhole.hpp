@@ -35,9 +35,9 @@ struct Pinhole {
 bool corner_whitening(const vision::CameraModel& camera, const Eigen::Vector2d& ideal_px, double sigma_px,
                       Eigen::Matrix2d* W);
 
-// RMS over the 4 corners of (projection of the tag at T_cam_tag) - ideal_px, in ideal pixels;
+// RMS over the 4 corners of (projection of the tag at X_CT) - ideal_px, in ideal pixels;
 // +inf if a corner is behind the camera.
-double corners_rms_px(const Pinhole& cam, const Pose3& T_cam_tag, double size_m,
+double corners_rms_px(const Pinhole& cam, const Pose3& X_CT, double size_m,
                       const std::array<Eigen::Vector2d, 4>& ideal_px);
 
 }  // namespace netpen::mapping::internal

@@ -10,7 +10,7 @@
 namespace netpen::mapping::internal {
 
 // Gravity prior on roll and pitch. At rest an accelerometer reads the specific force f = -g, which
-// points up: in the rig, f_rig = R_rig_map * (0, 0, -1) (NED). Residual: (f_pred - f_meas) on the two
+// points up: in the rig, f_rig = R_GW * (0, 0, -1) (NED). Residual: (f_pred - f_meas) on the two
 // axes orthogonal to the measured unit direction, divided by sigma (small-angle: radians of tilt).
 struct GravityResidual {
   Eigen::Vector3d f_meas_unit;

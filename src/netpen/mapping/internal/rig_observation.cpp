@@ -25,15 +25,15 @@ bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation
   const Pinhole cam = Pinhole::of(camera);
   out->count = 0;
   for (int s = 0; s < r.num_solutions; ++s) {
-    const Pose3& T = r.solutions[static_cast<std::size_t>(s)].T_camera_tag;
+    const Pose3& T = r.solutions[static_cast<std::size_t>(s)].X_CT;
     if (!T.matrix().allFinite() || T.translation().z() <= 0.0) continue;
-    out->T_cam_tag[static_cast<std::size_t>(out->count)] = T;
+    out->X_CT[static_cast<std::size_t>(out->count)] = T;
     out->rms_px[static_cast<std::size_t>(out->count)] = corners_rms_px(cam, T, size_m, t.corners_undistorted_px);
     ++out->count;
   }
   if (out->count == 0) return false;
   if (out->count == 2 && out->rms_px[1] < out->rms_px[0]) {
-    std::swap(out->T_cam_tag[0], out->T_cam_tag[1]);
+    std::swap(out->X_CT[0], out->X_CT[1]);
     std::swap(out->rms_px[0], out->rms_px[1]);
   }
   out->ambiguity_ratio = out->count == 2 ? out->rms_px[1] / std::max(out->rms_px[0], 1e-9)

@@ -3,7 +3,7 @@
 // their distortion whitening (pinhole.hpp) and, when asked, both IPPE pose candidates.
 //
 // Contract: prepare_* return false (and leave *obs partly written) for an unusable detection; the
-// caller sets camera, size_m and, for the rig-pose solver, T_map_tag.
+// caller sets camera, size_m and, for the rig-pose solver, X_WT.
 #include <array>
 
 #include <Eigen/Core>
@@ -18,7 +18,7 @@ namespace netpen::mapping::internal {
 // SOLVEPNP_IPPE_SQUARE on the ideal pixels, with its OpenCV 4.6 workarounds) with every acceptance
 // gate open: mapping decides flips and outliers itself, with more information than one detection.
 struct TagPoseCandidates {
-  std::array<Pose3, 2> T_cam_tag{Pose3::Identity(), Pose3::Identity()};
+  std::array<Pose3, 2> X_CT{Pose3::Identity(), Pose3::Identity()};
   std::array<double, 2> rms_px{0.0, 0.0};
   int count = 0;                 // 1 or 2
   double ambiguity_ratio = 1.0;  // rms[1] / rms[0] (large = unambiguous); inf with one solution
@@ -29,7 +29,7 @@ bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation
 struct RigObs {
   int camera = 0;
   int id = -1;
-  Pose3 T_map_tag = Pose3::Identity();
+  Pose3 X_WT = Pose3::Identity();
   double size_m = 0.0;
   std::array<Eigen::Vector2d, 4> ideal_px{};
   std::array<Eigen::Matrix2d, 4> W{};  // whitening (corner_whitening)

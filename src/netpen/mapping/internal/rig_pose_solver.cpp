@@ -15,8 +15,8 @@
 
 namespace netpen::mapping::internal {
 
-double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig) {
-  const Eigen::Vector3d f = R_map_rig.transpose() * Eigen::Vector3d(0, 0, -1);
+double tilt_rad(const Eigen::Matrix3d& R_WG, const Eigen::Vector3d& up_rig) {
+  const Eigen::Vector3d f = R_WG.transpose() * Eigen::Vector3d(0, 0, -1);
   return std::acos(std::clamp(f.dot(up_rig.normalized()), -1.0, 1.0));
 }
 
@@ -125,8 +125,8 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     hyps.push_back(h);
   };
   for (const auto& o : obs) {
-    const Pose3 T_rig_cam = cameras[static_cast<std::size_t>(o.camera)].T_rig_camera();
-    for (int s = 0; s < o.cand.count; ++s) add_hyp(o.T_map_tag * o.cand.T_cam_tag[s].inverse() * T_rig_cam.inverse());
+    const Pose3 X_GC = cameras[static_cast<std::size_t>(o.camera)].X_GC();
+    for (int s = 0; s < o.cand.count; ++s) add_hyp(o.X_WT * o.cand.X_CT[s].inverse() * X_GC.inverse());
   }
   if (opt.previous) add_hyp(*opt.previous);
   if (hyps.empty()) return result;
@@ -196,7 +196,7 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
   for (std::size_t j = 0; j < n; ++j) use[j] = whitened_rms_px(res[j], hyps[best].T, opt.sigma_px) < opt.consensus_px;
   const RigSolveResult r = refine_rig_pose(res, use, hyps[best].T, opt);
   if (!r.ok) return result;
-  const Pose3& T = r.T_map_rig;
+  const Pose3& T = r.X_WG;
   if (other_branch && rotation_distance_rad(T.linear(), other_branch->linear()) <
                           rotation_distance_rad(T.linear(), hyps[best].T.linear())) {
     // The refinement slid into the other branch's basin: under this much noise the chosen branch is
@@ -244,7 +244,7 @@ RigSolveResult refine_rig_pose(const std::vector<RigCornersResidual>& res, std::
     ++count;
   }
   result.ok = true;
-  result.T_map_rig = T;
+  result.X_WG = T;
   result.covariance = r.cov;
   result.used = std::move(use);
   result.used_count = count;

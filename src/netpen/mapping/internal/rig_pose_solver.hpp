@@ -47,7 +47,7 @@ struct RigSolveOptions {
 
 struct RigSolveResult {
   bool ok = false;
-  Pose3 T_map_rig = Pose3::Identity();
+  Pose3 X_WG = Pose3::Identity();
   Matrix6d covariance = Matrix6d::Identity();  // [rotation (right), position]
   std::vector<bool> used;                       // per input observation
   int used_count = 0;
@@ -70,7 +70,7 @@ RigSolveResult refine_rig_pose(const std::vector<RigCornersResidual>& res, std::
                                const RigSolveOptions& opt);
 
 // Angle between the rig's predicted specific-force direction and up_rig.
-double tilt_rad(const Eigen::Matrix3d& R_map_rig, const Eigen::Vector3d& up_rig);
+double tilt_rad(const Eigen::Matrix3d& R_WG, const Eigen::Vector3d& up_rig);
 double rotation_distance_rad(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
 
 }  // namespace netpen::mapping::internal

@@ -12,12 +12,12 @@ namespace netpen::mapping::internal {
 // Whitened residuals of one observation at a rig pose, as the refinement sees them.
 RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam) {
   RigCornersResidual r;
-  for (int i = 0; i < 4; ++i) r.p_map[i] = o.T_map_tag * tag_corner_in_tag(i, o.size_m);
+  for (int i = 0; i < 4; ++i) r.p_map[i] = o.X_WT * tag_corner_in_tag(i, o.size_m);
   r.u_meas = o.ideal_px;
   r.W = o.W;
-  const Pose3 T_cam_rig = cam.T_rig_camera().inverse();
-  r.R_cam_rig = T_cam_rig.linear();
-  r.t_cam_rig = T_cam_rig.translation();
+  const Pose3 X_CG = cam.X_GC().inverse();
+  r.R_CG = X_CG.linear();
+  r.p_CG = X_CG.translation();
   const Pinhole ph = Pinhole::of(cam);
   r.fx = ph.fx;
   r.fy = ph.fy;
@@ -27,9 +27,9 @@ RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel&
 }
 
 // Distorted-pixel corner RMS of one residual functor at a pose; +inf if behind the camera.
-double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px) {
-  const auto q = to_qstore(T_map_rig.linear());
-  const Eigen::Vector3d p = T_map_rig.translation();
+double whitened_rms_px(const RigCornersResidual& r, const Pose3& X_WG, double sigma_px) {
+  const auto q = to_qstore(X_WG.linear());
+  const Eigen::Vector3d p = X_WG.translation();
   double res[8];
   if (!r(q.data(), p.data(), res)) return std::numeric_limits<double>::infinity();
   double s = 0;

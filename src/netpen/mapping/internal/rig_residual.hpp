@@ -22,8 +22,8 @@ struct RigCornersResidual {
   std::array<Eigen::Vector3d, 4> p_map;
   std::array<Eigen::Vector2d, 4> u_meas;
   std::array<Eigen::Matrix2d, 4> W;
-  Eigen::Matrix3d R_cam_rig = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t_cam_rig = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_CG = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_CG = Eigen::Vector3d::Zero();
   double fx = 0, fy = 0, cx = 0, cy = 0;
 
   template <typename T>
@@ -34,7 +34,7 @@ struct RigCornersResidual {
     const Eigen::Quaternion<T> R_rm = R_mr.conjugate();
     for (int i = 0; i < 4; ++i) {
       const V3 p_r = R_rm * (p_map[i].cast<T>() - t_mr);
-      const V3 p_c = R_cam_rig.cast<T>() * p_r + t_cam_rig.cast<T>();
+      const V3 p_c = R_CG.cast<T>() * p_r + p_CG.cast<T>();
       if (p_c.z() <= T(1e-6)) return false;
       const T u = T(fx) * p_c.x() / p_c.z() + T(cx) - T(u_meas[i].x());
       const T v = T(fy) * p_c.y() / p_c.z() + T(cy) - T(u_meas[i].y());
@@ -45,11 +45,11 @@ struct RigCornersResidual {
   }
 };
 
-// The residual functor for one prepared observation (o.T_map_tag set) seen by `cam`.
+// The residual functor for one prepared observation (o.X_WT set) seen by `cam`.
 RigCornersResidual make_rig_residual(const RigObs& o, const vision::CameraModel& cam);
 
 // Distorted-pixel corner RMS of one residual functor at a rig pose (to first order, through the
 // whitening); +inf if a corner is behind the camera.
-double whitened_rms_px(const RigCornersResidual& r, const Pose3& T_map_rig, double sigma_px);
+double whitened_rms_px(const RigCornersResidual& r, const Pose3& X_WG, double sigma_px);
 
 }  // namespace netpen::mapping::internal

@@ -28,7 +28,7 @@ struct TagCornersResidual {
     const T* p_mr = pose_mr + 4;
     const Eigen::Map<const Eigen::Quaternion<T>> R_mr(q_mr), R_mt(q_mt), R_rc(q_rc);
     const Eigen::Map<const V3> t_mr(p_mr), t_mt(p_mt), t_rc(p_rc);
-    // Compose T_cam_tag once, then map the four corners.
+    // Compose X_CT once, then map the four corners.
     const Eigen::Quaternion<T> R_cr = R_rc.conjugate();
     const Eigen::Quaternion<T> R_rm = R_mr.conjugate();
     const Eigen::Quaternion<T> R_ct = R_cr * R_rm * R_mt;

@@ -375,10 +375,10 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
       Primitive p;
       p.is_tag = true;
       p.tag = static_cast<int>(m.tag_cells.size()) - 1;
-      p.O_W = t.T_W_tag.translation();
-      p.es_W = t.T_W_tag.linear().col(0);
-      p.et_W = t.T_W_tag.linear().col(1);
-      p.n_W = t.T_W_tag.linear().col(2);
+      p.O_W = t.X_WT.translation();
+      p.es_W = t.X_WT.linear().col(0);
+      p.et_W = t.X_WT.linear().col(1);
+      p.n_W = t.X_WT.linear().col(2);
       const double h = 0.5 * t.size_m * cells_per_size;
       p.s0 = -h;
       p.s1 = h;
@@ -386,7 +386,7 @@ CameraRenderer::CameraRenderer(const WorldSpec& world, vision::CameraModel camer
       p.t1 = h;
       for (int i = 0; i < 4; ++i) {
         const Eigen::Vector3d c = tag_corner_in_tag(i, 2 * h);
-        p.corners_W[i] = t.T_W_tag * c;
+        p.corners_W[i] = t.X_WT * c;
       }
       m.prims.push_back(p);
     }
@@ -868,14 +868,14 @@ NETPEN_VECTOR_CLONES void sensor_row_noisy(const float* __restrict r, const floa
 
 }  // namespace
 
-void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
-  if (!T_W_C.matrix().allFinite()) throw std::invalid_argument("CameraRenderer: non-finite camera pose");
+void CameraRenderer::render_scene(const Pose3& X_WC, SceneBuffers* out) const {
+  if (!X_WC.matrix().allFinite()) throw std::invalid_argument("CameraRenderer: non-finite camera pose");
   const Impl& m = *impl_;
   const int W = m.W, H = m.H;
   const auto& p = params_;
-  const Pose3 T_C_W = T_W_C.inverse();
-  const Eigen::Matrix3d R_WC = T_W_C.linear();
-  const Eigen::Vector3d c_W = T_W_C.translation();
+  const Pose3 X_CW = X_WC.inverse();
+  const Eigen::Matrix3d R_WC = X_WC.linear();
+  const Eigen::Vector3d c_W = X_WC.translation();
 
   out->primitives_drawn = 0;
   // --- background on the coarse grid, upsampled ---
@@ -955,15 +955,15 @@ void CameraRenderer::render_scene(const Pose3& T_W_C, SceneBuffers* out) const {
   for (const auto& prim : m.prims) {
     View v;
     v.prim = &prim;
-    const Eigen::Vector3d O = T_C_W * prim.O_W;
-    const Eigen::Vector3d a = T_C_W.linear() * prim.es_W;
-    const Eigen::Vector3d b = T_C_W.linear() * prim.et_W;
-    const Eigen::Vector3d n = T_C_W.linear() * prim.n_W;
+    const Eigen::Vector3d O = X_CW * prim.O_W;
+    const Eigen::Vector3d a = X_CW.linear() * prim.es_W;
+    const Eigen::Vector3d b = X_CW.linear() * prim.et_W;
+    const Eigen::Vector3d n = X_CW.linear() * prim.n_W;
     const double k = n.dot(O);
     if (std::abs(k) < 1e-9) continue;  // edge-on
     v.front = k < 0;
     std::vector<Eigen::Vector3d> poly;
-    for (const auto& c : prim.corners_W) poly.push_back(T_C_W * c);
+    for (const auto& c : prim.corners_W) poly.push_back(X_CW * c);
     v.poly_C = clip_near(poly);
     if (v.poly_C.size() < 3) continue;
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
@@ -1215,7 +1215,7 @@ double CameraRenderer::motion_blur_px(const Eigen::Vector3d& v_C, const Eigen::V
   return std::hypot(ud, vd) * params_.exposure_s;
 }
 
-ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/, const Eigen::Vector3d& v_C,
+ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*X_WC*/, const Eigen::Vector3d& v_C,
                                      const Eigen::Vector3d& w_C, std::uint64_t frame_seed) const {
   Impl& m = *impl_;
   const int W = m.W, H = m.H;
@@ -1329,14 +1329,14 @@ ImageU8 CameraRenderer::apply_sensor(SceneBuffers& scene, const Pose3& /*T_W_C*/
   return img;
 }
 
-ImageU8 CameraRenderer::render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
+ImageU8 CameraRenderer::render(const Pose3& X_WC, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
                                std::uint64_t frame_seed) const {
   if (!v_C_m_s.allFinite() || !w_C_rad_s.allFinite()) {
     throw std::invalid_argument("CameraRenderer: non-finite camera velocity");
   }
   SceneBuffers& scene = impl_->scene_scratch;
-  render_scene(T_W_C, &scene);
-  return apply_sensor(scene, T_W_C, v_C_m_s, w_C_rad_s, frame_seed);
+  render_scene(X_WC, &scene);
+  return apply_sensor(scene, X_WC, v_C_m_s, w_C_rad_s, frame_seed);
 }
 
 cv::Mat to_mat(const ImageU8& image) {

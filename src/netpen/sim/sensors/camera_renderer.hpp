@@ -68,12 +68,12 @@ class CameraRenderer {
   // and the camera's velocity (m/s) and angular rate (rad/s) in the camera frame, for motion blur.
   // Throws std::invalid_argument for a non-finite input. Reuses frame buffers held by the renderer, so
   // one renderer must not render from two threads at once.
-  ImageU8 render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
+  ImageU8 render(const Pose3& X_WC, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
                  std::uint64_t frame_seed) const;
 
   // The two stages of render(), exposed for benchmarks and tests.
-  void render_scene(const Pose3& T_W_C, SceneBuffers* out) const;
-  ImageU8 apply_sensor(SceneBuffers& scene, const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s,
+  void render_scene(const Pose3& X_WC, SceneBuffers* out) const;
+  ImageU8 apply_sensor(SceneBuffers& scene, const Pose3& X_WC, const Eigen::Vector3d& v_C_m_s,
                        const Eigen::Vector3d& w_C_rad_s, std::uint64_t frame_seed) const;
 
   // Motion blur length (px) over the exposure for a point at `range_m` on the central ray.

@@ -68,7 +68,7 @@ inline WorldSpec example_world(double tag_size_m = 0.1, bool with_net = true) {
       TagPlacement t;
       t.id = id++;
       t.size_m = tag_size_m;
-      t.T_W_tag = north_wall_tag(4.0, 1.5 + dy, 1.0 + dz);
+      t.X_WT = north_wall_tag(4.0, 1.5 + dy, 1.0 + dz);
       t.mount = TagMount::kWall;
       w.tags.push_back(t);
     }

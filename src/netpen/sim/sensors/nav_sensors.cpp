@@ -57,7 +57,7 @@ SensorParams parse_sensor_params(const io::YamlNode& node) {
     q.accel_bias_random_walk = n->get_double("accel_bias_random_walk", io::Range::closed(0.0, 10.0));
     if (n->has("gyro_bias_initial_rad_s")) q.gyro_bias_initial_rad_s = n->get_vector3("gyro_bias_initial_rad_s", io::Range::closed(-1.0, 1.0));
     if (n->has("accel_bias_initial_m_s2")) q.accel_bias_initial_m_s2 = n->get_vector3("accel_bias_initial_m_s2", io::Range::closed(-5.0, 5.0));
-    if (const auto t = n->find("T_body_imu")) q.T_body_imu = parse_mount_pose(*t);
+    if (const auto t = n->find("T_body_imu")) q.X_BI = parse_mount_pose(*t);
     q.gravity_m_s2 = n->get_double("gravity_m_s2", q.gravity_m_s2, io::Range::closed(9.7, 9.9));
     n->expect_done();
   }
@@ -78,7 +78,7 @@ SensorParams parse_sensor_params(const io::YamlNode& node) {
     q.min_range_m = n->get_double("min_range_m", q.min_range_m, io::Range::closed(0.0, 100.0));
     q.max_range_m = n->get_double("max_range_m", io::Range{0.0, 1000.0, true, false});
     if (q.max_range_m <= q.min_range_m) n->fail("max_range_m", "must be greater than min_range_m");
-    if (const auto t = n->find("T_body_dvl")) q.T_body_dvl = parse_mount_pose(*t);
+    if (const auto t = n->find("T_body_dvl")) q.X_BD = parse_mount_pose(*t);
     n->expect_done();
   }
   node.expect_done();
@@ -122,8 +122,8 @@ std::optional<ImuSample> ImuSim::measure(const TruthState& truth) {
   }
   const double dt = 1.0 / params_.rate_hz;
   const Eigen::Matrix3d R_WB = truth.q_WB.normalized().toRotationMatrix();
-  const Eigen::Matrix3d R_BI = params_.T_body_imu.linear();
-  const Eigen::Vector3d r = params_.T_body_imu.translation();
+  const Eigen::Matrix3d R_BI = params_.X_BI.linear();
+  const Eigen::Vector3d r = params_.X_BI.translation();
   const Eigen::Vector3d& w = truth.w_B_rad_s;
   const Eigen::Vector3d a_I_W = truth.a_W_m_s2 + R_WB * (truth.alpha_B_rad_s2.cross(r) + w.cross(w.cross(r)));
   const Eigen::Vector3d g_W(0.0, 0.0, params_.gravity_m_s2);
@@ -168,8 +168,8 @@ DvlSim::DvlSim(const DvlParams& params, const WorldSpec& world, std::uint64_t se
 
 double DvlSim::range_m(const TruthState& truth) const {
   const Eigen::Matrix3d R_WB = truth.q_WB.normalized().toRotationMatrix();
-  const Eigen::Vector3d o = truth.p_WB_m + R_WB * params_.T_body_dvl.translation();
-  const Eigen::Vector3d d = (R_WB * params_.T_body_dvl.linear().col(2)).normalized();
+  const Eigen::Vector3d o = truth.p_WB_m + R_WB * params_.X_BD.translation();
+  const Eigen::Vector3d d = (R_WB * params_.X_BD.linear().col(2)).normalized();
   double best = std::numeric_limits<double>::infinity();
   const double bottom = world_->tank ? world_->tank->depth_m : world_->seabed_depth_m;
   if (bottom > 0.0 && d.z() > 1e-9 && o.z() <= bottom) best = std::min(best, (bottom - o.z()) / d.z());
@@ -201,8 +201,8 @@ std::optional<DvlSample> DvlSim::measure(const TruthState& truth) {
   const double r = range_m(truth);
   s.valid = r >= params_.min_range_m && r <= params_.max_range_m;
   if (s.valid) {
-    const Eigen::Vector3d v_point_B = truth.v_B_m_s + truth.w_B_rad_s.cross(params_.T_body_dvl.translation());
-    s.velocity_m_s = params_.T_body_dvl.linear().transpose() * v_point_B + params_.noise_m_s * n;
+    const Eigen::Vector3d v_point_B = truth.v_B_m_s + truth.w_B_rad_s.cross(params_.X_BD.translation());
+    s.velocity_m_s = params_.X_BD.linear().transpose() * v_point_B + params_.noise_m_s * n;
   }
   return s;
 }

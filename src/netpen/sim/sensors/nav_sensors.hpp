@@ -39,7 +39,7 @@ struct ImuParams {
   double accel_bias_random_walk = 3.0e-4;    // m/s^3/sqrt(Hz)
   Eigen::Vector3d gyro_bias_initial_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_bias_initial_m_s2 = Eigen::Vector3d::Zero();
-  Pose3 T_body_imu = Pose3::Identity();
+  Pose3 X_BI = Pose3::Identity();
   double gravity_m_s2 = 9.80665;
 };
 
@@ -57,7 +57,7 @@ struct DvlParams {
   double noise_m_s = 0.005;
   double min_range_m = 0.05;
   double max_range_m = 50.0;
-  Pose3 T_body_dvl = Pose3::Identity();
+  Pose3 X_BD = Pose3::Identity();
 };
 
 struct SensorParams {

@@ -86,6 +86,7 @@ endfunction()
 
 add_subdirectory(src/netpen/core)
 add_subdirectory(src/netpen/io)
+add_subdirectory(src/netpen/mavlink)
 add_subdirectory(src/netpen/model)
 add_subdirectory(src/netpen/vision)
 add_subdirectory(src/netpen/sim)
@@ -105,8 +106,8 @@ if(NETPEN_BUILD_TESTS)
   # netpen_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.
   function(netpen_add_test name)
     # FIXTURES_SETUP / FIXTURES_REQUIRED: ctest fixtures (a test that makes a file others read; ctest
-    # runs it first, also under -R).
-    cmake_parse_arguments(ARG "" "FIXTURES_SETUP;FIXTURES_REQUIRED" "SOURCES;DEPS;LABELS;DEFINITIONS" ${ARGN})
+    # runs it first, also under -R). TEST_PREFIX: put before every discovered test name ("mavlink.").
+    cmake_parse_arguments(ARG "" "FIXTURES_SETUP;FIXTURES_REQUIRED;TEST_PREFIX" "SOURCES;DEPS;LABELS;DEFINITIONS" ${ARGN})
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main netpen_options)
     target_compile_definitions(${name} PRIVATE
@@ -120,7 +121,8 @@ if(NETPEN_BUILD_TESTS)
     if(ARG_FIXTURES_REQUIRED)
       list(APPEND fixture_props FIXTURES_REQUIRED ${ARG_FIXTURES_REQUIRED})
     endif()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}" ${fixture_props})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_TEST_PREFIX}"
+      PROPERTIES LABELS "${ARG_LABELS}" ${fixture_props})
   endfunction()
   add_subdirectory(tests)
 endif()

@@ -18,6 +18,7 @@ PACKAGES=(
   gnuplot-nox            # plots (pngcairo)
   libzstd-dev            # MCAP chunk compression
   libtinyxml2-dev        # tests: MAVLink XML definitions
+  iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
 )
 # Node.js and npm run the independent interface checks (tests/interop). A machine that already has
 # them (any version >= 18) keeps its own; otherwise Debian's are installed.

@@ -3,8 +3,9 @@
 # with the compiler's "No such file or directory" for that header. The probes are never part of the
 # normal build (EXCLUDE_FROM_ALL); the test builds them. scripts/include-graph.sh --check also reads
 # every #include in src/ and fails on an arrow from an onboard module to sim or mission.
-set(NETPEN_ONBOARD_MODULES vision mapping estimation planning control onboard replay)
+set(NETPEN_ONBOARD_MODULES mavlink vision mapping estimation planning control onboard replay)
 set(probe_headers
+  "mavlink:netpen/mavlink/link.hpp"
   "vision:netpen/vision/camera_model.hpp"
   "mapping:netpen/mapping/localizer.hpp"
   "estimation:netpen/estimation/ekf.hpp"

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 #include <net/if.h>
 
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "../common/cli_run.hpp"
 #include "netpen/mavlink/link.hpp"
 #include "netpen/mavlink/parser.hpp"
 #include "sample_values.hpp"
@@ -179,6 +181,41 @@ TEST(MavlinkLink, SetupErrorsAreClear) {
   EXPECT_FALSE(client.can_send());
   EXPECT_EQ(client.last_error(), "tcp:127.0.0.1:9: connect: Connection refused");
   EXPECT_EQ(client.stats().connects, 0u);
+}
+
+// `netpen mavlink-inspect` end to end: it listens on udpin, this test sends it frames, it prints them.
+TEST(MavlinkLink, InspectCommandPrintsDecodedMessages) {
+  REQUIRE_OWN_NAMESPACE();
+  const auto bad = testing_cli::run_netpen("mavlink-inspect udpin:0.0.0.0:99999");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("udpin:0.0.0.0:99999: port out of range (0..65535)"), std::string::npos) << bad.out;
+
+  const std::string cmd =
+      "'" + testing_cli::netpen_binary() + "' mavlink-inspect udpin:127.0.0.1:14550 --seconds 4 --heartbeat 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  Link gcs(parse_link_url("udpout:127.0.0.1:14550"), 0);
+  const Attitude att = testing::sample_message<Attitude>(0);
+  // Until netpen answers with its GCS heartbeat (it is bound and knows us), at most 3 s.
+  Parser parser;
+  bool answered = false;
+  std::vector<std::uint8_t> buffer(512);
+  for (int k = 0; k < 60 && !answered; ++k) {
+    gcs.send(encode(FrameHeader{static_cast<std::uint8_t>(k), 1, 1}, att).view());
+    const std::size_t n = gcs.receive(buffer, 50);
+    parser.push(std::span<const std::uint8_t>(buffer.data(), n),
+                [&](const Frame& f) { answered = answered || (f.msgid == Heartbeat::kId && f.sysid == 255); });
+  }
+  EXPECT_TRUE(answered) << "no HEARTBEAT from netpen mavlink-inspect --heartbeat";
+  for (int k = 0; k < 5; ++k) gcs.send(encode(FrameHeader{static_cast<std::uint8_t>(200 + k), 1, 1}, att).view());
+  std::string out;
+  std::array<char, 4096> line{};
+  while (std::fgets(line.data(), line.size(), p)) out += line.data();  // netpen exits after 4 s
+  const int status = ::pclose(p);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_NE(out.find("sys   1 comp   1 seq 204 ATTITUDE {time_boot_ms="), std::string::npos) << out;
+  EXPECT_NE(out.find("messages: ATTITUDE "), std::string::npos) << out;
+  EXPECT_NE(out.find("bad_crc 0"), std::string::npos) << out;
 }
 
 }  // namespace

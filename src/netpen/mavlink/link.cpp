@@ -274,7 +274,10 @@ bool Link::send(std::span<const std::uint8_t> bytes) {
 }
 
 std::size_t Link::receive(std::span<std::uint8_t> buffer, int timeout_ms) {
-  if (url_.kind == LinkKind::kTcpClient && !tcp_connected_) return 0;
+  if (url_.kind == LinkKind::kTcpClient && !tcp_connected_) {
+    ::poll(nullptr, 0, timeout_ms < 0 ? 0 : timeout_ms);  // nothing to read: still take the time given
+    return 0;
+  }
   pollfd fds[2];
   nfds_t count = 0;
   fds[count++] = pollfd{socket_, static_cast<short>(POLLIN | (url_.kind == LinkKind::kTcpClient && !tcp_queue_.empty() ? POLLOUT : 0)), 0};

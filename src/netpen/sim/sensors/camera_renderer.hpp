@@ -1,41 +1,29 @@
 #pragma once
 // The simulated camera: renders the truth world (sim/world.hpp) as the configured camera sees it.
 //
-// The scene is planar, so nothing is ray traced per pixel against the whole world:
-//  * every pixel's ray (through the distortion model, from CameraModel's batch undistortion) is
-//    precomputed once, at pixel centres and at pixel corners;
-//  * each plane (a net panel, a tag) is a homography of those rays, evaluated only inside the
-//    primitive's pixel bounding box; 1/depth comes out of the same homography for free;
-//  * tags: the family's exact bit pattern (libapriltag's apriltag_to_image, white border included).
-//    A pixel whose four corners fall in one bit cell takes that cell's value; only pixels an edge
-//    crosses are supersampled (a rank-1 lattice, `antialias_samples` points), which makes edges
-//    sub-pixel correct;
-//  * net panels: the square mesh is box-filtered analytically over each pixel's footprint, so it
-//    neither aliases far away nor loses its twine up close; panel outlines are anti-aliased the same way;
-//  * the tank (walls, floor, the surface from below) or the seabed / open water is smooth, so it is
-//    ray cast on a 4x coarser grid and upsampled with cv::resize (from inside the tank, a float slab
-//    exit: each ray leaves through the nearest of the three faces it heads for);
-//  * primitives are composited back to front (premultiplied coverage), in an order found from
-//    pairwise plane-side tests, so the see-through net and tags on either side of it occlude right;
-//  * optics use lookup tables over range: Beer-Lambert attenuation, lamp inverse-square falloff with
-//    a Gaussian beam, veiling-light backscatter; then forward scatter (range-weighted Gaussian),
-//    defocus (Gaussian), motion blur (a line kernel from the optical flow at the image centre over the
-//    exposure; folded into the defocus Gaussian's separable pass when it runs along a pixel row or
-//    column), vignetting, shot + read noise, quantisation to 8 bits. Each pixel's noise is its own
-//    normal draw: a keyed counter-based hash of (frame seed, pixel index) through a 4096-cell
-//    piecewise-linear inverse normal CDF (exact quantiles inside +-3.5 sigma, bounded at +-3.9 sigma,
-//    unit variance), so frames are independent, never shifted copies of one another.
-// The per-pixel work runs in branch-free row kernels that GCC vectorises (SSE2, and an AVX2 clone
-// picked at load time on x86-64 GCC builds; both give the same bytes).
+// A frame goes through four stages (docs/camera-sim.md; each in sensors/internal/, namespace
+// netpen::sim::internal, with its contract at the top of its header):
+//  1. scene (internal/scene.hpp): the background (tank, or seabed and open water) ray cast on a 4x
+//     coarser grid and upsampled, then every net panel and tag as a homography of per-pixel rays
+//     precomputed once through the lens model (internal/lens_rays.hpp), evaluated only inside the
+//     primitive's pixel box and composited back to front (internal/scene_views.hpp,
+//     internal/scene_kernels.hpp, internal/background.hpp): tags with their exact bit patterns and
+//     edges supersampled, the net's mesh box-filtered analytically over each pixel's footprint;
+//  2. medium (internal/medium.hpp): Beer-Lambert attenuation, lamp inverse-square falloff with a
+//     Gaussian beam and veiling-light backscatter from a lookup table over range, applied as stage 1
+//     composites each surface; forward scatter (a range-weighted Gaussian) after it;
+//  3. optics (internal/optics.hpp): defocus and motion blur (one kernel, the optical flow of the
+//     image centre over the exposure; folded into the defocus Gaussian's separable pass when it runs
+//     along a pixel row or column);
+//  4. sensor (internal/sensor.hpp): vignetting, shot + read noise (every pixel its own normal draw
+//     from a keyed hash of the frame seed and the pixel index), quantisation to 8 bits.
 // Deterministic: the same pose, velocities and frame_seed give the same bytes.
 //
 // Limits: motion blur uses one kernel for the whole image (the flow at the image centre); forward
 // scatter and lamp light ignore the surface's incidence angle; the tank is drawn from inside (from
 // outside its walls are drawn as seen through).
-#include <array>
 #include <cstdint>
 #include <memory>
-#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -64,16 +52,17 @@ class CameraRenderer {
   CameraRenderer(CameraRenderer&&) noexcept;
   CameraRenderer& operator=(CameraRenderer&&) noexcept;
 
-  // One frame from the true camera pose in world NED (camera frame: OpenCV x right, y down, z forward)
-  // and the camera's velocity (m/s) and angular rate (rad/s) in the camera frame, for motion blur.
-  // Throws std::invalid_argument for a non-finite input. Reuses frame buffers held by the renderer, so
-  // one renderer must not render from two threads at once.
-  ImageU8 render(const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
+  // One frame from the true camera pose X_WC in world NED (camera frame C: OpenCV x right, y down,
+  // z forward) and the camera's velocity (m/s) and angular rate (rad/s) expressed in C, for motion
+  // blur. Throws std::invalid_argument for a non-finite input. Reuses frame buffers held by the
+  // renderer, so one renderer must not render from two threads at once.
+  ImageU8 render(const Pose3& X_WC, const Eigen::Vector3d& v_C_m_s, const Eigen::Vector3d& w_C_rad_s,
                  std::uint64_t frame_seed) const;
 
-  // The two stages of render(), exposed for benchmarks and tests.
-  void render_scene(const Pose3& T_W_C, SceneBuffers* out) const;
-  ImageU8 apply_sensor(SceneBuffers& scene, const Pose3& T_W_C, const Eigen::Vector3d& v_C_m_s,
+  // render() in two parts, exposed for benchmarks and tests: stages 1-2 (the scene's radiance), and
+  // forward scatter, stages 3-4 (lens and sensor; consumes `scene`).
+  void render_scene(const Pose3& X_WC, SceneBuffers* out) const;
+  ImageU8 apply_sensor(SceneBuffers& scene, const Pose3& X_WC, const Eigen::Vector3d& v_C_m_s,
                        const Eigen::Vector3d& w_C_rad_s, std::uint64_t frame_seed) const;
 
   // Motion blur length (px) over the exposure for a point at `range_m` on the central ray.

@@ -6,6 +6,7 @@
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
 #include "netpen/onboard/scenario_profile.hpp"
+#include "mcap_options.hpp"
 #include "netpen/replay/replay.hpp"
 
 namespace netpen::app {
@@ -19,6 +20,7 @@ void register_replay(CLI::App& app) {
     std::string map;
     std::string out;
     bool quiet = false;
+    rosbridge::McapLogOptions mcap;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -34,6 +36,7 @@ void register_replay(CLI::App& app) {
   sub->add_option("--map", o->map, "tag map (poses.yaml); default: the log's map.yaml");
   sub->add_option("--out", o->out, "output folder (default: LOG/replay)");
   sub->add_flag("--quiet", o->quiet, "no progress bar");
+  add_mcap_options(sub, o->mcap);
   sub->callback([o] {
     const replay::ReplayLog log = replay::read_replay_log(o->log);
     onboard::OnboardProfile profile;
@@ -56,12 +59,15 @@ void register_replay(CLI::App& app) {
     replay::ReplayOptions ro;
     ro.out_dir = o->out.empty() ? std::filesystem::path(o->log) / "replay" : std::filesystem::path(o->out);
     ro.show_progress = !o->quiet;
+    ro.mcap = o->mcap;
+    ro.mcap_scene = {rosbridge::installation_frames(profile.installation), &profile.net, &map, {}};
     const replay::ReplayResult r = replay::run_replay(log, stack, ro);
     std::printf("replayed %.1f s: %lld control steps, FSM %s; localizer %ld/%ld frames\n",
                 r.summary["replayed_time_s"].get<double>(), static_cast<long long>(r.control_steps),
                 r.summary["fsm_final_state"].get<std::string>().c_str(),
                 r.summary["localizer"]["frames_localized"].get<long>(), r.summary["localizer"]["frames"].get<long>());
-    std::printf("outputs: %s/{onboard.csv,estimate.tum,summary.json}\n", ro.out_dir.c_str());
+    std::printf("outputs: %s/{onboard.csv,estimate.tum,summary.json%s}\n", ro.out_dir.c_str(),
+                o->mcap.enabled ? ",run.mcap" : "");
   });
 }
 

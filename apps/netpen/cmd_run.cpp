@@ -9,6 +9,7 @@
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mission/sil_runner.hpp"
 #include "netpen/mission/survey.hpp"
+#include "mcap_options.hpp"
 #include "run_support.hpp"
 #include "signals.hpp"
 
@@ -26,6 +27,7 @@ void register_run(CLI::App& app) {
     bool truth_state = false;
     bool true_map = false;
     bool record_sensors = false;
+    rosbridge::McapLogOptions mcap;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("run", "Run one closed-loop mission in the software-in-the-loop simulator.");
@@ -47,6 +49,7 @@ void register_run(CLI::App& app) {
       ->excludes(sub->get_option("--map"));
   sub->add_flag("--record-sensors", o->record_sensors,
                 "also record the onboard stack's inputs to OUT/sensors/ for `netpen replay` (it reproduces OUT/onboard.csv)");
+  add_mcap_options(sub, o->mcap);
   sub->callback([o] {
     const mission::Scenario sc = mission::load_scenario(o->scenario);
     const std::filesystem::path out =
@@ -65,11 +68,12 @@ void register_run(CLI::App& app) {
     ro.map_is_truth = o->true_map;
     ro.map_path = map_path;
     ro.record_sensors = o->record_sensors;
+    ro.mcap = o->mcap;
     ro.stop_requested = install_interrupt_handler();
     const mission::RunResult r = mission::run_mission(sc, map, ro);
     print_run_summary(r.summary);
-    std::printf("outputs: %s/{summary.json,log.csv,onboard.csv,truth.tum,estimate.tum,plots/%s}\n", out.c_str(),
-                o->record_sensors ? ",sensors/" : "");
+    std::printf("outputs: %s/{summary.json,log.csv,onboard.csv,truth.tum,estimate.tum%s,plots/%s}\n", out.c_str(),
+                o->mcap.enabled ? ",run.mcap" : "", o->record_sensors ? ",sensors/" : "");
     if (r.interrupted) throw CommandError("interrupted: partial results written to " + out.string(), 130);
   });
 }

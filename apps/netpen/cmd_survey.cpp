@@ -6,6 +6,7 @@
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mission/survey.hpp"
+#include "mcap_options.hpp"
 #include "signals.hpp"
 
 namespace netpen::app {
@@ -16,6 +17,7 @@ void register_survey(CLI::App& app) {
     std::string out;
     std::optional<std::uint64_t> seed;
     bool images = false;
+    rosbridge::McapLogOptions mcap;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -26,6 +28,7 @@ void register_survey(CLI::App& app) {
   sub->add_option("--out", o->out, "recording folder to write")->required();
   sub->add_option("--seed", o->seed, "random seed (default: the scenario's)");
   sub->add_flag("--images", o->images, "also save every camera image as PNG in OUT/images");
+  add_mcap_options(sub, o->mcap);
   sub->callback([o] {
     mission::Scenario sc = mission::load_scenario(o->scenario);
     if (o->images) sc.survey.record_images = true;
@@ -33,6 +36,11 @@ void register_survey(CLI::App& app) {
     so.seed = o->seed;
     so.stop_requested = install_interrupt_handler();
     if (sc.survey.record_images) so.image_dir = std::filesystem::path(o->out) / "images";
+    so.mcap = o->mcap;
+    if (o->mcap.enabled) {
+      std::filesystem::create_directories(o->out);
+      so.mcap_path = std::filesystem::path(o->out) / "run.mcap";
+    }
     const mission::SurveyResult r = mission::run_survey(sc, so);
     mapping::write_recording(o->out, r.recording);
     // Evaluation only: the true rig pose per frame, for `netpen map --compare-scenario`.

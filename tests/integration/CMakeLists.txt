@@ -6,3 +6,6 @@ netpen_add_test(test_integration_tank_line SOURCES test_tank_line.cpp DEPS netpe
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)
 netpen_add_test(test_integration_replay SOURCES test_replay.cpp DEPS netpen::mission netpen::replay LABELS integration
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)
+netpen_add_test(test_integration_mcap_log SOURCES test_mcap_log.cpp DEPS netpen::mission LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" NETPEN_INTEROP_DIR="${CMAKE_SOURCE_DIR}/tests/interop"
+  FIXTURES_REQUIRED tank_line_map)

@@ -1,10 +1,12 @@
 // Independent check of an MCAP file netpen wrote, with Foxglove's own libraries:
-//   node mcap_check.mjs FILE.mcap EXPECTED.json
+//   node mcap_check.mjs FILE.mcap EXPECTED.json   (the writer test: values compared with EXPECTED)
+//   node mcap_check.mjs FILE.mcap                 (any file, e.g. a run.mcap: every message decoded)
 // - @mcap/core McapIndexedReader (summary, chunk and message indexes) and McapStreamReader (every
 //   record in order, CRCs validated; fzstd for zstd chunks) must both read the file;
 // - the Statistics record and every ChunkIndex must agree with the chunks and messages actually present;
 // - each message is decoded with @foxglove/rosmsg2-serialization from the file's own ros2msg schema text
-//   and must equal the value netpen wrote into EXPECTED.json (field by field, exactly).
+//   and must equal the value netpen wrote into EXPECTED.json (field by field, exactly); without
+//   EXPECTED.json every message must decode (and the indexed and streamed counts agree).
 // Prints a per-topic table and exits non-zero on any disagreement.
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
@@ -13,12 +15,12 @@ import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
 const [mcapPath, jsonPath] = process.argv.slice(2);
-if (!mcapPath || !jsonPath) {
-  console.error("usage: node mcap_check.mjs FILE.mcap EXPECTED.json");
+if (!mcapPath) {
+  console.error("usage: node mcap_check.mjs FILE.mcap [EXPECTED.json]");
   process.exit(2);
 }
 const buf = fs.readFileSync(mcapPath);
-const expected = JSON.parse(fs.readFileSync(jsonPath, "utf8"));
+const expected = jsonPath ? JSON.parse(fs.readFileSync(jsonPath, "utf8")) : null;
 const decompressHandlers = { zstd: (data, size) => decompress(data, new Uint8Array(Number(size))) };
 const failures = [];
 const fail = (m) => { if (failures.length < 50) failures.push(m); };
@@ -134,7 +136,18 @@ cis.forEach((ci, k) => {
 });
 
 // ---- decode every message and compare with what netpen meant to write --------------------------
-for (const t of expected.topics) {
+if (!expected) {
+  for (const [topic, entry] of byTopic) {
+    entry.indexed.forEach((m, i) => {
+      const ch = indexed.channelsById.get(m.channelId);
+      const reader = readers.get(ch.schemaId);
+      if (!reader) { fail(`${topic}: no ros2msg schema`); return; }
+      try { reader.readMessage(m.data); entry.decoded++; } catch (e) { fail(`${topic}[${i}]: decode failed: ${e.message}`); }
+    });
+    if (entry.indexed.length !== entry.streamed) fail(`${topic}: ${entry.indexed.length} indexed, ${entry.streamed} streamed`);
+  }
+}
+for (const t of expected?.topics ?? []) {
   const entry = byTopic.get(t.topic);
   if (!entry) { fail(`${t.topic}: not in the file`); continue; }
   if (entry.type !== t.type) fail(`${t.topic}: schema ${entry.type} != ${t.type}`);
@@ -151,10 +164,10 @@ for (const t of expected.topics) {
     if (err) fail(err); else entry.decoded++;
   });
 }
-if (byTopic.size !== expected.topics.length) fail(`${byTopic.size} channels in the file, ${expected.topics.length} expected`);
+if (expected && byTopic.size !== expected.topics.length) fail(`${byTopic.size} channels in the file, ${expected.topics.length} expected`);
 
 console.log(`mcap_check: ${mcapPath}: ${chunks.length} chunks (${[...new Set(cis.map((c) => c.compression || "none"))].join(", ")}), ${streamedMessages} messages, ${indexed.schemasById.size} schemas, ${indexed.channelsById.size} channels`);
-console.log("| topic | type | streamed | indexed | Statistics | decoded = expected |");
+console.log(`| topic | type | streamed | indexed | Statistics | ${expected ? "decoded = expected" : "decoded"} |`);
 console.log("|---|---|---|---|---|---|");
 for (const [topic, e] of [...byTopic].sort()) {
   const id = [...indexed.channelsById].find(([, c]) => c.topic === topic)[0];

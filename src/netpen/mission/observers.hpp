@@ -58,6 +58,7 @@ struct FrameEvent {
   const std::optional<RigPoseMeasurement>& pose;  // the front end's pose (delivered later)
   const Pose3& X_WB_true;                         // truth at capture (evaluation)
   bool dropped_by_scenario = false;
+  const ImageFrame* image = nullptr;              // the rendered image (for the MCAP log)
 };
 
 // One control step: the stack's decision and the truth around it.

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/mission/mcap_observer.hpp"
 #include "netpen/mission/report.hpp"
 #include "netpen/mission/sim_environment.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
@@ -201,6 +202,9 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
         opt.out_dir / "sensors", from_seconds(env.plant.dt_s()), sc.path, controller_path, opt.map_path,
         opt.map_path.empty() ? &map : nullptr, sc.onboard.cameras}));
   }
+  if (write && opt.mcap.enabled) {
+    writers.push_back(std::make_unique<McapRunObserver>(opt.out_dir / "run.mcap", sc.onboard, map, stack, opt.mcap));
+  }
   if (opt.show_progress) writers.push_back(std::make_unique<ProgressObserver>("netpen run " + sc.name, duration_s));
   std::vector<RunObserver*> observers{&metrics, &samples};
   for (auto& w : writers) observers.push_back(w.get());
@@ -261,7 +265,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame);
       tags_in_view = static_cast<int>(frame.tags.size());
       const Pose3 X_WB = truth.X_WB();
-      for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, X_WB, dropped});
+      for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, X_WB, dropped, &image});
     }
 
     // --- the stack's tick: due poses, then mission + control at the control rate ---

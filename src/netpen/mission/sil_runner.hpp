@@ -24,6 +24,7 @@
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/mission/observers.hpp"
 #include "netpen/mission/scenario.hpp"
+#include "netpen/rosbridge/run_log.hpp"
 
 namespace netpen::mission {
 
@@ -50,6 +51,8 @@ struct RunOptions {
   // Also record the stack's inputs to out_dir/sensors/ for `netpen replay` (and write
   // out_dir/onboard.csv, the stack's outputs the replay reproduces).
   bool record_sensors = false;
+  // OUT/run.mcap (rosbridge/run_log.hpp): on by default when out_dir is set.
+  rosbridge::McapLogOptions mcap;
   const std::atomic<bool>* stop_requested = nullptr;  // Ctrl-C: finish early, marked interrupted
 };
 

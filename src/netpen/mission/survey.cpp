@@ -13,6 +13,7 @@
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/csv.hpp"
 #include "netpen/io/progress.hpp"
+#include "netpen/mission/mcap_observer.hpp"
 #include "netpen/mission/sim_environment.hpp"
 #include "netpen/model/thruster_allocation.hpp"
 #include "netpen/planning/trajectory.hpp"
@@ -117,6 +118,13 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
   if (opt.show_progress) progress = std::make_unique<io::ProgressBar>("netpen survey " + sc.name, duration_s);
   if (!opt.image_dir.empty() && sc.survey.record_images) std::filesystem::create_directories(opt.image_dir);
 
+  std::optional<rosbridge::McapRunLog> mcap;
+  if (!opt.mcap_path.empty() && opt.mcap.enabled) {
+    mcap.emplace(opt.mcap_path, rosbridge::McapScene{rosbridge::installation_frames(ob.installation), &ob.net, nullptr, ob.cameras},
+                 opt.mcap);
+    mcap->write_static(0);
+  }
+
   ThrusterCommands commands{};
   const Time dt = from_seconds(plant.dt_s());
   const Time t_end = from_seconds(duration_s);
@@ -158,6 +166,16 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       f.delivery_stamp = t + camera_params.delivery_delay();
       f.tags = detector.track(image, &camera);  // a stream: ROI tracking when the scenario enables it
       if (!f.tags.empty()) ++result.frames_with_detections;
+      if (mcap) {
+        mcap->count_detections(f);
+        ImageFrame frame{t, f.delivery_stamp, 0, {}};
+        frame.image.width = image.width;
+        frame.image.height = image.height;
+        if (mcap->image_due(t)) {
+          frame.image.pixels = image.pixels;
+          mcap->write_image(frame);
+        }
+      }
       if (!opt.image_dir.empty() && sc.survey.record_images) {
         char name[32];
         std::snprintf(name, sizeof name, "frame_%06ld.png", frame_index);
@@ -185,12 +203,22 @@ SurveyResult run_survey(const Scenario& sc, const SurveyOptions& opt) {
       nav.q_WB = truth.q_WB;
       nav.v_B_m_s = truth.v_B_m_s;
       nav.w_B_rad_s = truth.w_B_rad_s;
-      commands = allocator.allocate(pilot->compute(nav, ref, control_dt_s).tau_B);
+      const Wrench4 tau_B = pilot->compute(nav, ref, control_dt_s).tau_B;
+      commands = allocator.allocate(tau_B);
+      if (mcap) {
+        mcap->write_tf_map_base(t, truth.X_WB());
+        NavState truth_nav = truth_nav_state(truth);
+        truth_nav.stamp = t;
+        mcap->write_truth(truth_nav);
+        mcap->write_control(t, tau_B, commands);
+        mcap->write_diagnostics(t, nullptr);
+      }
     }
     env.step(commands, Eigen::Vector3d::Zero());
     if (progress && (t % from_seconds(0.5)) == 0) progress->update(to_seconds(t));
   }
   if (progress) progress->finish();
+  if (mcap) mcap->close();
   if (!rec.image_paths.empty() && rec.image_paths.size() != rec.frames.size()) rec.image_paths.clear();
   result.sim_time_s = to_seconds(t);
   return result;

@@ -15,6 +15,7 @@
 
 #include "netpen/mapping/recording.hpp"
 #include "netpen/mission/scenario.hpp"
+#include "netpen/rosbridge/run_log.hpp"
 
 namespace netpen::mission {
 
@@ -22,6 +23,10 @@ struct SurveyOptions {
   std::optional<std::uint64_t> seed;
   std::filesystem::path image_dir;  // non-empty and survey.record_images: PNGs written here
   bool show_progress = true;
+  // Non-empty and mcap.enabled: the survey as a ROS 2 MCAP log (rosbridge/run_log.hpp). A survey
+  // has no estimate: /tf map -> base_link and /netpen/truth are the truth the pilot flies on.
+  std::filesystem::path mcap_path;
+  rosbridge::McapLogOptions mcap;
   const std::atomic<bool>* stop_requested = nullptr;
 };
 

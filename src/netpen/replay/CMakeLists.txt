@@ -2,4 +2,4 @@
 # runner, but it links the onboard stack only: never sim.
 netpen_add_library(replay
   SOURCES replay.cpp
-  DEPS netpen::onboard netpen::mapping netpen::io)
+  DEPS netpen::onboard netpen::rosbridge netpen::mapping netpen::io)

@@ -67,12 +67,26 @@ ReplayResult run_replay(const ReplayLog& log, onboard::NavigationStack& stack, c
   std::size_t i_imu = 0, i_depth = 0, i_dvl = 0, i_frame = 0;
   Time t = 0;
   Time next_progress = 0;
+  std::optional<rosbridge::McapRunLog> mcap;
+  if (!opt.out_dir.empty() && opt.mcap.enabled) {
+    std::filesystem::create_directories(opt.out_dir);
+    mcap.emplace(opt.out_dir / "run.mcap", opt.mcap_scene, opt.mcap);
+    mcap->write_static(0);
+  }
   for (; t < log.end; t += log.tick_period) {
     while (i_imu < r.imu.size() && r.imu[i_imu].stamp <= t) stack.add_imu(r.imu[i_imu++]);
     while (i_depth < r.depth.size() && r.depth[i_depth].stamp <= t) stack.add_depth(r.depth[i_depth++]);
     while (i_dvl < r.dvl.size() && r.dvl[i_dvl].stamp <= t) stack.add_dvl(r.dvl[i_dvl++]);
-    while (i_frame < r.frames.size() && r.frames[i_frame].capture_stamp <= t) stack.add_detections(r.frames[i_frame++]);
+    while (i_frame < r.frames.size() && r.frames[i_frame].capture_stamp <= t) {
+      const DetectionFrame& frame = r.frames[i_frame++];
+      const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame);
+      if (mcap) {
+        mcap->count_detections(frame);
+        if (pose) mcap->write_localizer_pose(*pose);
+      }
+    }
     if (const onboard::ControlStep* step = stack.tick(t)) {
+      if (mcap) mcap->write_step(*step, stack);
       onboard::append_control_step_csv(res.onboard_csv, *step);
       if (step->nav.valid) io::append_tum_line(tum, to_seconds(t), make_pose(step->nav.q_WB, step->nav.p_WB_m));
       ++res.control_steps;
@@ -83,6 +97,10 @@ ReplayResult run_replay(const ReplayLog& log, onboard::NavigationStack& stack, c
     }
   }
   if (bar) bar->finish();
+  if (mcap) {
+    mcap->write_diagnostics(t, &stack);
+    mcap->close();
+  }
   res.onboard_csv.insert(0, onboard::control_step_csv_header());
 
   const onboard::Navigator& nav = stack.navigator();

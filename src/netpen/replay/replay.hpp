@@ -24,6 +24,7 @@
 
 #include "netpen/mapping/recording.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
+#include "netpen/rosbridge/run_log.hpp"
 
 namespace netpen::replay {
 
@@ -45,6 +46,10 @@ ReplayLog read_replay_log(const std::filesystem::path& dir);
 struct ReplayOptions {
   std::filesystem::path out_dir;  // empty: write nothing
   bool show_progress = false;
+  // out_dir/run.mcap (rosbridge/run_log.hpp) when out_dir is set and mcap.enabled; the scene
+  // (installation frames, net, map) gives its /tf_static and markers. No images: a log holds none.
+  rosbridge::McapLogOptions mcap;
+  rosbridge::McapScene mcap_scene;
 };
 
 struct ReplayResult {

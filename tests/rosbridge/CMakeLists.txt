@@ -1,0 +1,1 @@
+netpen_add_test(test_rosbridge SOURCES test_conversions.cpp test_run_log.cpp DEPS netpen::rosbridge)

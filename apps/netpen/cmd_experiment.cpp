@@ -131,6 +131,7 @@ void register_experiment(CLI::App& app) {
         ro.duration_s = o->duration;
         ro.out_dir = out / "runs" / c / ("seed-" + std::to_string(seed));
         ro.write_plots = k == 0;
+        ro.mcap.enabled = k == 0;  // run.mcap, like the plots, for the first seed only (tens of MB each)
         ro.stop_requested = stop;
         mission::RunResult r = mission::run_mission(sc, map, ro);
         if (r.interrupted) throw CommandError("interrupted; partial results in " + out.string(), 130);

@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -16,6 +17,7 @@
 
 #include "netpen/control/load.hpp"
 #include "netpen/mapping/tag_map.hpp"
+#include "netpen/mcap/reader.hpp"
 #include "netpen/mission/scenario.hpp"
 #include "netpen/mission/sil_runner.hpp"
 #include "netpen/onboard/navigation_stack.hpp"
@@ -39,6 +41,20 @@ std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+// The messages of the topics the stack produces (not the truth, not the images), in file order.
+std::map<std::string, std::vector<std::vector<std::uint8_t>>> stack_topics(const std::filesystem::path& mcap_path) {
+  std::map<std::string, std::vector<std::vector<std::uint8_t>>> out;
+  mcap::McapReader r = mcap::McapReader::open(mcap_path);
+  r.read_messages([&](const mcap::MessageView& m) {
+    const std::string& t = m.channel->topic;
+    if (t == "/netpen/estimate" || t == "/tf" || t == "/netpen/wrench" || t == "/netpen/thrusters" ||
+        t == "/netpen/localizer/pose" || t == "/netpen/mission/state" || t == "/netpen/path") {
+      out[t].emplace_back(m.data.begin(), m.data.end());
+    }
+  });
+  return out;
 }
 
 replay::ReplayResult replay_log(const replay::ReplayLog& log, const std::filesystem::path& out) {
@@ -152,6 +168,10 @@ TEST(Replay, ReproducesTheSilRunsOnboardOutputsExactly) {
   EXPECT_TRUE(r.onboard_csv == sil_csv) << "onboard.csv differs between the SIL run and its replay";
   EXPECT_TRUE(slurp(rep / "onboard.csv") == sil_csv);
   EXPECT_TRUE(slurp(rep / "estimate.tum") == slurp(out / "estimate.tum"));
+  // run.mcap: the replay logs the stack's topics with the same bytes as the SIL run.
+  const auto sil_mcap = stack_topics(out / "run.mcap");
+  EXPECT_EQ(sil_mcap.size(), 7u);
+  EXPECT_TRUE(stack_topics(rep / "run.mcap") == sil_mcap) << "run.mcap's stack topics differ between the SIL run and its replay";
   EXPECT_EQ(r.summary["fsm_final_state"], run.summary["fsm_final_state"]);
   EXPECT_EQ(r.summary["localizer"], run.summary["localizer"]);
 

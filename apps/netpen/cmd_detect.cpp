@@ -77,6 +77,15 @@ class Runner {
         throw CommandError(source + ": " + e.what() + " (--camera " + o_.camera + ")");
       }
     }
+    if (!image.empty() && (image.cols < detector_.min_image_side_px() || image.rows < detector_.min_image_side_px())) {
+      ++too_small_;
+      std::fprintf(stderr,
+                   "netpen detect: warning: %s: image is %dx%d, smaller than the detector's minimum %dx%d at decimate "
+                   "%g; skipped\n",
+                   source.c_str(), image.cols, image.rows, detector_.min_image_side_px(), detector_.min_image_side_px(),
+                   detector_.params().decimate);
+      return;
+    }
     vision::DetectionStats st;
     const auto tags = video_ms ? detector_.track(image, camera_ ? &*camera_ : nullptr, &st)
                                : detector_.detect(image, camera_ ? &*camera_ : nullptr, &st);
@@ -162,6 +171,7 @@ class Runner {
              {"frames_with_detections", frames_with_detections_},
              {"detections", detections_},
              {"unreadable", unreadable_},
+             {"too_small", too_small_},
              {"end", end}};
       if (camera_ && o_.tag_size_m) s["poses_accepted"] = poses_accepted_;
       std::printf("%s\n", json{{"summary", s}}.dump().c_str());
@@ -170,19 +180,28 @@ class Runner {
                   frames_with_detections_, detections_);
       if (camera_ && o_.tag_size_m) std::printf(", %ld poses accepted", poses_accepted_);
       if (unreadable_) std::printf(", %ld unreadable", unreadable_);
+      if (too_small_) std::printf(", %ld too small", too_small_);
       std::printf(" (%s)\n", end.c_str());
     }
   }
 
   long frames() const { return frames_; }
   long unreadable_count() const { return unreadable_; }
+  // Ends a folder, image or video with an error when any frame was skipped (after the summary).
+  void fail_if_skipped(const std::string& input) const {
+    if (unreadable_ == 0 && too_small_ == 0) return;
+    std::string what;
+    if (unreadable_) what = std::to_string(unreadable_) + " image(s) could not be read";
+    if (too_small_) what += (what.empty() ? "" : ", ") + std::to_string(too_small_) + " image(s) too small to search";
+    throw CommandError(input + ": " + what);
+  }
 
  private:
   const DetectOpts& o_;
   vision::TagDetector detector_;
   std::optional<vision::CameraModel> camera_;
   vision::TagPoseParams pose_params_;
-  long frames_ = 0, frames_with_detections_ = 0, detections_ = 0, poses_accepted_ = 0, unreadable_ = 0;
+  long frames_ = 0, frames_with_detections_ = 0, detections_ = 0, poses_accepted_ = 0, unreadable_ = 0, too_small_ = 0;
 };
 
 void run_video(Runner& r, const fs::path& path) {
@@ -210,6 +229,7 @@ void run_video(Runner& r, const fs::path& path) {
     r.frame(frame, path.filename().string() + "#" + std::to_string(r.frames()), ms);
   }
   r.summary(end);
+  r.fail_if_skipped(path.string());
 }
 
 void run_detect(const DetectOpts& o) {
@@ -254,9 +274,7 @@ void run_detect(const DetectOpts& o) {
       r.frame(img, f.filename().string(), std::nullopt);
     }
     r.summary("end of folder");
-    if (r.unreadable_count() > 0) {
-      throw CommandError(std::to_string(r.unreadable_count()) + " image(s) in " + o.input + " could not be read");
-    }
+    r.fail_if_skipped(o.input);
     return;
   }
   if (is_image_path(input)) {
@@ -264,6 +282,7 @@ void run_detect(const DetectOpts& o) {
     if (img.empty()) throw CommandError(o.input + ": cannot read image (not an image, or corrupt)");
     r.frame(img, input.filename().string(), std::nullopt);
     r.summary("end of input");
+    r.fail_if_skipped(o.input);
     return;
   }
   run_video(r, input);
@@ -280,11 +299,11 @@ void register_detect(CLI::App& app) {
   sub->add_option("input", o->input, "image file, folder of images, or video file")->required();
   sub->add_option("--camera", o->camera, "calibration: ROS camera_info or Kalibr camchain YAML");
   sub->add_option("--kalibr-camera", o->kalibr_camera, "which camchain entry to use (default cam0)");
-  sub->add_option("--tag-size", o->tag_size_m, "tag black-square edge in metres (enables poses)");
+  sub->add_option("--tag-size", o->tag_size_m, "tag black-square edge in metres (enables poses)")->check(kFinite);
   sub->add_option("--family", o->family,
                   "tag family (default tag36h11): tag36h11, tag36h10, tag25h9, tag16h5, tagCircle21h7, "
                   "tagCircle49h12, tagCustom48h12, tagStandard41h12, tagStandard52h13");
-  sub->add_option("--decimate", o->decimate, "libapriltag quad_decimate (default from --config, else 2)");
+  sub->add_option("--decimate", o->decimate, "libapriltag quad_decimate (default from --config, else 2)")->check(kFinite);
   sub->add_option("--config", o->config,
                   "YAML with optional detector: and tag_pose: sections (see config/detectors/default.yaml)");
   sub->add_flag("--json", o->json, "JSON Lines output: one object per frame, then a summary object");

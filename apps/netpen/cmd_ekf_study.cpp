@@ -448,10 +448,10 @@ void register_ekf_study(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   sub->add_option("--accuracy-seeds", o->accuracy_seeds, "seeds of the accuracy and latency runs (default 3)")
       ->check(CLI::Range(1, 1000));
-  sub->add_option("--duration", o->duration_s, "simulated seconds per run (default 28)")->check(CLI::PositiveNumber);
-  sub->add_option("--dropout-start", o->dropout_start_s, "start of the 5 s detection dropout in s (default 15)")
+  sub->add_option("--duration", o->duration_s, "simulated seconds per run (default 28)")->check(kFinite)->check(CLI::PositiveNumber);
+  sub->add_option("--dropout-start", o->dropout_start_s, "start of the 5 s detection dropout in s (default 15)")->check(kFinite)
       ->check(CLI::PositiveNumber);
-  sub->add_option("--settle", o->settle_s, "RMSEs from samples after this time in s (default 5)")
+  sub->add_option("--settle", o->settle_s, "RMSEs from samples after this time in s (default 5)")->check(kFinite)
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   sub->callback([o] { run_study(*o); });

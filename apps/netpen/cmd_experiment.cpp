@@ -95,7 +95,7 @@ void register_experiment(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--scenario", o->scenario, "scenario of the pass")->capture_default_str();
   sub->add_option("--map", o->map, "reuse this tag map instead of surveying");
-  sub->add_option("--duration", o->duration, "simulated time limit per run in s")->check(CLI::PositiveNumber);
+  sub->add_option("--duration", o->duration, "simulated time limit per run in s")->check(kFinite)->check(CLI::PositiveNumber);
   sub->callback([o] {
     const mission::Scenario sc = mission::load_scenario(o->scenario);
     const std::filesystem::path out = o->out;

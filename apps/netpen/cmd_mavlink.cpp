@@ -30,7 +30,7 @@ void register_mavlink_inspect(CLI::App& app) {
       "tcpin:ADDR:PORT) for a bounded time, then per-message counts and the parser's rejection counters.");
   sub->add_option("URL", o->url, "MAVLink endpoint, e.g. udpin:0.0.0.0:14550 (BlueOS's default GCS endpoint)")
       ->required();
-  sub->add_option("--seconds", o->seconds, "how long to listen (default 10)")->check(CLI::Range(0.1, 86400.0));
+  sub->add_option("--seconds", o->seconds, "how long to listen (default 10)")->check(kFinite)->check(CLI::Range(0.1, 86400.0));
   sub->add_flag("--heartbeat", o->heartbeat,
                 "send a GCS HEARTBEAT (sysid 255, compid 190) once a second, as a ground station does; on udpin "
                 "only after the first datagram arrived");

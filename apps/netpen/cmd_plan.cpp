@@ -24,6 +24,9 @@
 namespace netpen::app {
 namespace {
 
+// Bound on reference.csv (about 0.4 GB): 55 h of plan at the default 10 Hz.
+constexpr double kMaxReferenceRows = 2e6;
+
 struct PlanOptions {
   std::string scenario;
   std::string out;
@@ -146,11 +149,28 @@ void run_plan(const PlanOptions& opt) {
     if (opt.launch.size() != 4) throw CommandError("--launch takes x,y,z,yaw (4 numbers)", 2);
     launch = Vector4d(opt.launch[0], opt.launch[1], opt.launch[2], opt.launch[3]);
   }
+  // A launch outside the geofence breaches it at t = 0: said before planning or writing anything (a
+  // launch 1000 km away made a 10.9 GB reference.csv before the breach was reported).
+  const planning::Geofence fence(net, params.geofence, sc.onboard.tank);
+  if (const auto st = fence.check(launch.head<3>()); !st.ok) {
+    throw CommandError(std::string(opt.launch.empty() ? sc.path.string() + ": initial_state" : "--launch") + " (" +
+                           std::to_string(launch[0]) + ", " + std::to_string(launch[1]) + ", " +
+                           std::to_string(launch[2]) + ") is outside the geofence: " + st.violation +
+                           "; nothing written",
+                       3);
+  }
   planning::OffsetOptions oo;
   oo.reflex_join = params.reflex_join;
   const planning::OffsetPath path = planning::offset_inward(net, params.standoff_m, oo);
   const planning::Trajectory traj = planning::plan_inspection(net, path, params, launch, 0);
-  const planning::Geofence fence(net, params.geofence, sc.onboard.tank);
+  const double rows = std::ceil(traj.duration_s() * opt.rate_hz) + 1.0;
+  if (!(rows <= kMaxReferenceRows)) {
+    throw CommandError("reference.csv would have " + std::to_string(static_cast<long long>(std::min(rows, 1e18))) +
+                           " rows (a " + std::to_string(traj.duration_s()) + " s plan at " +
+                           std::to_string(opt.rate_hz) + " Hz), more than the limit of " +
+                           std::to_string(static_cast<long>(kMaxReferenceRows)) + "; lower --rate-hz; nothing written",
+                       2);
+  }
   const auto breach = planning::find_geofence_breach(traj, fence, 0.1);
 
   const std::filesystem::path out(opt.out);
@@ -185,8 +205,8 @@ void register_plan(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("plan", "Inspection path and reference of a scenario (CSV + top-view PNG)");
   cmd->add_option("--scenario", opt->scenario, "scenario NAME (config/scenarios/NAME.yaml) or FILE")->required();
   cmd->add_option("--out", opt->out, "output directory")->required();
-  cmd->add_option("--rate-hz", opt->rate_hz, "reference.csv sample rate")->check(CLI::Range(0.1, 1000.0));
-  cmd->add_option("--launch", opt->launch, "launch pose x,y,z,yaw (NED m, rad); default: the scenario's initial_state")
+  cmd->add_option("--rate-hz", opt->rate_hz, "reference.csv sample rate")->check(kFinite)->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--launch", opt->launch, "launch pose x,y,z,yaw (NED m, rad); default: the scenario's initial_state")->check(kFinite)
       ->delimiter(',')
       ->expected(4);
   cmd->callback([opt] {

@@ -126,7 +126,13 @@ void run_plant(const PlantOptions& o) {
   pp.thruster_dynamics = !o.no_thruster_lag;
   sim::TruthState x0;
   x0.p_WB_m.z() = o.initial_depth_m;
-  sim::Plant plant(vehicle, pp, x0);
+  sim::Plant plant = [&] {
+    try {
+      return sim::Plant(vehicle, pp, x0);
+    } catch (const std::invalid_argument& e) {
+      throw CommandError(vehicle_file.string() + ": " + e.what(), 2);
+    }
+  }();
   const Eigen::Vector3d current(o.current[0], o.current[1], o.current[2]);
 
   const std::filesystem::path out(o.out);
@@ -215,17 +221,17 @@ void register_plant(CLI::App& app) {
   auto* csv = cmd->add_option("--commands", o->commands_csv,
                               "CSV with header t_s,m1,...,m6 (zero-order hold, commands in [-1, 1])")
                   ->check(CLI::ExistingFile);
-  auto* cst = cmd->add_option("--constant", o->constant, "six constant commands \"c1,...,c6\" in [-1, 1]")
+  auto* cst = cmd->add_option("--constant", o->constant, "six constant commands \"c1,...,c6\" in [-1, 1]")->check(kFinite)
                   ->delimiter(',')
                   ->expected(kThrusterCount);
   csv->excludes(cst);
   cst->excludes(csv);
-  cmd->add_option("--duration", o->duration_s, "simulated time in s")->required()->check(CLI::Range(1e-3, 1e6));
+  cmd->add_option("--duration", o->duration_s, "simulated time in s")->check(kFinite)->required()->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--out", o->out, "output directory (state.csv, summary.json)")->required();
-  cmd->add_option("--rate-hz", o->rate_hz, "RK4 integration rate")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
-  cmd->add_option("--log-rate-hz", o->log_rate_hz, "state.csv row rate")->check(CLI::Range(0.1, 100000.0))->capture_default_str();
-  cmd->add_option("--initial-depth", o->initial_depth_m, "start depth in m (NED z)")->capture_default_str();
-  cmd->add_option("--current", o->current, "constant current \"vx,vy,vz\" in the world frame (NED, m/s)")
+  cmd->add_option("--rate-hz", o->rate_hz, "RK4 integration rate")->check(kFinite)->check(CLI::Range(10.0, 100000.0))->capture_default_str();
+  cmd->add_option("--log-rate-hz", o->log_rate_hz, "state.csv row rate")->check(kFinite)->check(CLI::Range(0.1, 100000.0))->capture_default_str();
+  cmd->add_option("--initial-depth", o->initial_depth_m, "start depth in m (NED z)")->check(kFinite)->capture_default_str();
+  cmd->add_option("--current", o->current, "constant current \"vx,vy,vz\" in the world frame (NED, m/s)")->check(kFinite)
       ->delimiter(',')
       ->expected(3);
   cmd->add_flag("--no-thruster-lag", o->no_thruster_lag, "thrust follows the static T200 map instantly");

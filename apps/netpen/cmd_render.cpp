@@ -94,7 +94,9 @@ void register_render(CLI::App& app) {
       ->required();
   cmd->add_option("--out", opts->out, "Output PNG")->required();
   cmd->add_option("--velocity", opts->velocity, "Body velocity \"u v w\" (m/s, FRD) for motion blur");
-  cmd->add_option("--yaw-rate", opts->yaw_rate_deg_s, "Yaw rate (deg/s) for motion blur");
+  cmd->add_option("--yaw-rate", opts->yaw_rate_deg_s, "Yaw rate (deg/s) for motion blur")
+      ->check(kFinite)
+      ->check(CLI::Range(-3600.0, 3600.0));
   cmd->add_option("--seed", opts->seed, "Noise seed (default: the scenario's camera_sim.seed)");
   cmd->add_flag("--clear-water", opts->clear_water, "Switch every water, blur and noise effect off");
   cmd->callback([opts]() { run_render(*opts); });

@@ -35,7 +35,7 @@ void register_run(CLI::App& app) {
                   "tag map (poses.yaml) from `netpen map`; default: the scenario's map, else a survey and map are made "
                   "first and saved in OUT/");
   sub->add_option("--seed", o->seed, "random seed (default: the scenario's)");
-  sub->add_option("--duration", o->duration, "simulated time limit in s (default: the scenario's)")
+  sub->add_option("--duration", o->duration, "simulated time limit in s (default: the scenario's)")->check(kFinite)
       ->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "output folder (default: results/run-SCENARIO)");
   sub->add_flag("--no-plots", o->no_plots, "skip the PNG plots");

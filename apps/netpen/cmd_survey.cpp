@@ -41,6 +41,7 @@ void register_survey(CLI::App& app) {
                 sc.name.c_str(), r.sim_time_s, r.recording.frames.size(), r.frames_with_detections,
                 r.recording.imu.size(), r.recording.depth.size(), r.recording.dvl.size(), r.interrupted ? " (interrupted)" : "");
     std::printf("recording written to %s; next: netpen map %s --out map.yaml\n", o->out.c_str(), o->out.c_str());
+    if (r.interrupted) throw CommandError("interrupted: the partial recording is kept in " + o->out, 130);
   });
 }
 

@@ -2,6 +2,8 @@
 // Each subcommand of `netpen` registers itself on the root CLI11 app. Subcommands stay thin:
 // parse options, load configs, call the library, report. Errors are thrown as exceptions and
 // reported once by main() with a non-zero exit.
+#include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +20,19 @@ class CommandError : public std::runtime_error {
  private:
   int exit_code_;
 };
+
+// For every floating-point option (each element of a list option): CLI11's Range and
+// PositiveNumber let "nan" through (every comparison with NaN is false), and "inf" passes any
+// one-sided bound. Put it first in the chain: `->check(kFinite)->check(CLI::Range(...))`.
+inline const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end == text.c_str()) return {};  // not a number: the option's own conversion reports it
+      if (!std::isfinite(v)) return "must be a finite number, got '" + text + "'";
+      return {};
+    },
+    "FINITE", "finite");
 
 void register_plant(CLI::App& app);       // open-loop plant from thruster commands
 void register_render(CLI::App& app);      // render the simulated camera view

@@ -16,8 +16,14 @@ mapping::TagMap survey_and_map(const mission::Scenario& sc, const std::filesyste
   so.seed = seed;
   so.stop_requested = install_interrupt_handler();
   const mission::SurveyResult r = mission::run_survey(sc, so);
-  if (r.interrupted) throw CommandError("interrupted during the survey", 130);
+  // The recording is kept even when interrupted: what was flown can still be mapped by hand.
   mapping::write_recording(survey_dir, r.recording);
+  if (r.interrupted) {
+    throw CommandError("interrupted during the survey after " + std::to_string(r.recording.frames.size()) +
+                           " frames: the partial recording is kept in " + survey_dir.string() +
+                           " (no map built; `netpen map " + survey_dir.string() + " --out MAP` builds one from it)",
+                       130);
+  }
   mapping::MapBuildReport report;
   const mapping::TagMap map = mapping::MapBuilder(sc.onboard.map_builder).build(r.recording, &report);
   mapping::save_tag_map(map, map_path);

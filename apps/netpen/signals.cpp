@@ -15,6 +15,7 @@ extern "C" void on_sigint(int) {
 const std::atomic<bool>* install_interrupt_handler() {
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
+  std::signal(SIGHUP, on_sigint);  // a closed terminal or ssh session: stop as for Ctrl-C
   return &g_stop;
 }
 

@@ -1,12 +1,18 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include <csignal>
+
+#include <sys/resource.h>
+
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/io/atomic_stream.hpp"
 #include "netpen/io/csv.hpp"
 
 namespace netpen::io {
@@ -30,6 +36,56 @@ TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
     ++files;
   }
   EXPECT_EQ(files, 1);
+}
+
+// Red-team finding (issue 19): a failed atomic write reported "Success", the error number being
+// overwritten by the clean-up. A file-size limit makes the write fail with EFBIG in-process.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &old_);
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim = old_;
+    lim.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &lim);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &old_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+
+ private:
+  rlimit old_{};
+  void (*old_handler_)(int) = nullptr;
+};
+
+std::string runtime_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(AtomicFile, FailedWriteReportsTheRealErrorAndLeavesNoTemporary) {
+  const auto d = temp_dir("atomic_efbig");
+  const std::string big(std::size_t{4} << 20, 'x');
+  std::string file_msg, stream_msg;
+  {
+    const FileSizeLimit limit(4096);
+    file_msg = runtime_error_of([&] { write_file_atomic(d / "a.txt", big); });
+    stream_msg = runtime_error_of([&] {
+      AtomicOutputFile out(d / "b.bin");
+      out.write(big.data(), 1000);  // buffered: fails at commit's flush
+      out.write(big.data(), 2000);
+      out.write(big.data(), 3000);
+      out.commit();
+    });
+  }
+  EXPECT_EQ(file_msg, (d / "a.txt").string() + ": write failed: File too large");
+  EXPECT_EQ(stream_msg, (d / "b.bin").string() + ": write failed: File too large");
+  EXPECT_TRUE(std::filesystem::is_empty(d));
 }
 
 TEST(Csv, RoundTripAndMalformedRows) {

@@ -57,9 +57,56 @@ TEST(YamlNode, WrongTypesRejected) {
   const auto n = YamlNode::parse_string("x: abc\nv: [1, 2]\nm: 3\nb: maybe\nk: {a: 1}\n", "f.yaml");
   EXPECT_EQ(error_of([&] { n.get_double("x"); }), "f.yaml:1: x: expected a number, found 'abc'");
   EXPECT_EQ(error_of([&] { n.get_vector3("v"); }), "f.yaml:2: v: expected 3 numbers, found 2");
-  EXPECT_EQ(error_of([&] { n.at("m").expect_done(); }), "f.yaml:3: m: expected a map of keys");
+  EXPECT_EQ(error_of([&] { n.at("m").expect_done(); }), "f.yaml:3: m: expected a map of keys, got a scalar");
   EXPECT_EQ(error_of([&] { n.get_bool("b"); }), "f.yaml:4: b: expected true or false, found 'maybe'");
-  EXPECT_EQ(error_of([&] { n.get_double("k"); }), "f.yaml:5: k: expected a number");
+  EXPECT_EQ(error_of([&] { n.get_double("k"); }), "f.yaml:5: k: expected a number, got a map");
+}
+
+// Red-team finding (issue 19): a list or map where a scalar is expected, also as a key, gave
+// yaml-cpp's "bad conversion" with no file or line.
+TEST(YamlNode, EveryGetterNamesTheKindItFound) {
+  const auto n = YamlNode::parse_string("l: [1, 2]\nm: {a: 1}\ns: 3\n", "f.yaml");
+  EXPECT_EQ(error_of([&] { n.get_double("l"); }), "f.yaml:1: l: expected a number, got a list");
+  EXPECT_EQ(error_of([&] { n.get_int("m"); }), "f.yaml:2: m: expected an integer, got a map");
+  EXPECT_EQ(error_of([&] { n.get_string("l"); }), "f.yaml:1: l: expected a string, got a list");
+  EXPECT_EQ(error_of([&] { n.get_bool("m"); }), "f.yaml:2: m: expected true or false, got a map");
+  EXPECT_EQ(error_of([&] { n.get_enum("l", {"a"}); }), "f.yaml:1: l: expected a string, got a list");
+  EXPECT_EQ(error_of([&] { n.get_doubles("s"); }), "f.yaml:3: s: expected a list of numbers, got a scalar");
+  EXPECT_EQ(error_of([&] { n.get_path("m"); }), "f.yaml:2: m: expected a string, got a map");
+  EXPECT_EQ(error_of([&] { n.at("l").size(); n.at("s").size(); }), "f.yaml:3: s: expected a list, got a scalar");
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("a: 1\n[x, y]: 2\n", "k.yaml"); }),
+            "k.yaml:2: (top level): a key must be a plain name, got a list");
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("a:\n  {x: 1}: 2\n", "k.yaml"); }),
+            "k.yaml:2: a: a key must be a plain name, got a map");
+}
+
+// Red-team finding (issue 19): yaml-cpp keeps the first of two equal keys, so the second value
+// was never checked.
+TEST(YamlNode, DuplicateKeyIsAnErrorNamingBothLines) {
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("mass_kg: 11\nname: a\nmass_kg: 1e9\n", "v.yaml"); }),
+            "v.yaml:3: mass_kg: duplicate key (first given at line 1)");
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("a:\n  - {x: 1, y: 2}\n  - {x: 1, x: 2}\n", "v.yaml"); }),
+            "v.yaml:3: a[1].x: duplicate key (first given at line 3)");
+  // The same key in different maps is fine, and so are aliases of one map.
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("a: &m {x: 1}\nb: *m\nc: {x: 2}\n", "v.yaml"); }), "");
+}
+
+TEST(YamlNode, SecondDocumentIsAnError) {
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("a: 1\n---\na: 2\n", "d.yaml"); }),
+            "d.yaml:3: a second YAML document ('---'); a netpen file holds exactly one");
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("---\na: 1\n", "d.yaml"); }), "");
+  EXPECT_EQ(error_of([] { YamlNode::parse_string("", "d.yaml"); }), "");
+}
+
+// Aliases are walked once: a billion-laughs document loads in linear time.
+TEST(YamlNode, AliasBombStaysLinear) {
+  std::string text = "l0: &l0 [a, a, a, a, a, a, a, a, a, a]\n";
+  for (int i = 1; i < 30; ++i) {
+    text += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int j = 0; j < 10; ++j) text += std::string(j ? ", " : "") + "*l" + std::to_string(i - 1);
+    text += "]\n";
+  }
+  EXPECT_EQ(error_of([&] { YamlNode::parse_string(text, "bomb.yaml"); }), "");
 }
 
 TEST(YamlNode, EnumRejectsUnlistedValue) {

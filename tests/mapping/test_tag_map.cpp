@@ -191,5 +191,42 @@ TEST(TagMapYaml, SaveRejectsAnInvalidMap) {
   EXPECT_THROW(format_tag_map(m), std::invalid_argument);
 }
 
+// Red-team findings (issue 19): an empty map ran a mission that never started; a map cut in half
+// loaded 26 of 52 tags with a number truncated mid-digits.
+TEST(TagMapYaml, RejectsAMapWithoutTags) {
+  EXPECT_THAT(expect_error("bodies: []\n"), HasSubstr("map.yaml:1: bodies: the map holds no tags"));
+  EXPECT_THAT(expect_error("bodies:\n  - lab:\n      tags: []\n"), HasSubstr("the map holds no tags"));
+}
+
+TEST(TagMapYaml, DetectsTruncation) {
+  const TagMap m = testing::ring_of_tags(52, 1.5, 0.12, 1.0, 1.4);
+  const std::string text = format_tag_map(m);
+  ASSERT_NO_THROW(parse_tag_map(text, "map.yaml"));
+  // Every cut is an error, whether inside a number, inside a tag or between two tags.
+  int rejected = 0, cuts = 0;
+  for (std::size_t n = text.size() / 2; n + 1 < text.size(); n += 37) {
+    ++cuts;
+    try {
+      parse_tag_map(text.substr(0, n), "map.yaml");
+    } catch (const io::ConfigError&) {
+      ++rejected;
+    }
+  }
+  EXPECT_EQ(rejected, cuts);
+  // A cut mid-number (the last line has no newline), named with its line.
+  const std::size_t mid = text.find("reprojection_rms_px", text.size() / 2);
+  const std::string cut = text.substr(0, text.find('\n', mid) - 2);
+  EXPECT_THAT(expect_error(cut), HasSubstr("ends inside a line (truncated?)"));
+  // A cut between two tags leaves every line whole: netpen's end line catches it.
+  const std::size_t tag = text.find("        - id:", text.size() / 2);
+  EXPECT_THAT(expect_error(text.substr(0, tag)), HasSubstr("no end line '# end of netpen tag map: N tags'"));
+  // A wrong count in the end line (an edit that dropped a tag).
+  std::string edited = text;
+  edited.replace(edited.rfind("52 tags"), 7, "53 tags");
+  EXPECT_THAT(expect_error(edited), HasSubstr("the end line declares 53 tags, the file holds 52"));
+  // A TagSLAM file (no netpen header) needs no end line.
+  EXPECT_NO_THROW(parse_tag_map(kGood, "map.yaml"));
+}
+
 }  // namespace
 }  // namespace netpen::mapping

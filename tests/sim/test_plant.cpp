@@ -173,5 +173,37 @@ TEST(Plant, NonFiniteCommandsAreCountedAndIgnored) {
   EXPECT_EQ(plant.thrust_N()[0], 0.0);
 }
 
+// Red-team finding (issue 19): linear_damping[3] = 1e6 made `netpen plant` write an all-NaN
+// state.csv. RK4's real-axis stability bound |lambda dt| <= 2.785, with lambda = d / m for one
+// decoupled DoF, is checked at construction; a state that still goes non-finite stops the step.
+TEST(Plant, RejectsDampingTooStiffForRk4AtItsRate) {
+  model::VehicleParams v = wu2018();
+  PlantParams pp;  // 1 kHz
+  // Heave: m_w = mass + added mass; the bound is d <= 2.785 m_w rate_hz (off-diagonal M terms
+  // are small for this vehicle, hence the 5 % margins).
+  const double m_w = v.body.mass_kg + v.body.added_mass[2];
+  v.body.linear_damping[2] = 0.95 * 2.785 * m_w * pp.rate_hz;
+  EXPECT_NO_THROW(Plant(v, pp, TruthState{}));
+  v.body.linear_damping[2] = 1.05 * 2.785 * m_w * pp.rate_hz;
+  EXPECT_THROW(Plant(v, pp, TruthState{}), std::invalid_argument);
+  pp.rate_hz *= 1.1;  // a shorter step makes it stable again
+  EXPECT_NO_THROW(Plant(v, pp, TruthState{}));
+  pp.damping = false;  // analysis mode: no damping, nothing to check
+  pp.rate_hz = 1000.0;
+  EXPECT_NO_THROW(Plant(v, pp, TruthState{}));
+}
+
+TEST(Plant, StopsInsteadOfIntegratingToNan) {
+  const model::VehicleParams v = wu2018();
+  Plant plant(v, PlantParams{}, TruthState{});
+  const TruthState before = plant.state();
+  // A wrench no vehicle meets: the state overflows to inf within the step.
+  Vector6d huge = Vector6d::Zero();
+  huge[0] = 1e308;
+  EXPECT_THROW(plant.step({0, 0, 0, 0, 0, 0}, Eigen::Vector3d::Zero(), huge, 1e-3), std::runtime_error);
+  EXPECT_EQ(plant.state().stamp, before.stamp);
+  EXPECT_TRUE(plant.state().v_B_m_s.allFinite());
+}
+
 }  // namespace
 }  // namespace netpen::sim

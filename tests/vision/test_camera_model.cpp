@@ -261,6 +261,24 @@ const char* kRosGood =
 
 TEST_F(BrokenFile, MinimalRosFileLoads) { EXPECT_EQ(error_of(kRosGood), ""); }
 
+// Red-team finding (issue 19): `image_height: 4` passed the loader (1 to 100000) and `netpen run`
+// then segfaulted in libapriltag. The minimum is one the whole pipeline supports.
+TEST_F(BrokenFile, ImageTooSmallForThePipelineIsRejected) {
+  std::string text = kRosGood;
+  text.replace(text.find("image_height: 480"), 17, "image_height: 4");
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find(":2: image_height: must be in [32, 100000], found 4"), std::string::npos) << msg;
+  CameraIntrinsics in;
+  in.width_px = 640;
+  in.height_px = kMinImageSidePx - 1;
+  in.fx = in.fy = 400;
+  in.cx = 320;
+  in.cy = 15;
+  EXPECT_THROW(validate_intrinsics(in), std::invalid_argument);
+  in.height_px = kMinImageSidePx;
+  EXPECT_NO_THROW(validate_intrinsics(in));
+}
+
 TEST_F(BrokenFile, UnknownKeyIsRejectedWithLine) {
   const std::string msg = error_of(std::string(kRosGood) + "focal_lenght: 3\n");
   EXPECT_NE(msg.find(":6: focal_lenght: unknown key"), std::string::npos) << msg;

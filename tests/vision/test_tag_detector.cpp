@@ -177,6 +177,39 @@ TEST(TagDetector, BadInputGivesNoDetectionsOrClearErrors) {
   EXPECT_THROW(det.detect(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), &cam), std::invalid_argument);
 }
 
+// Red-team finding (issue 19): libapriltag's quad threshold segfaulted on images under 5 rows at
+// decimate 2 (3 at decimate 1). Every small size, both ways and at every decimate, through
+// detect() and track() (with and without ROI tracking), gives no tags and a rejected frame.
+TEST(TagDetector, ImagesTooSmallForLibapriltagAreRejectedNotSearched) {
+  for (double decimate : {1.0, 1.5, 2.0, 3.0, 8.0}) {
+    for (bool roi : {false, true}) {
+      TagDetectorParams p;
+      p.decimate = decimate;
+      p.roi.enabled = roi;
+      TagDetector det(p);
+      const int min_px = det.min_image_side_px();
+      EXPECT_GE(min_px, 4);
+      for (int small = 1; small < min_px; ++small) {
+        for (const auto& [w, h] : {std::pair{640, small}, std::pair{small, 480}, std::pair{small, small}}) {
+          const ImageU8 img{w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h, 128)};
+          DetectionStats st;
+          EXPECT_TRUE(det.detect(img, nullptr, &st).empty());
+          EXPECT_TRUE(st.frame_rejected) << w << "x" << h << " at decimate " << decimate;
+          st = {};
+          EXPECT_TRUE(det.track(img, nullptr, &st).empty());
+          EXPECT_TRUE(st.frame_rejected) << w << "x" << h << " at decimate " << decimate << " roi " << roi;
+        }
+      }
+      // The smallest accepted size is searched (and has nothing to find).
+      const ImageU8 ok{min_px, min_px, std::vector<std::uint8_t>(static_cast<std::size_t>(min_px) * min_px, 128)};
+      DetectionStats st;
+      EXPECT_TRUE(det.detect(ok, nullptr, &st).empty());
+      EXPECT_FALSE(st.frame_rejected);
+      EXPECT_EQ(st.searched_pixels, static_cast<long>(min_px) * min_px);
+    }
+  }
+}
+
 TEST(TagDetector, ImageU8ColourAndMovedDetectorAgree) {
   const CameraModel cam = testing::pinhole_640x480();
   const cv::Mat img = testing::render_tags(cam, {{9, 0.16, testing::facing_pose(0.02, 0.01, 0.9, 33, 20)}});

@@ -36,13 +36,14 @@ void AtomicOutputFile::write(const void* data, std::size_t n) {
 void AtomicOutputFile::commit() {
   if (!file_) throw std::runtime_error(path_.string() + ": committed twice");
   const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
-  const int saved_errno = errno;
+  int saved_errno = errno;
   const bool closed = std::fclose(file_) == 0;
+  if (ok && !closed) saved_errno = errno;  // before the clean-up can overwrite it
   file_ = nullptr;
   std::error_code ec;
   if (!ok || !closed) {
     std::filesystem::remove(tmp_, ec);
-    throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(ok ? errno : saved_errno));
+    throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(saved_errno));
   }
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {

@@ -39,10 +39,14 @@ void CsvWriter::write_row(const std::vector<double>& values) {
     row_.append(buf, r.ptr);
   }
   row_.push_back('\n');
-  std::fwrite(row_.data(), 1, row_.size(), file_);
+  if (std::fwrite(row_.data(), 1, row_.size(), file_) != row_.size()) {
+    throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
+  }
 }
 
-void CsvWriter::flush() { std::fflush(file_); }
+void CsvWriter::flush() {
+  if (std::fflush(file_) != 0) throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
+}
 
 int CsvTable::column(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i) {

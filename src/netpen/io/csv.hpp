@@ -16,9 +16,10 @@ class CsvWriter {
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   std::size_t columns() const { return columns_; }
-  // Throws std::invalid_argument if the row length differs from the header's.
+  // Throws std::invalid_argument if the row length differs from the header's, and
+  // std::runtime_error "path: write failed: reason" on a write error (a full disk).
   void write_row(const std::vector<double>& values);
-  void flush();
+  void flush();  // throws std::runtime_error on a write error
 
  private:
   std::FILE* file_ = nullptr;

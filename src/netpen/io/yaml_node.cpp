@@ -1,7 +1,9 @@
 #include "netpen/io/yaml_node.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
+#include <utility>
 
 namespace netpen::io {
 
@@ -27,6 +29,65 @@ std::string Range::describe() const {
   return os.str();
 }
 
+namespace {
+
+const char* kind_of(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  return "a scalar";
+}
+
+std::string at_line(const std::string& source, const YAML::Mark& m) {
+  return m.line >= 0 ? source + ":" + std::to_string(m.line + 1) : source;
+}
+
+// Checks what yaml-cpp accepts silently but netpen must not: a key that is not a scalar (a list
+// or a map as a key, which no getter can name) and a key given twice in one map (yaml-cpp keeps
+// the first, so the second would never be checked). Aliased subtrees are walked once, so a
+// billion-laughs document stays linear.
+void check_tree(const YAML::Node& node, const std::string& source, const std::string& path,
+                std::set<std::pair<int, int>>& seen) {
+  if (!node.IsMap() && !node.IsSequence()) return;
+  if (!seen.insert({node.Mark().pos, static_cast<int>(node.Type())}).second) return;
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      check_tree(node[i], source, path + "[" + std::to_string(i) + "]", seen);
+    }
+    return;
+  }
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar() && !kv.first.IsNull()) {
+      throw ConfigError(at_line(source, kv.first.Mark()) + ": " + (path.empty() ? "(top level)" : path) +
+                        ": a key must be a plain name, got " + kind_of(kv.first));
+    }
+    const std::string key = kv.first.IsNull() ? "~" : kv.first.Scalar();
+    const std::string key_path = path.empty() ? key : path + "." + key;
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, fresh] = first_line.emplace(key, line);
+    if (!fresh) {
+      throw ConfigError(at_line(source, kv.first.Mark()) + ": " + key_path + ": duplicate key (first given at line " +
+                        std::to_string(it->second) + ")");
+    }
+    check_tree(kv.second, source, key_path, seen);
+  }
+}
+
+// The one document of a config file: a second document is an error (it would be ignored).
+YAML::Node single_document(std::vector<YAML::Node> docs, const std::string& source) {
+  if (docs.empty()) return YAML::Node();
+  if (docs.size() > 1) {
+    throw ConfigError(at_line(source, docs[1].Mark()) +
+                      ": a second YAML document ('---'); a netpen file holds exactly one");
+  }
+  std::set<std::pair<int, int>> seen;
+  check_tree(docs.front(), source, "", seen);
+  return docs.front();
+}
+
+}  // namespace
+
 YamlNode YamlNode::load_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -35,21 +96,25 @@ YamlNode YamlNode::load_file(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw ConfigError(path.string() + ": is a directory, expected a YAML file");
   }
+  std::vector<YAML::Node> docs;
   try {
-    return YamlNode(YAML::LoadFile(path.string()), path, "");
+    docs = YAML::LoadAllFromFile(path.string());
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   } catch (const YAML::BadFile&) {
     throw ConfigError(path.string() + ": cannot be read");
   }
+  return YamlNode(single_document(std::move(docs), path.string()), path, "");
 }
 
 YamlNode YamlNode::parse_string(const std::string& text, const std::string& source_name) {
+  std::vector<YAML::Node> docs;
   try {
-    return YamlNode(YAML::Load(text), source_name, "");
+    docs = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  return YamlNode(single_document(std::move(docs), source_name), source_name, "");
 }
 
 YamlNode::YamlNode(YAML::Node node, std::filesystem::path file, std::string key_path)
@@ -86,7 +151,7 @@ void YamlNode::fail(const std::string& key, const std::string& message) const {
 void YamlNode::require_map() const {
   if (!node_.IsMap()) {
     if (!node_ || node_.IsNull()) fail("expected a map of keys, found nothing");
-    fail("expected a map of keys");
+    fail(std::string("expected a map of keys, got ") + kind_of(node_));
   }
 }
 
@@ -115,8 +180,15 @@ std::optional<YamlNode> YamlNode::find(const std::string& key) const {
 std::vector<std::string> YamlNode::keys() const {
   require_map();
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_text(kv.first));
   return out;
+}
+
+std::string YamlNode::key_text(const YAML::Node& key) const {
+  if (key.IsScalar()) return key.Scalar();
+  if (!key || key.IsNull()) return "~";
+  throw ConfigError(location(YamlNode(key, file_, "").line()) + ": " + (key_path_.empty() ? "(top level)" : key_path_) +
+                    ": a key must be a plain name, got " + kind_of(key));
 }
 
 void YamlNode::mark_used(const std::string& key) const { used_->insert(key); }
@@ -124,7 +196,7 @@ void YamlNode::mark_used(const std::string& key) const { used_->insert(key); }
 void YamlNode::expect_done() const {
   require_map();
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = key_text(kv.first);
     if (!used_->count(key)) {
       const YamlNode k(kv.first, file_, "");
       throw ConfigError(location(k.line()) + ": " + child_path(key) + ": unknown key");
@@ -135,7 +207,7 @@ void YamlNode::expect_done() const {
 // ---- scalar conversion ---------------------------------------------------------------------
 
 double YamlNode::as_double(const Range& range) const {
-  if (!node_.IsScalar()) fail("expected a number");
+  if (!node_.IsScalar()) fail(std::string("expected a number, got ") + kind_of(node_));
   const std::string text = node_.Scalar();
   double v = 0.0;
   // yaml-cpp accepts .nan/.inf; netpen rejects every non-finite value explicitly.
@@ -150,7 +222,7 @@ double YamlNode::as_double(const Range& range) const {
 }
 
 int YamlNode::as_int(const Range& range) const {
-  if (!node_.IsScalar()) fail("expected an integer");
+  if (!node_.IsScalar()) fail(std::string("expected an integer, got ") + kind_of(node_));
   const std::string text = node_.Scalar();
   long long v = 0;
   try {
@@ -164,12 +236,12 @@ int YamlNode::as_int(const Range& range) const {
 }
 
 std::string YamlNode::as_string() const {
-  if (!node_.IsScalar()) fail("expected a string");
+  if (!node_.IsScalar()) fail(std::string("expected a string, got ") + kind_of(node_));
   return node_.Scalar();
 }
 
 std::vector<double> YamlNode::as_doubles(std::size_t expected_size, const Range& range) const {
-  if (!node_.IsSequence()) fail("expected a list of numbers");
+  if (!node_.IsSequence()) fail(std::string("expected a list of numbers, got ") + kind_of(node_));
   if (expected_size > 0 && node_.size() != expected_size) {
     fail("expected " + std::to_string(expected_size) + " numbers, found " + std::to_string(node_.size()));
   }
@@ -197,7 +269,7 @@ int YamlNode::get_int(const std::string& key, int fallback, const Range& range) 
 
 bool YamlNode::get_bool(const std::string& key) const {
   const YamlNode n = at(key);
-  if (!n.node_.IsScalar()) n.fail("expected true or false");
+  if (!n.node_.IsScalar()) n.fail(std::string("expected true or false, got ") + kind_of(n.node_));
   try {
     return n.node_.as<bool>();
   } catch (const YAML::Exception&) {
@@ -247,12 +319,12 @@ std::filesystem::path YamlNode::get_path(const std::string& key) const {
 }
 
 std::size_t YamlNode::size() const {
-  if (!node_.IsSequence()) fail("expected a list");
+  if (!node_.IsSequence()) fail(std::string("expected a list, got ") + kind_of(node_));
   return node_.size();
 }
 
 YamlNode YamlNode::operator[](std::size_t i) const {
-  if (!node_.IsSequence()) fail("expected a list");
+  if (!node_.IsSequence()) fail(std::string("expected a list, got ") + kind_of(node_));
   return YamlNode(node_[i], file_, key_path_ + "[" + std::to_string(i) + "]");
 }
 

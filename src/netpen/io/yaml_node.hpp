@@ -5,6 +5,9 @@
 // error reads `file:line: key.path: what is wrong`. Maps track which keys were read;
 // `expect_done()` rejects any key the parser did not consume, so typos never pass silently.
 // Numbers are checked finite, and optionally against a range, before they reach the numerics.
+// Loading rejects what yaml-cpp would accept silently: a key given twice in one map (both lines
+// named), a list or map used as a key, and a second document ('---') in the file. A getter that
+// finds the wrong kind of node says what it found ("expected a number, got a list").
 //
 // Typical parser:
 //   VehicleParams p;
@@ -113,6 +116,7 @@ class YamlNode {
   std::string child_path(const std::string& key) const;
   std::string location(int line) const;
   void require_map() const;
+  std::string key_text(const YAML::Node& key) const;  // a map key as text; a list or map key is an error
 
   YAML::Node node_;
   std::filesystem::path file_;

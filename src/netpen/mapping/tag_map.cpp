@@ -1,6 +1,9 @@
 #include "netpen/mapping/tag_map.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <map>
 #include <optional>
@@ -149,7 +152,42 @@ TagMap parse_root(const io::YamlNode& root) {
     map.bodies.push_back(std::move(body));
   }
   root.expect_done();
+  if (map.tag_count() == 0) bodies.fail("the map holds no tags: nothing to localize against");
   return map;
+}
+
+constexpr const char* kHeader = "# netpen tag map";
+constexpr const char* kEndLine = "# end of netpen tag map: ";
+
+// What truncation leaves detectable in a poses.yaml (the schema has no count or end marker): a
+// cut inside a line leaves no final newline (a number cut mid-digits still parses), checked before
+// parsing; a cut inside a tag leaves a required key missing (the parser reports it). A cut between
+// two tags is only detectable through netpen's own end line, which files with netpen's header must
+// carry (checked after parsing, against the tags read).
+void check_ends_with_newline(const std::string& text, const std::string& source) {
+  if (text.empty() || text.back() == '\n') return;
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  throw io::ConfigError(source + ":" + std::to_string(lines + 1) +
+                        ": the file ends inside a line (truncated?): a tag map ends with a newline");
+}
+
+void check_end_line(const std::string& text, const std::string& source, std::size_t tags) {
+  if (text.rfind(kHeader, 0) != 0) return;  // not written by netpen (e.g. TagSLAM): no end line
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  const std::size_t last = text.size() >= 2 ? text.rfind('\n', text.size() - 2) : std::string::npos;
+  const std::string end = text.substr(last == std::string::npos ? 0 : last + 1);
+  std::size_t declared = 0;
+  int consumed = 0;
+  if (end.rfind(kEndLine, 0) != 0 ||
+      std::sscanf(end.c_str() + std::strlen(kEndLine), "%zu tags%n", &declared, &consumed) != 1 || consumed == 0) {
+    throw io::ConfigError(source + ":" + std::to_string(lines) + ": no end line '" + kEndLine +
+                          "N tags' after the last tag (truncated?); netpen writes one in every map");
+  }
+  if (declared != tags) {
+    throw io::ConfigError(source + ":" + std::to_string(lines) + ": the end line declares " +
+                          std::to_string(declared) + " tags, the file holds " + std::to_string(tags) +
+                          " (truncated or edited?)");
+  }
 }
 
 void write_xyz(std::ostringstream& os, const std::string& indent, const std::string& key, const Eigen::Vector3d& v) {
@@ -161,10 +199,20 @@ void write_xyz(std::ostringstream& os, const std::string& indent, const std::str
 
 }  // namespace
 
-TagMap load_tag_map(const std::filesystem::path& path) { return parse_root(io::YamlNode::load_file(path)); }
+TagMap load_tag_map(const std::filesystem::path& path) {
+  const io::YamlNode root = io::YamlNode::load_file(path);  // a missing, unreadable or malformed file
+  const std::string text = io::read_file(path);
+  check_ends_with_newline(text, path.string());
+  TagMap map = parse_root(root);
+  check_end_line(text, path.string(), map.tag_count());
+  return map;
+}
 
 TagMap parse_tag_map(const std::string& yaml_text, const std::string& source_name) {
-  return parse_root(io::YamlNode::parse_string(yaml_text, source_name));
+  check_ends_with_newline(yaml_text, source_name);
+  TagMap map = parse_root(io::YamlNode::parse_string(yaml_text, source_name));
+  check_end_line(yaml_text, source_name, map.tag_count());
+  return map;
 }
 
 std::string format_tag_map(const TagMap& map) {
@@ -195,6 +243,7 @@ std::string format_tag_map(const TagMap& map) {
       os << "            reprojection_rms_px: " << t.reprojection_rms_px << "\n";
     }
   }
+  os << kEndLine << map.tag_count() << " tags\n";  // a comment to TagSLAM; checked by load_tag_map
   return os.str();
 }
 

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "netpen/core/angles.hpp"
@@ -123,6 +124,7 @@ void RunMetrics::summarize(nlohmann::json& s) const {
 struct RunLogWriter::Files {
   std::unique_ptr<io::CsvWriter> log;
   FilePtr truth_tum, est_tum;
+  std::filesystem::path truth_path, est_path;
 };
 
 RunLogWriter::RunLogWriter(const std::filesystem::path& dir) : f_(std::make_unique<Files>()) {
@@ -138,6 +140,8 @@ RunLogWriter::RunLogWriter(const std::filesystem::path& dir) : f_(std::make_uniq
                                "pos_cov_trace_m2", "current_n_m_s", "current_e_m_s", "tags_in_view", "net_distance_m"});
   f_->truth_tum = open_or_throw(dir / "truth.tum");
   f_->est_tum = open_or_throw(dir / "estimate.tum");
+  f_->truth_path = dir / "truth.tum";
+  f_->est_path = dir / "estimate.tum";
   std::fprintf(f_->truth_tum.get(), "# t x y z qx qy qz qw  (ENU map frame, FLU base_link; netpen truth)\n");
   std::fprintf(f_->est_tum.get(), "# t x y z qx qy qz qw  (ENU map frame, FLU base_link; netpen EKF estimate)\n");
 }
@@ -169,8 +173,12 @@ void RunLogWriter::on_control(const ControlEvent& e) {
 
 void RunLogWriter::on_end(Time, bool) {
   f_->log->flush();
-  std::fflush(f_->truth_tum.get());
-  std::fflush(f_->est_tum.get());
+  for (std::FILE* f : {f_->truth_tum.get(), f_->est_tum.get()}) {
+    if (std::fflush(f) != 0 || std::ferror(f)) {
+      throw std::runtime_error((f == f_->truth_tum.get() ? f_->truth_path : f_->est_path).string() +
+                               ": write failed: " + std::strerror(errno));
+    }
+  }
 }
 
 // ---- SampleRecorder ----------------------------------------------------------------------------------

@@ -193,6 +193,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   SampleRecorder samples;
   std::vector<std::unique_ptr<RunObserver>> writers;
   if (write) {
+    // The previous run's summary goes first: a run that dies before its end must not leave it
+    // beside a new partial log. summary.json present = this folder's run completed (or was
+    // interrupted and says so).
+    std::error_code ec;
+    std::filesystem::remove(opt.out_dir / "summary.json", ec);
+    if (ec) throw std::runtime_error((opt.out_dir / "summary.json").string() + ": cannot remove: " + ec.message());
     writers.push_back(std::make_unique<RunLogWriter>(opt.out_dir));
     writers.push_back(std::make_unique<OnboardLogWriter>(opt.out_dir / "onboard.csv"));
   }
@@ -326,11 +332,17 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
 
   result.samples = std::move(samples.samples);
   if (write) {
-    write_summary(opt.out_dir / "summary.json", s);
+    // Plots first, the summary last: the summary marks a finished folder, and a stop requested
+    // while the plots are drawn is reported as an interruption.
     if (opt.write_plots && !result.interrupted) {
       RunPlotInputs in{sc, nav.mission().offset_path(), result.samples};
       write_run_plots(opt.out_dir / "plots", in);
+      if (opt.stop_requested && opt.stop_requested->load()) {
+        result.interrupted = true;
+        s["interrupted"] = true;
+      }
     }
+    write_summary(opt.out_dir / "summary.json", s);
   }
   return result;
 }

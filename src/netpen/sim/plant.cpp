@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+
+#include <Eigen/Eigenvalues>
 
 #include "netpen/io/yaml_node.hpp"
 
@@ -23,6 +26,21 @@ Plant::Plant(const model::VehicleParams& vehicle, const PlantParams& params, con
       params_(params),
       dt_s_(1.0 / params.rate_hz) {
   if (!(params.rate_hz > 0.0) || !std::isfinite(params.rate_hz)) throw std::invalid_argument("Plant: rate_hz must be > 0");
+  if (params.damping) {
+    // Explicit RK4 is stable for a decaying mode lambda only while |lambda dt| stays inside its
+    // stability region (2.785 on the negative real axis). The linear damping's modes are the
+    // eigenvalues of M^-1 D_lin; a step past the bound grows without limit to inf and NaN.
+    const Matrix6d D = vehicle.body.linear_damping.asDiagonal();
+    const double rho = (body_.M_inv() * D).eigenvalues().cwiseAbs().maxCoeff();
+    constexpr double kRk4RealAxisBound = 2.785;
+    if (rho * dt_s_ > kRk4RealAxisBound) {
+      throw std::invalid_argument("Plant: the linear damping is too stiff for rate_hz " +
+                                  std::to_string(params.rate_hz) + ": its fastest mode decays at " +
+                                  std::to_string(rho) + " 1/s, and RK4 needs rate_hz >= " +
+                                  std::to_string(rho / kRk4RealAxisBound) +
+                                  " for it (raise the plant rate or lower linear_damping)");
+    }
+  }
   reset(initial);
 }
 
@@ -102,6 +120,13 @@ void Plant::step(const ThrusterCommands& commands, const Eigen::Vector3d& v_curr
   const State k3 = derivative(x + 0.5 * dt_s * k2, target, v_c, ext);
   const State k4 = derivative(x + dt_s * k3, target, v_c, ext);
   x += (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  if (!x.allFinite()) {
+    // The state is kept at its last finite value; continuing would only write NaN.
+    throw std::runtime_error("Plant: the state became non-finite in the step from t = " +
+                             std::to_string(to_seconds(state_.stamp)) + " s (dt " + std::to_string(dt_s) +
+                             " s): the vehicle model is too stiff for this step (damping or added mass), or "
+                             "the inputs are out of range");
+  }
   unpack(x);
   state_.stamp += from_seconds(dt_s);
   // Accelerations at the new state (for the IMU): a_W = R (v_dot + w x v).

@@ -50,9 +50,13 @@ PlantParams parse_plant_params(const io::YamlNode& node);
 
 class Plant {
  public:
+  // Throws std::invalid_argument when the vehicle's linear damping is too stiff for RK4 at rate_hz
+  // (|eig(M^-1 D_lin)| / rate_hz > 2.785, RK4's real-axis stability bound).
   Plant(const model::VehicleParams& vehicle, const PlantParams& params, const TruthState& initial);
 
   // Advances by dt_s (> 0). external_wrench_B = [force; moment] in B about the origin (e.g. tether).
+  // Throws std::runtime_error if the integrated state is not finite (the state is then unchanged):
+  // a step too long for the model's stiffness never writes NaN on.
   void step(const ThrusterCommands& commands, const Eigen::Vector3d& v_current_W_m_s,
             const Vector6d& external_wrench_B, double dt_s);
   // Convenience: one step of the configured rate.

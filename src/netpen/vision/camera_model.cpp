@@ -93,7 +93,10 @@ const char* to_string(DistortionModel model) {
 
 void validate_intrinsics(const CameraIntrinsics& in) {
   auto bad = [](const std::string& what) { throw std::invalid_argument("camera intrinsics: " + what); };
-  if (in.width_px <= 0 || in.height_px <= 0) bad("image size must be positive");
+  if (in.width_px < kMinImageSidePx || in.height_px < kMinImageSidePx) {
+    bad("image size must be at least " + std::to_string(kMinImageSidePx) + "x" + std::to_string(kMinImageSidePx) +
+        " px, got " + std::to_string(in.width_px) + "x" + std::to_string(in.height_px));
+  }
   for (double v : {in.fx, in.fy, in.cx, in.cy}) {
     if (!std::isfinite(v)) bad("fx, fy, cx, cy must be finite");
   }
@@ -283,8 +286,8 @@ CameraModel make_camera(const io::YamlNode& node, CameraIntrinsics in, const Pos
 
 CameraModel parse_ros(const io::YamlNode& node) {
   CameraIntrinsics in;
-  in.width_px = node.get_int("image_width", io::Range::closed(1, 100000));
-  in.height_px = node.get_int("image_height", io::Range::closed(1, 100000));
+  in.width_px = node.get_int("image_width", io::Range::closed(kMinImageSidePx, 100000));
+  in.height_px = node.get_int("image_height", io::Range::closed(kMinImageSidePx, 100000));
   node.get_string("camera_name", "");
   const auto K = parse_ros_matrix(node, "camera_matrix", 3, 3);
   if (K[1] != 0.0 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
@@ -325,7 +328,7 @@ CameraModel parse_kalibr_entry(const io::YamlNode& node) {
   in.fy = k[1];
   in.cx = k[2];
   in.cy = k[3];
-  const auto res = node.get_doubles("resolution", 2, io::Range::closed(1, 100000));
+  const auto res = node.get_doubles("resolution", 2, io::Range::closed(kMinImageSidePx, 100000));
   in.width_px = static_cast<int>(res[0]);
   in.height_px = static_cast<int>(res[1]);
   if (res[0] != in.width_px || res[1] != in.height_px) node.fail("resolution", "must be whole pixels");

@@ -45,8 +45,12 @@ struct CameraIntrinsics {
   std::vector<double> distortion;  // see the model list above; empty for kNone
 };
 
-// Throws std::invalid_argument naming the first bad field (non-finite value, non-positive size or
-// focal length, wrong coefficient count for the model).
+// The smallest image width and height netpen accepts for a camera: enough for the tag detector at
+// its largest decimate (8: TagDetector::min_image_side_px() is 25) and for one tag to be seen.
+inline constexpr int kMinImageSidePx = 32;
+
+// Throws std::invalid_argument naming the first bad field (non-finite value, a size under
+// kMinImageSidePx or a non-positive focal length, wrong coefficient count for the model).
 void validate_intrinsics(const CameraIntrinsics& intrinsics);
 
 class CameraModel {

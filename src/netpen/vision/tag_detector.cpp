@@ -345,8 +345,19 @@ std::vector<TagObservation> TagDetector::detect(const cv::Mat& image, const Came
   return detect_gray(gray.cols, gray.rows, static_cast<int>(gray.step[0]), gray.data, camera, &st);
 }
 
+int TagDetector::min_image_side_px() const {
+  // libapriltag 3.3's decimated size: 1 + (n - 1) / f for an integer factor f, n / 3 * 2 for 1.5.
+  constexpr int kMinDecimatedPx = 4;
+  if (params_.decimate == 1.5) return 3 * kMinDecimatedPx / 2;
+  const int f = std::max(1, static_cast<int>(params_.decimate));
+  return (kMinDecimatedPx - 1) * f + 1;
+}
+
 std::vector<TagObservation> TagDetector::run_apriltag(int width, int height, int stride, const std::uint8_t* data,
                                                       int x0, int y0) const {
+  // Guard for libapriltag's quad threshold, which crashes on images of under three decimated rows.
+  const int min_px = min_image_side_px();
+  if (width < min_px || height < min_px) return {};
   // libapriltag takes a non-const buffer but only reads the input image (it copies before blurring or
   // decimating), so wrapping the caller's pixels (or a crop of them, through the stride) avoids a copy.
   image_u8_t im{width, height, stride, const_cast<std::uint8_t*>(data)};
@@ -425,6 +436,10 @@ std::vector<TagObservation> TagDetector::detect_gray(int width, int height, int 
                                                      const CameraModel* camera, DetectionStats* stats) const {
   if (width == 0 || height == 0) return {};
   if (camera) camera->check_image_size(width, height);
+  if (width < min_image_side_px() || height < min_image_side_px()) {
+    stats->frame_rejected = true;
+    return {};
+  }
   stats->searched_pixels = static_cast<long>(width) * height;
   auto raw = run_apriltag(width, height, stride, data, 0, 0);
   refine_all(&raw, params_, width, height, stride, data, stats);
@@ -489,6 +504,12 @@ std::vector<TagObservation> TagDetector::track_gray(int width, int height, int s
   if (!params_.roi.enabled) return detect_gray(width, height, stride, data, camera, stats);
   if (width == 0 || height == 0) {
     reset_tracking();
+    return {};
+  }
+  if (width < min_image_side_px() || height < min_image_side_px()) {
+    if (camera) camera->check_image_size(width, height);
+    reset_tracking();
+    stats->frame_rejected = true;
     return {};
   }
   if (camera) camera->check_image_size(width, height);

@@ -116,7 +116,8 @@ class TagDetector {
 
   // Detects tags in a grey image. `camera` (optional) fills corners_undistorted_px; without it they
   // repeat corners_px. An empty image gives no detections; a malformed one (pixels.size() !=
-  // width * height) gives none and sets stats->frame_rejected. A camera of another resolution is a
+  // width * height) or one smaller than min_image_side_px() gives none and sets
+  // stats->frame_rejected. A camera of another resolution is a
   // configuration error: std::invalid_argument. Results are sorted by id, then by first corner.
   std::vector<TagObservation> detect(const ImageU8& image, const CameraModel* camera = nullptr,
                                      DetectionStats* stats = nullptr) const;
@@ -135,6 +136,12 @@ class TagDetector {
   void reset_tracking();
 
   const TagDetectorParams& params() const { return params_; }
+
+  // The smallest image width and height this detector searches: four pixels of the decimated
+  // image (libapriltag's threshold reads past the end of images under three decimated rows or
+  // columns). A smaller non-empty image, or crop, is never handed to libapriltag: detect() and
+  // track() return no tags and set stats->frame_rejected (a crop is skipped).
+  int min_image_side_px() const;
 
  private:
   struct Impl;

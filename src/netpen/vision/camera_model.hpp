@@ -45,8 +45,12 @@ struct CameraIntrinsics {
   std::vector<double> distortion;  // see the model list above; empty for kNone
 };
 
-// Throws std::invalid_argument naming the first bad field (non-finite value, non-positive size or
-// focal length, wrong coefficient count for the model).
+// The smallest image width and height netpen accepts for a camera: enough for the tag detector at
+// its largest decimate (8: TagDetector::min_image_side_px() is 25) and for one tag to be seen.
+inline constexpr int kMinImageSidePx = 32;
+
+// Throws std::invalid_argument naming the first bad field (non-finite value, a size under
+// kMinImageSidePx or a non-positive focal length, wrong coefficient count for the model).
 void validate_intrinsics(const CameraIntrinsics& intrinsics);
 
 class CameraModel {
@@ -99,10 +103,10 @@ class CameraModel {
 //    distortion_coefficients, rectification_matrix, projection_matrix;
 //  * Kalibr camchain YAML: cam0, cam1, ... each with camera_model (pinhole), intrinsics [fx fy cx cy],
 //    distortion_model (radtan | equidistant | none), distortion_coeffs, resolution [w h], and
-//    optionally T_cam_imu, T_cn_cnm1, cam_overlaps, rostopic, timeshift_cam_imu. `kalibr_camera` picks
+//    optionally X_CI, T_cn_cnm1, cam_overlaps, rostopic, timeshift_cam_imu. `kalibr_camera` picks
 //    the entry; every entry is validated.
 // netpen extension (either format; in Kalibr inside the camera's map): netpen_T_rig_camera, a 4x4
-// row-major rigid transform. Without it, a Kalibr T_cam_imu (X_CI) gives X_GC = X_CI^-1 (the rig
+// row-major rigid transform. Without it, a Kalibr X_CI (X_CI) gives X_GC = X_CI^-1 (the rig
 // is the IMU frame); otherwise X_GC is the identity.
 // Strict: unknown keys, missing keys, NaN and bad sizes are io::ConfigError "file:line: key: message".
 CameraModel load_camera_file(const std::filesystem::path& path, const std::string& kalibr_camera = "cam0");

@@ -40,6 +40,36 @@ initial:
     gyro_bias_rad_s: [0.01, 0.01, 0.01]
     accel_bias_m_s2: [0.1, 0.1, 0.1]
 
+# Which rig poses may start the filter (init_mode first_pose). One tag's planar flip can put a
+# pose ~1 rad off in yaw, and a filter started there rejects the correct poses that follow. A pose
+# from at least min_tags tags starts the filter at once; poses from fewer start it only once
+# consistent_poses of them in a row agree: each within position_tolerance_m and
+# rotation_tolerance_rad (the whole rotation angle) of the one before, at most max_gap_s later.
+# The tolerances cover the motion between two frames (20 Hz at 0.2 m/s: 1 cm) plus the noise.
+initialization:
+  min_tags: 2
+  consistent_poses: 5
+  position_tolerance_m: 0.05
+  rotation_tolerance_rad: 0.05
+  max_gap_s: 0.5
+
+# Reset to the rig pose after sustained rejection (as ArduPilot's EKF3 resets to external
+# navigation after repeated innovation failures). Rig poses rejected by the Mahalanobis gate form a
+# run while each is within position_tolerance_m and rotation_tolerance_rad of the one before and
+# at most max_gap_s after it; an accepted rig pose ends the run, and a rejected one that does not
+# continue it starts a new one. A run of min_rejected_poses poses spanning min_duration_s resets
+# position and attitude to its last pose, with that pose's covariance (body velocity, rate and
+# biases are kept). Inconsistent rejections (a flip that comes and goes, a spoofed tag among good
+# ones) never form such a run. Counted in stats (pose_resets, last_pose_reset_stamp) and
+# summary.json (ekf.pose_resets, ekf.last_pose_reset_s).
+pose_reset:
+  enabled: true
+  min_rejected_poses: 20
+  min_duration_s: 1.0
+  position_tolerance_m: 0.1
+  rotation_tolerance_rad: 0.1
+  max_gap_s: 0.5
+
 # Covariance update after a correction: symmetric (P - K S K^T, then symmetrised; cheapest) or
 # joseph ((I-KH) P (I-KH)^T + K R K^T; robust to a suboptimal gain, ~2x the cost).
 covariance_update: symmetric
@@ -119,7 +149,9 @@ rig_pose:
   min_position_std_m: 0.001        # floors added in quadrature
   min_attitude_std_rad: 0.001
   rejection_threshold: 6.0         # Mahalanobis distance
-  max_latency_s: 1.0               # delivery - capture above this (or negative): invalid
+  # delivery - capture above this (or negative): invalid. At most history_length_s (a later pose
+  # could not be fused at its capture stamp); checked at load time.
+  max_latency_s: 0.5
 
 # Constant-velocity model: used without an IMU, before its first sample and across IMU gaps.
 kinematic_model:

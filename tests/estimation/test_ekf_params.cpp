@@ -120,6 +120,29 @@ TEST(EkfParams, RejectsTimeJumpShorterThanHistory) {
   EXPECT_NO_THROW(parse_text(edited("reset_on_time_jump_s: 5.0", "reset_on_time_jump_s: 0")));
 }
 
+TEST(EkfParams, RejectsLatencyBeyondTheHistoryWithLocation) {
+  // The review defect: max_latency_s 1.0 with history_length_s 0.5 loaded without an error, and
+  // every pose between 0.5 and 1.0 s late passed the latency check only to be too_old.
+  const std::string err = error_of(edited("  max_latency_s: 0.5", "  max_latency_s: 1.0"));
+  EXPECT_THAT(err, ::testing::HasSubstr("rig_pose.max_latency_s: must not exceed history_length_s"));
+  EXPECT_EQ(err.rfind("ekf.yaml:", 0), 0u) << err;
+  EXPECT_NO_THROW(parse_text(edited("history_length_s: 0.5", "history_length_s: 1.0")));
+}
+
+TEST(EkfParams, InitializationAndPoseResetParse) {
+  const EkfParams p = load_ekf_params(kConfig);
+  EXPECT_EQ(p.initialization.min_tags, 2);
+  EXPECT_EQ(p.initialization.consistent_poses, 5);
+  EXPECT_TRUE(p.pose_reset.enabled);
+  EXPECT_EQ(p.pose_reset.min_rejected_poses, 20);
+  EXPECT_DOUBLE_EQ(p.pose_reset.min_duration_s, 1.0);
+  EXPECT_THAT(error_of(edited("min_tags: 2", "min_tags: 0")), ::testing::HasSubstr("initialization.min_tags"));
+  EXPECT_THAT(error_of(edited("min_rejected_poses: 20", "min_rejected_poses: 1")),
+              ::testing::HasSubstr("pose_reset.min_rejected_poses"));
+  EXPECT_THAT(error_of(edited("  rotation_tolerance_rad: 0.1", "  rotation_tolerance_rad: -0.1")),
+              ::testing::HasSubstr("pose_reset.rotation_tolerance_rad"));
+}
+
 TEST(EkfParams, MissingFileNamesThePath) {
   try {
     load_ekf_params("/nonexistent/ekf.yaml");

@@ -484,6 +484,42 @@ TEST(Localizer, GravityResolvesSingleTagFlipsThatTiltTheRig) {
   EXPECT_LE(wrong, 3);
 }
 
+// Review defect: the single-tag branch count was hyps - 1 whenever a previous estimate was given,
+// though the tilt gate may have dropped the previous estimate's hypothesis. Here it is dropped
+// (the rig was rolled 20 deg a frame ago, the gravity hint is now level, max_tilt 10 deg) and so
+// is the flip branch (it tilts the rig by ~2x the elevation): one branch is left and gravity decided.
+// The old count (1 - 1 = 0) returned no pose.
+TEST(Localizer, SingleTagBranchCountIgnoresADroppedPreviousEstimate) {
+  WallScene w;
+  LocalizerParams p = default_params();
+  p.max_tilt_deg = 10.0;
+  int localized = 0, by_gravity = 0, wrong = 0;
+  for (int i = 0; i < 20; ++i) {
+    Localizer loc(w.map, {w.cam}, p);
+    std::mt19937 rng(50 + i);
+    const Pose3 rolled = make_pose(rotation_from_rpy(deg_to_rad(20.0), 0.0, 0.0), Eigen::Vector3d(0.6, 0.0, 1.2));
+    const Eigen::Vector3d g_W(0.0, 0.0, -9.81);
+    loc.set_gravity_hint(rolled.linear().transpose() * g_W);
+    DetectionFrame first = testing::observe_frame(w.cam, rolled, w.map, kPipelineNoisePx, rng, 0);
+    ASSERT_GE(first.tags.size(), 2u);
+    ASSERT_TRUE(loc.localize(first));
+    loc.set_gravity_hint(g_W);  // level now
+    const Pose3 truth = make_pose(rotation_from_rpy(0.0, 0.0, 0.0),
+                                  Eigen::Vector3d(2.0, 0.0, 1.1) + Eigen::Vector3d(-1.6 * std::cos(0.25), 0.0,
+                                                                                   1.6 * std::sin(0.25)));
+    DetectionFrame f = single_tag_frame(w, truth, i, kPipelineNoisePx);
+    f.capture_stamp = 50'000'000;  // 0.05 s after the first: the previous estimate is recent
+    const auto m = loc.localize(f);
+    if (!m) continue;
+    ++localized;
+    by_gravity += static_cast<int>(loc.stats().flips_by_gravity);
+    if (!on_true_branch(w, f.tags[0], truth, m->X_WG)) ++wrong;
+  }
+  EXPECT_EQ(localized, 20);
+  EXPECT_EQ(by_gravity, 20);
+  EXPECT_EQ(wrong, 0);
+}
+
 // Premise (changed in session 2): at 0.5 px on one 39 px tag the two IPPE branches are often not
 // separate minima at all (TheFlipSceneReallyIsAmbiguous), so "never on the wrong branch" is not
 // attainable there by any rule. At the real pipeline's corner noise (0.2 px, above the 0.13 px

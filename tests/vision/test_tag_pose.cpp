@@ -50,9 +50,12 @@ TEST(TagPose, ExactCornersGiveTheConstructedPose) {
     const Eigen::Vector3d los = -truth.translation().normalized();
     EXPECT_NEAR(r.view_angle_rad, std::acos(n.dot(los)), 1e-6);
     EXPECT_NEAR(r.distance_m, truth.translation().norm(), 1e-6);
-    // The other solution mirrors the normal about the line of sight: twice the view angle away.
+    // The other solution mirrors the normal about the line of sight: twice the view angle away. The
+    // mirror is exact for IPPE's solution (an affine approximation of the perspective view); the
+    // second solution is now polished to the perspective cost's own second minimum, which sits a
+    // degree or two from the mirror at this 1.2 m range (measured: 1.1 and 2.3 deg).
     ASSERT_EQ(r.num_solutions, 2);
-    EXPECT_NEAR(r.flip_angle_rad, 2.0 * r.view_angle_rad, deg_to_rad(0.5));
+    EXPECT_NEAR(r.flip_angle_rad, 2.0 * r.view_angle_rad, deg_to_rad(3.0));
     EXPECT_GE(r.ambiguity_ratio, 0.0);
     EXPECT_LE(r.ambiguity_ratio, 1.0);
   }
@@ -120,6 +123,50 @@ TEST(TagPose, SecondSolutionIsTheMirrorOfTheFirst) {
   // The flipped pose mirrors the tilt about the line of sight: about 2 x 30 deg between normals.
   EXPECT_NEAR(rad_to_deg(r.flip_angle_rad), 60.0, 5.0);
   EXPECT_GT(r.solutions[1].reprojection_rms_px, r.solutions[0].reprojection_rms_px);
+}
+
+// Review defect: only the best solution was polished, so the chi-square gap between the two
+// (mapping's single-tag flip test) compared a least-squares optimum with IPPE's approximation of the
+// other, inflating the gap under noise. Now both are local optima: a further LM step from either
+// cannot lower its error, and the second stays the mirror (its own basin), not a copy of the best.
+TEST(TagPose, BothSolutionsArePolishedEachInItsOwnBasin) {
+  const CameraModel cam = testing::pinhole_640x480();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> N(0.0, 0.5);
+  int checked = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Pose3 truth = testing::facing_pose(0.05 * (i % 5), -0.04, 1.4, 10.0 * (i % 3), 15.0 + i % 10);
+    TagObservation obs = observe(cam, truth, 0.12);
+    for (auto& c : obs.corners_undistorted_px) c += Eigen::Vector2d(N(rng), N(rng));
+    const TagPoseResult r = estimate_tag_pose(obs, 0.12, cam);
+    if (r.num_solutions != 2) continue;
+    ++checked;
+    EXPECT_LE(r.solutions[0].reprojection_rms_px, r.solutions[1].reprojection_rms_px);
+    EXPECT_GT(rotation_error_deg(r.solutions[0].X_CT, r.solutions[1].X_CT), 5.0) << i;
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d o = tag_corner_in_tag(k, 0.12);
+      object.emplace_back(o.x(), o.y(), o.z());
+      image.emplace_back(obs.corners_undistorted_px[k].x(), obs.corners_undistorted_px[k].y());
+    }
+    for (int s = 0; s < 2; ++s) {
+      const Pose3& X = r.solutions[static_cast<std::size_t>(s)].X_CT;
+      const Eigen::AngleAxisd aa(X.linear());
+      const Eigen::Vector3d rv = aa.angle() * aa.axis();
+      cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
+      cv::Mat tvec = (cv::Mat_<double>(3, 1) << X.translation().x(), X.translation().y(), X.translation().z());
+      cv::solvePnPRefineLM(object, image, cam.K(), cv::noArray(), rvec, tvec);
+      std::vector<cv::Point2d> proj;
+      cv::projectPoints(object, rvec, tvec, cam.K(), cv::noArray(), proj);
+      double sum = 0.0;
+      for (int k = 0; k < 4; ++k) sum += std::pow(cv::norm(proj[k] - image[k]), 2);
+      const double refined_rms = std::sqrt(sum / 4.0);
+      EXPECT_GT(refined_rms, r.solutions[static_cast<std::size_t>(s)].reprojection_rms_px - 1e-3)
+          << "solution " << s << " of view " << i << " is not a local optimum";
+    }
+  }
+  EXPECT_GE(checked, 20);
 }
 
 TEST(TagPose, RejectionRules) {

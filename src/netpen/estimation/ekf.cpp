@@ -84,6 +84,25 @@ bool covariance_ok(const Matrix6d& C) {
   return llt.info() == Eigen::Success;
 }
 
+double rotation_angle_rad(const Matrix3d& Ra, const Matrix3d& Rb) { return so3_log(Ra.transpose() * Rb).norm(); }
+
+// Adds the body pose (t, p, R) to `run` if it continues it (at most max_gap_s after its last
+// member and within the tolerances of it); otherwise restarts the run from this pose.
+template <class Run>
+void extend_run(Run& run, Time t, const Vector3d& p, const Matrix3d& R, double tol_p, double tol_r,
+                double max_gap_s) {
+  const bool continues = run.count > 0 && t >= run.last && to_seconds(t - run.last) <= max_gap_s &&
+                         (p - run.p_WB_m).norm() <= tol_p && rotation_angle_rad(run.R_WB, R) <= tol_r;
+  if (!continues) {
+    run.count = 0;
+    run.first = t;
+  }
+  ++run.count;
+  run.last = t;
+  run.p_WB_m = p;
+  run.R_WB = R;
+}
+
 }  // namespace
 
 const char* sensor_name(Sensor s) {
@@ -391,6 +410,9 @@ Ekf::Outcome Ekf::apply_imu(FilterState& s, const ImuSample& m, bool first_time)
              "IMU gap of " + std::to_string(to_seconds(m.stamp - s.last_imu.stamp)) + " s bridged kinematically");
     }
   }
+  if (s.has_imu && m.stamp > s.last_imu.stamp && to_seconds(m.stamp - s.last_imu.stamp) <= params_.imu.max_gap_s) {
+    s.imu_period_s = to_seconds(m.stamp - s.last_imu.stamp);
+  }
   propagate(s, m.stamp, &m);
   s.last_imu = m;
   s.has_imu = true;
@@ -506,6 +528,22 @@ Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bo
 
   if (!s.initialized) {
     if (params_.init_mode == InitMode::kFirstPose) {
+      // Only a pose from enough tags, or a run of consistent poses from fewer (a single tag's
+      // planar flip would start the filter ~1 rad off in yaw), starts the filter.
+      const InitializationParams& ip = params_.initialization;
+      std::string why;
+      if (m.tags_used >= ip.min_tags) {
+        s.init_run = {};
+        if (first_time) why = "initialized from a rig pose of " + std::to_string(m.tags_used) + " tags";
+      } else {
+        extend_run(s.init_run, m.capture_stamp, p_Bm, R_Bm, ip.position_tolerance_m, ip.rotation_tolerance_rad,
+                   ip.max_gap_s);
+        if (s.init_run.count < ip.consistent_poses) return Outcome::kBeforeInit;
+        if (first_time) {
+          why = "initialized from " + std::to_string(s.init_run.count) + " consistent rig poses of " +
+                std::to_string(m.tags_used) + " tag(s)";
+        }
+      }
       Nominal x = initial_nominal();
       x.q_WB = Eigen::Quaterniond(R_Bm).normalized();
       x.p_W = p_Bm;
@@ -513,7 +551,7 @@ Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bo
       initialize_state(s, m.capture_stamp, x, &C);
       if (first_time) {
         ++stats_.initializations;
-        record(m.capture_stamp, EventKind::kInitialized, "initialized from the first rig pose");
+        record(m.capture_stamp, EventKind::kInitialized, std::move(why));
       }
       return Outcome::kAccepted;
     }
@@ -556,7 +594,51 @@ Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bo
     R6.col(k).setZero();
     R6(k, k) = 1.0;
   }
-  return correct<6>(s, r6, H6, R6, rp.rejection_threshold);
+  const Outcome o = correct<6>(s, r6, H6, R6, rp.rejection_threshold);
+  if (o == Outcome::kAccepted) {
+    s.reject_run = {};
+  } else if (o == Outcome::kOutlier && params_.pose_reset.enabled) {
+    // Sustained, self-consistent rejection: the filter, not the camera, is wrong (see
+    // PoseResetParams). Reset the pose to the measurement.
+    const PoseResetParams& pr = params_.pose_reset;
+    extend_run(s.reject_run, m.capture_stamp, p_Bm, R_Bm, pr.position_tolerance_m, pr.rotation_tolerance_rad,
+               pr.max_gap_s);
+    if (s.reject_run.count >= pr.min_rejected_poses &&
+        to_seconds(s.reject_run.last - s.reject_run.first) >= pr.min_duration_s) {
+      const int run = s.reject_run.count;
+      const double dyaw = angle_diff(rpy_from_rotation(R_Bm).z(), rpy_from_rotation(R_hat).z());
+      const double dp = (p_Bm - s.x.p_W).norm();
+      reset_pose(s, p_Bm, R_Bm, C);
+      if (first_time) {
+        ++stats_.pose_resets;
+        stats_.last_pose_reset_stamp = m.capture_stamp;
+        record(m.capture_stamp, EventKind::kPoseReset,
+               "pose reset to the rig pose after " + std::to_string(run) + " consistent rejected poses (yaw moved " +
+                   std::to_string(dyaw) + " rad, position " + std::to_string(dp) + " m)");
+      }
+    }
+  }
+  return o;
+}
+
+void Ekf::reset_pose(FilterState& s, const Vector3d& p_WB, const Matrix3d& R_WB, const Matrix6d& C) const {
+  // The velocity is kept in the body frame (what the DVL and the IMU constrain): v_W turns with the
+  // attitude, dv_W = M dv_W_old with M = R_new R_old^T.
+  const Matrix3d M = R_WB * s.x.q_WB.toRotationMatrix().transpose();
+  s.x.p_W = p_WB;
+  s.x.q_WB = Eigen::Quaterniond(R_WB).normalized();
+  s.x.v_W = M * s.x.v_W;
+  s.P.middleRows<3>(I::v) = M * s.P.middleRows<3>(I::v);
+  s.P.middleCols<3>(I::v) = s.P.middleCols<3>(I::v) * M.transpose();
+  // Position and attitude: the measurement's covariance, uncorrelated with everything else.
+  s.P.middleRows<6>(I::p).setZero();
+  s.P.middleCols<6>(I::p).setZero();
+  s.P.block<3, 3>(I::theta, I::theta) = C.block<3, 3>(0, 0);
+  s.P.block<3, 3>(I::p, I::p) = C.block<3, 3>(3, 3);
+  s.P.block<3, 3>(I::p, I::theta) = C.block<3, 3>(3, 0);
+  s.P.block<3, 3>(I::theta, I::p) = C.block<3, 3>(0, 3);
+  symmetrize(s.P);
+  s.reject_run = {};
 }
 
 // ---- prediction ----------------------------------------------------------------------------
@@ -616,8 +698,11 @@ void Ekf::propagate_strapdown(FilterState& s, double dt, const ImuSample& next) 
   const double qa = ip.accel_noise_density_m_s2_sqrt_hz * ip.accel_noise_density_m_s2_sqrt_hz;
   add_white_accel(s.P, I::p, I::v, qa, dt);
   add_diag(s.P, I::theta, qg * dt);
-  // Per-sample rate noise of the gyro at this sample interval (density^2 * bandwidth).
-  add_diag(s.P, I::w, qg / dt);
+  // Per-sample rate noise of the gyro (density^2 * bandwidth). The bandwidth is the IMU's sample
+  // rate, 1 / (the interval between the held sample and the next one), not 1 / dt: a prediction to
+  // a camera or depth stamp between two samples is a partial step, and qg / dt_partial would add
+  // far more rate noise than one sample has (without bound as the partial step shrinks).
+  add_diag(s.P, I::w, qg / (s.imu_period_s > 0.0 ? s.imu_period_s : dt));
   add_diag(s.P, I::bg, ip.gyro_bias_random_walk_rad_s2_sqrt_hz * ip.gyro_bias_random_walk_rad_s2_sqrt_hz * dt);
   add_diag(s.P, I::ba, ip.accel_bias_random_walk_m_s3_sqrt_hz * ip.accel_bias_random_walk_m_s3_sqrt_hz * dt);
   symmetrize(s.P);
@@ -731,6 +816,8 @@ void Ekf::initialize_state(FilterState& s, Time t, const Nominal& x, const Matri
   }
   s.quiet_since = -1;
   s.last_full_check = t;
+  s.init_run = {};
+  s.reject_run = {};
   s.win_count = 0;
   s.win_accel_sum.setZero();
   s.win_gyro_sum.setZero();
@@ -757,6 +844,7 @@ void Ekf::reset_after_failure(FilterState& s, const FilterState& before, const c
   r.t = std::max(s.t, before.t);
   r.has_imu = before.has_imu;
   r.last_imu = before.last_imu;
+  r.imu_period_s = before.imu_period_s;
   // Keep the last good pose (if it is one) and restart everything else from the configuration,
   // with the initial covariance: the filter no longer claims to know where it is.
   if (before.initialized && before.x.p_W.allFinite() && finite(before.x.q_WB)) {

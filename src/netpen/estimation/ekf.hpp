@@ -62,7 +62,7 @@ struct SensorStats {
   std::int64_t delayed = 0;              // fused by rolling back the history (also in accepted)
 };
 
-enum class EventKind { kInitialized, kReset, kTimeJumpReset, kImuGap };
+enum class EventKind { kInitialized, kReset, kTimeJumpReset, kImuGap, kPoseReset };
 
 struct EkfEvent {
   Time stamp = 0;
@@ -74,6 +74,10 @@ struct EkfStats {
   std::array<SensorStats, kSensorCount> sensors{};
   std::int64_t initializations = 0;
   std::int64_t resets = 0;  // health resets and time-jump resets
+  // Resets of position and attitude to the rig pose after sustained rejection (PoseResetParams),
+  // and the capture stamp of the last one (-1: none).
+  std::int64_t pose_resets = 0;
+  Time last_pose_reset_stamp = -1;
   std::int64_t imu_gaps = 0;
   std::int64_t rollbacks = 0;
   std::int64_t replayed = 0;  // history entries re-applied by rollbacks
@@ -136,6 +140,18 @@ class Ekf {
     Time win_start = 0;
     Time quiet_since = -1;
     Time last_full_check = 0;  // of the covariance's positive definiteness
+    double imu_period_s = 0.0;  // the last interval between IMU samples (0: none yet)
+    // Rig poses waiting to start the filter (InitializationParams) and rejected rig poses
+    // (PoseResetParams): a run of mutually consistent body poses. Part of the state so that a
+    // rollback replays the same decisions.
+    struct PoseRun {
+      int count = 0;
+      Time first = 0, last = 0;
+      Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+    };
+    PoseRun init_run;
+    PoseRun reject_run;
   };
   using Payload = std::variant<ImuSample, DepthSample, DvlSample, RigPoseMeasurement>;
   struct Entry {
@@ -169,6 +185,8 @@ class Ekf {
                   const Eigen::Matrix<double, N, N>& R, double threshold) const;
 
   void initialize_state(FilterState& s, Time t, const Nominal& x, const Matrix6d* pose_cov) const;
+  // Sets position and attitude to the measured body pose with covariance C ([rot, pos]).
+  void reset_pose(FilterState& s, const Eigen::Vector3d& p_WB, const Eigen::Matrix3d& R_WB, const Matrix6d& C) const;
   Nominal initial_nominal() const;
   bool healthy(const FilterState& s, bool full_check) const;
   void reset_after_failure(FilterState& s, const FilterState& before, const char* why);

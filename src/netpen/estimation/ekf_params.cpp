@@ -124,6 +124,29 @@ InitialState parse_initial(const YamlNode& n) {
   return s;
 }
 
+InitializationParams parse_initialization(const YamlNode& n) {
+  InitializationParams p;
+  p.min_tags = n.get_int("min_tags", Range::closed(1, 1000));
+  p.consistent_poses = n.get_int("consistent_poses", Range::closed(1, 1000));
+  p.position_tolerance_m = n.get_double("position_tolerance_m", Range::positive());
+  p.rotation_tolerance_rad = n.get_double("rotation_tolerance_rad", Range::closed(0.0, kPi));
+  p.max_gap_s = n.get_double("max_gap_s", Range::positive());
+  n.expect_done();
+  return p;
+}
+
+PoseResetParams parse_pose_reset(const YamlNode& n) {
+  PoseResetParams p;
+  p.enabled = n.get_bool("enabled");
+  p.min_rejected_poses = n.get_int("min_rejected_poses", Range::closed(2, 100000));
+  p.min_duration_s = n.get_double("min_duration_s", Range::non_negative());
+  p.position_tolerance_m = n.get_double("position_tolerance_m", Range::positive());
+  p.rotation_tolerance_rad = n.get_double("rotation_tolerance_rad", Range::closed(0.0, kPi));
+  p.max_gap_s = n.get_double("max_gap_s", Range::positive());
+  n.expect_done();
+  return p;
+}
+
 }  // namespace
 
 EkfParams parse_ekf_params(const YamlNode& node) {
@@ -136,6 +159,8 @@ EkfParams parse_ekf_params(const YamlNode& node) {
                 : mode == "initial_state" ? InitMode::kInitialState
                                           : InitMode::kExplicit;
   p.initial = parse_initial(node.at("initial"));
+  p.initialization = parse_initialization(node.at("initialization"));
+  p.pose_reset = parse_pose_reset(node.at("pose_reset"));
   p.covariance_update =
       node.get_enum("covariance_update", {"joseph", "symmetric"}) == "joseph" ? CovarianceUpdate::kJoseph
                                                                              : CovarianceUpdate::kSymmetric;
@@ -145,7 +170,14 @@ EkfParams parse_ekf_params(const YamlNode& node) {
   p.gravity_alignment = parse_gravity(node.at("gravity_alignment"));
   p.depth = parse_depth(node.at("depth"));
   p.dvl = parse_dvl(node.at("dvl"));
-  p.rig_pose = parse_rig(node.at("rig_pose"));
+  const YamlNode rig = node.at("rig_pose");
+  p.rig_pose = parse_rig(rig);
+  // A rig pose is fused at its capture stamp, so one that arrives max_latency_s late must still
+  // find its stamp in the history; a longer latency would pass the check and then be too_old.
+  if (p.rig_pose.enabled && p.rig_pose.max_latency_s > p.history_length_s) {
+    rig.fail("max_latency_s", "must not exceed history_length_s (" + std::to_string(p.history_length_s) +
+                                  " s): a pose that late would be older than the history");
+  }
   const YamlNode k = node.at("kinematic_model");
   p.kinematic.accel_noise_density_m_s2_sqrt_hz = k.get_double("accel_noise_density_m_s2_sqrt_hz", Range::positive());
   p.kinematic.angular_accel_noise_density_rad_s2_sqrt_hz =

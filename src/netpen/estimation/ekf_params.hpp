@@ -111,6 +111,37 @@ struct InitialState {
   Eigen::Vector3d accel_bias_std_m_s2 = Eigen::Vector3d::Constant(0.1);
 };
 
+// init_mode first_pose: which rig poses may start the filter. A pose from at least `min_tags` tags
+// starts it at once; poses from fewer tags (one tag: a planar flip can put it ~1 rad off in yaw)
+// start it only once `consistent_poses` of them in a row agree with each other: each within
+// `position_tolerance_m` and `rotation_tolerance_rad` (whole rotation angle) of the one before and
+// at most `max_gap_s` after it. The filter starts at the last of them.
+struct InitializationParams {
+  int min_tags = 2;
+  int consistent_poses = 5;
+  double position_tolerance_m = 0.05;
+  double rotation_tolerance_rad = 0.05;
+  double max_gap_s = 0.5;
+};
+
+// Reset to the rig pose after sustained rejection (ArduPilot EKF3's reset to external navigation
+// after repeated innovation failures). Rejected rig poses form a run while each is within
+// `position_tolerance_m` and `rotation_tolerance_rad` of the one before and at most `max_gap_s`
+// after it; an accepted rig pose, or a rejected one that does not continue the run, ends it (the
+// latter starts a new one). When a run holds `min_rejected_poses` poses spanning at least
+// `min_duration_s`, the filter's position and attitude are set to the run's last pose, with its
+// covariance and no correlation to the rest of the state; body-frame velocity, body rate and
+// biases are kept. Mutually inconsistent rejected poses (a flip that comes and goes, a spoofed tag
+// among good ones) never form a long enough run.
+struct PoseResetParams {
+  bool enabled = true;
+  int min_rejected_poses = 20;
+  double min_duration_s = 1.0;
+  double position_tolerance_m = 0.1;
+  double rotation_tolerance_rad = 0.1;
+  double max_gap_s = 0.5;
+};
+
 enum class InitMode { kFirstPose, kInitialState, kExplicit };
 enum class CovarianceUpdate { kJoseph, kSymmetric };
 
@@ -120,6 +151,8 @@ struct EkfParams {
   int history_capacity = 1024;  // entries (all sensors); the ring buffer never reallocates
   InitMode init_mode = InitMode::kFirstPose;
   InitialState initial;
+  InitializationParams initialization;
+  PoseResetParams pose_reset;
   CovarianceUpdate covariance_update = CovarianceUpdate::kSymmetric;
   // A measurement older than the latest stamp by more than this resets the filter (a restarted
   // clock); 0 disables it, and such a stamp is only rejected as too old.

@@ -74,6 +74,9 @@ void add_stack_counters(const NavigationStack& stack, nlohmann::json& s) {
                                             {"delayed", ss.delayed}};
   }
   ekf["resets"] = es.resets;
+  ekf["pose_resets"] = es.pose_resets;
+  ekf["last_pose_reset_s"] = es.last_pose_reset_stamp >= 0 ? nlohmann::json(to_seconds(es.last_pose_reset_stamp))
+                                                           : nlohmann::json(nullptr);
   ekf["initializations"] = es.initializations;
   ekf["rollbacks"] = es.rollbacks;
   s["ekf"] = ekf;

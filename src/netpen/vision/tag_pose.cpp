@@ -58,11 +58,10 @@ std::vector<TagPoseSolution> solve_ippe(const std::vector<cv::Point3d>& object, 
   return sols;
 }
 
-// Levenberg-Marquardt on the best solution, to the least-squares reprojection optimum that IPPE's
-// homography-based solution only approximates under noise. The other solution is left alone:
-// polishing it would pull it into the best one's basin and erase the ambiguity it stands for.
-void polish_best(const std::vector<cv::Point3d>& object, const std::vector<cv::Point2d>& image,
-                 const TagObservation& obs, double size_m, const cv::Matx33d& K, TagPoseSolution* best) {
+// Levenberg-Marquardt on one solution, to the least-squares reprojection optimum that IPPE's
+// homography-based solution only approximates under noise. Kept only if it lowers the error.
+void polish(const std::vector<cv::Point3d>& object, const std::vector<cv::Point2d>& image,
+            const TagObservation& obs, double size_m, const cv::Matx33d& K, TagPoseSolution* best) {
   const Eigen::AngleAxisd aa(best->X_CT.linear());
   const Eigen::Vector3d rv = aa.angle() * aa.axis();
   cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
@@ -73,6 +72,28 @@ void polish_best(const std::vector<cv::Point3d>& object, const std::vector<cv::P
   s.X_CT = pose_from_rt(rvec, tvec);
   s.reprojection_rms_px = rms_px(s.X_CT, obs, size_m, K);
   if (s.X_CT.matrix().allFinite() && s.reprojection_rms_px <= best->reprojection_rms_px) *best = s;
+}
+
+double rotation_distance(const Pose3& a, const Pose3& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+// Polishes both solutions, so that the callers' chi-square gap between them compares two local
+// optima instead of a polished best with IPPE's unpolished approximation of the other (whose
+// excess error under noise inflated the gap). The other solution's polish is kept only while it
+// stays in its own basin (closer to where it started than to the best one): sliding into the best
+// one's basin would erase the ambiguity it stands for. Best first again afterwards.
+void polish_all(const std::vector<cv::Point3d>& object, const std::vector<cv::Point2d>& image,
+                const TagObservation& obs, double size_m, const cv::Matx33d& K, std::vector<TagPoseSolution>* sols) {
+  if (sols->empty()) return;
+  polish(object, image, obs, size_m, K, &(*sols)[0]);
+  if (sols->size() < 2) return;
+  TagPoseSolution other = (*sols)[1];
+  polish(object, image, obs, size_m, K, &other);
+  if (rotation_distance(other.X_CT, (*sols)[1].X_CT) < rotation_distance(other.X_CT, (*sols)[0].X_CT)) {
+    (*sols)[1] = other;
+  }
+  if ((*sols)[1].reprojection_rms_px < (*sols)[0].reprojection_rms_px) std::swap((*sols)[0], (*sols)[1]);
 }
 
 double view_angle(const Pose3& X_CT) {
@@ -165,7 +186,7 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
   std::vector<TagPoseSolution> sols;
   try {
     sols = solve_ippe(object, image, obs, size_m, K);
-    if (!sols.empty()) polish_best(object, image, obs, size_m, K, &sols[0]);
+    polish_all(object, image, obs, size_m, K, &sols);
     // OpenCV 4.6's IPPE breaks down on exactly mirror-symmetric quads (a square tilted about one of
     // its own axes with the optical axis in its symmetry plane: errors of px to tens of px), and
     // returns one NaN solution for an exactly fronto-parallel one. Real corners are never exact,
@@ -183,7 +204,7 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
         jittered[i] += cv::Point2d(i % 2 ? kJitterPx : -kJitterPx, i / 2 ? kJitterPx : -kJitterPx) * (1.0 + 0.37 * static_cast<double>(i));
       }
       auto retry = solve_ippe(object, jittered, obs, size_m, K);
-      if (!retry.empty()) polish_best(object, image, obs, size_m, K, &retry[0]);
+      polish_all(object, image, obs, size_m, K, &retry);
       if (!retry.empty() && (sols.empty() || retry.size() > sols.size() ||
                              retry[0].reprojection_rms_px < sols[0].reprojection_rms_px)) {
         sols = std::move(retry);

@@ -11,8 +11,8 @@ namespace netpen::mapping::internal {
 
 bool tag_pose_candidates(const vision::CameraModel& camera, const TagObservation& t, double size_m,
                          TagPoseCandidates* out) {
-  // vision::estimate_tag_pose does the IPPE (with OpenCV 4.6's workarounds and an LM polish of the
-  // best solution); mapping makes its own acceptance decisions (consensus, gravity, history), so
+  // vision::estimate_tag_pose does the IPPE (with OpenCV 4.6's workarounds and an LM polish of both
+  // solutions, each in its own basin); mapping makes its own acceptance decisions (consensus, gravity, history), so
   // every geometric gate of the front end is opened here and only the two solutions are used.
   vision::TagPoseParams open;
   open.max_view_angle_deg = 90.0;

@@ -110,10 +110,12 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     double err = 0.0;
     double d_prev = 0.0;
     double tilt = 0.0;
+    int branch = -1;  // single tag: the IPPE solution it came from; -1: the previous estimate
   };
   std::vector<Hyp> hyps;
-  auto add_hyp = [&](const Pose3& T) {
+  auto add_hyp = [&](const Pose3& T, int branch) {
     Hyp h{T};
+    h.branch = branch;
     h.tilt = tilt_rad(T.linear(), opt.up_rig);
     if (h.tilt > opt.max_tilt_rad) return;
     h.d_prev = opt.previous ? rotation_distance_rad(opt.previous->linear(), T.linear()) : 0.0;
@@ -126,9 +128,9 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
   };
   for (const auto& o : obs) {
     const Pose3 X_GC = cameras[static_cast<std::size_t>(o.camera)].X_GC();
-    for (int s = 0; s < o.cand.count; ++s) add_hyp(o.X_WT * o.cand.X_CT[s].inverse() * X_GC.inverse());
+    for (int s = 0; s < o.cand.count; ++s) add_hyp(o.X_WT * o.cand.X_CT[s].inverse() * X_GC.inverse(), s);
   }
-  if (opt.previous) add_hyp(*opt.previous);
+  if (opt.previous) add_hyp(*opt.previous, -1);
   if (hyps.empty()) return result;
 
   // Most support first; then (previous recent) closest to it; then least tilt; then least error.
@@ -151,8 +153,15 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     // Single tag: the two IPPE branches are the only candidates. The previous estimate votes between
     // them but is never itself the starting point: refining from it would let an estimate that has
     // drifted toward the other basin carry the error on from frame to frame.
-    const std::size_t branches = hyps.size() - (opt.previous ? 1 : 0);
+    // The branches that passed the tilt gate, counted as such: the previous estimate's hypothesis
+    // may itself have been dropped by the gate, so hyps.size() - 1 is not the branch count.
+    std::vector<std::size_t> br;
+    for (std::size_t i = 0; i < hyps.size(); ++i) {
+      if (hyps[i].branch >= 0) br.push_back(i);
+    }
+    const std::size_t branches = br.size();
     if (branches == 0) return result;
+    const Hyp& h0 = hyps[br[0]];
     const double kDistinct = 0.087;  // 5 deg: closer solutions are the same answer for practical purposes
     // Gravity decides only if the branches' tilts differ by more than one small tag's out-of-plane
     // noise (several degrees at 1 sigma for a ~40 px tag at 0.2-0.5 px); a 2 deg gap is a coin toss.
@@ -161,33 +170,33 @@ RigSolveResult solve_rig_pose(const std::vector<RigObs>& obs, const std::vector<
     if (branches == 1) {
       // The other solution (if any) tilted the rig beyond max_tilt: gravity decided.
       result.flip = obs[0].cand.count == 2 ? FlipRule::kGravity : FlipRule::kError;
-    } else if (rotation_distance_rad(hyps[0].T.linear(), hyps[1].T.linear()) < kDistinct) {
-      pick = hyps[1].err < hyps[0].err ? 1 : 0;
+    } else if (rotation_distance_rad(h0.T.linear(), hyps[br[1]].T.linear()) < kDistinct) {
+      pick = hyps[br[1]].err < h0.err ? 1 : 0;
       result.flip = FlipRule::kError;
-    } else if (opt.previous && std::min(hyps[0].d_prev, hyps[1].d_prev) < opt.prev_max_rotation_rad &&
-               std::abs(hyps[0].d_prev - hyps[1].d_prev) > kDistinct) {
-      pick = hyps[1].d_prev < hyps[0].d_prev ? 1 : 0;
+    } else if (opt.previous && std::min(h0.d_prev, hyps[br[1]].d_prev) < opt.prev_max_rotation_rad &&
+               std::abs(h0.d_prev - hyps[br[1]].d_prev) > kDistinct) {
+      pick = hyps[br[1]].d_prev < h0.d_prev ? 1 : 0;
       result.flip = FlipRule::kPrevious;
-    } else if (std::abs(hyps[0].tilt - hyps[1].tilt) > kSingleTagTiltGap) {
-      pick = hyps[1].tilt < hyps[0].tilt ? 1 : 0;
+    } else if (std::abs(h0.tilt - hyps[br[1]].tilt) > kSingleTagTiltGap) {
+      pick = hyps[br[1]].tilt < h0.tilt ? 1 : 0;
       result.flip = FlipRule::kGravity;
     } else {
       // Likelihood-ratio test between the branches: chi2 = sum of squared corner errors / sigma^2.
       // A ratio of RMS errors would accept two fits that are both within the noise whenever the
       // better one happens to be tiny; the chi2 gap asks for a difference the noise cannot make.
       const auto& c = obs[0].cand;
-      const double gap = 4.0 * (c.rms_px[1] * c.rms_px[1] - c.rms_px[0] * c.rms_px[0]) / (opt.sigma_px * opt.sigma_px);
+      const double e_first = c.rms_px[h0.branch], e_second = c.rms_px[hyps[br[1]].branch];
+      const double gap = 4.0 * std::abs(e_second * e_second - e_first * e_first) / (opt.sigma_px * opt.sigma_px);
       if (!(gap >= opt.min_flip_chi2_gap)) {
         result.flip = FlipRule::kAmbiguous;
         return result;
       }
-      // hyps[0..1] are the candidates in IPPE order (best first), both having passed the tilt gate.
-      pick = 0;
+      pick = e_second < e_first ? 1 : 0;
       result.flip = FlipRule::kError;
     }
-    best = pick;
-    if (branches == 2 && rotation_distance_rad(hyps[0].T.linear(), hyps[1].T.linear()) >= kDistinct) {
-      other_branch = hyps[1 - pick].T;
+    best = br[pick];
+    if (branches == 2 && rotation_distance_rad(h0.T.linear(), hyps[br[1]].T.linear()) >= kDistinct) {
+      other_branch = hyps[br[1 - pick]].T;
     }
   }
   if (hyps[best].support == 0) return result;

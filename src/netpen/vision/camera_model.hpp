@@ -103,10 +103,10 @@ class CameraModel {
 //    distortion_coefficients, rectification_matrix, projection_matrix;
 //  * Kalibr camchain YAML: cam0, cam1, ... each with camera_model (pinhole), intrinsics [fx fy cx cy],
 //    distortion_model (radtan | equidistant | none), distortion_coeffs, resolution [w h], and
-//    optionally X_CI, T_cn_cnm1, cam_overlaps, rostopic, timeshift_cam_imu. `kalibr_camera` picks
+//    optionally T_cam_imu, T_cn_cnm1, cam_overlaps, rostopic, timeshift_cam_imu. `kalibr_camera` picks
 //    the entry; every entry is validated.
 // netpen extension (either format; in Kalibr inside the camera's map): netpen_T_rig_camera, a 4x4
-// row-major rigid transform. Without it, a Kalibr X_CI (X_CI) gives X_GC = X_CI^-1 (the rig
+// row-major rigid transform. Without it, a Kalibr T_cam_imu (X_CI) gives X_GC = X_CI^-1 (the rig
 // is the IMU frame); otherwise X_GC is the identity.
 // Strict: unknown keys, missing keys, NaN and bad sizes are io::ConfigError "file:line: key: message".
 CameraModel load_camera_file(const std::filesystem::path& path, const std::string& kalibr_camera = "cam0");

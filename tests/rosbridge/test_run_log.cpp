@@ -28,11 +28,11 @@ McapScene scene(const NetSpec& net, const mapping::TagMap& map) {
   s.net = &net;
   s.map = &map;
   vision::CameraIntrinsics in;
-  in.width_px = 8;
-  in.height_px = 6;
-  in.fx = in.fy = 10;
-  in.cx = 4;
-  in.cy = 3;
+  in.width_px = 40;  // vision::kMinImageSidePx is 32
+  in.height_px = 32;
+  in.fx = in.fy = 50;
+  in.cx = 20;
+  in.cy = 16;
   s.cameras.emplace_back(in);
   return s;
 }
@@ -65,9 +65,9 @@ TEST(McapRunLog, WritesTopicsAtTheirRates) {
     McapRunLog log(dir / "run.mcap", scene(net, map), opt);
     log.write_static(0);
     ImageFrame im;
-    im.image.width = 8;
-    im.image.height = 6;
-    im.image.pixels.assign(48, 100);
+    im.image.width = 40;
+    im.image.height = 32;
+    im.image.pixels.assign(40 * 32, 100);
     for (Time t = 0; t < from_seconds(2.0); t += 1'000'000) {  // a 1 kHz loop for 2 s
       if (t % 50'000'000 == 0) {  // 20 Hz camera
         im.capture_stamp = t;

@@ -19,6 +19,11 @@ PACKAGES=(
   libzstd-dev            # MCAP chunk compression
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
+  # The camera stream through OpenCV's GStreamer backend (libopencv-dev does not pull these in):
+  gstreamer1.0-plugins-base   # appsrc, appsink, videoconvert
+  gstreamer1.0-plugins-good   # udpsrc/udpsink, rtpjitterbuffer, rtph264pay/depay, rtspsrc, v4l2src
+  gstreamer1.0-plugins-ugly   # x264enc: the simulated vehicle's H.264 encoder
+  gstreamer1.0-libav          # avdec_h264: the H.264 decoder
 )
 # Node.js and npm run the independent interface checks (tests/interop). A machine that already has
 # them (any version >= 18) keeps its own; otherwise Debian's are installed.

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "netpen/mavlink/link.hpp"
+#include "netpen/net/link.hpp"
 #include "netpen/mavlink/parser.hpp"
 #include "signals.hpp"
 
@@ -36,13 +36,13 @@ void register_mavlink_inspect(CLI::App& app) {
                 "only after the first datagram arrived");
   sub->add_flag("--summary-only", o->summary_only, "print only the counts at the end");
   sub->callback([o] {
-    mavlink::LinkUrl url;
+    net::LinkUrl url;
     try {
-      url = mavlink::parse_link_url(o->url);
+      url = net::parse_link_url(o->url);
     } catch (const std::invalid_argument& e) {
       throw CommandError(e.what(), 2);
     }
-    mavlink::Link link(url, 2000);
+    net::Link link(url, 2000);
     if (!link.last_error().empty()) std::fprintf(stderr, "netpen: %s\n", link.last_error().c_str());
     const auto* stop = install_interrupt_handler();
     mavlink::Parser parser;
@@ -71,7 +71,7 @@ void register_mavlink_inspect(CLI::App& app) {
         link.send(mavlink::encode(mavlink::FrameHeader{seq++, 255, 190}, hb).view());
         next_heartbeat = now + std::chrono::seconds(1);
       }
-      if (url.kind == mavlink::LinkKind::kTcpClient && !link.can_send()) link.reconnect(500);
+      if (url.kind == net::LinkKind::kTcpClient && !link.can_send()) link.reconnect(500);
       const auto left_ms = std::chrono::duration_cast<std::chrono::milliseconds>(end - now).count();
       const std::size_t n = link.receive(buffer, static_cast<int>(std::clamp<long long>(left_ms, 0, 100)));
       parser.push(std::span<const std::uint8_t>(buffer.data(), n), print);
@@ -81,7 +81,7 @@ void register_mavlink_inspect(CLI::App& app) {
     if (counts.empty()) std::printf(" none");
     for (const auto& [name, count] : counts) std::printf(" %s %llu", name.c_str(), static_cast<unsigned long long>(count));
     std::printf("\nparser: %s\n", mavlink::to_string(parser.stats()).c_str());
-    const mavlink::LinkStats& s = link.stats();
+    const net::LinkStats& s = link.stats();
     std::printf("link: bytes_received %llu, bytes_sent %llu, send_dropped %llu, connects %llu, disconnects %llu, "
                 "socket_errors %llu%s%s\n",
                 static_cast<unsigned long long>(s.bytes_received), static_cast<unsigned long long>(s.bytes_sent),

@@ -12,11 +12,15 @@
 #include <vector>
 
 #include "../common/cli_run.hpp"
-#include "netpen/mavlink/link.hpp"
+#include "netpen/net/link.hpp"
 #include "netpen/mavlink/parser.hpp"
 #include "sample_values.hpp"
 
 namespace netpen::mavlink {
+using net::Link;
+using net::LinkUrl;
+using net::parse_link_url;
+using net::LinkKind;
 namespace {
 
 constexpr int kPollMs = 20;

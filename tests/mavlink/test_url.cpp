@@ -4,9 +4,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "netpen/mavlink/link.hpp"
+#include "netpen/net/link.hpp"
 
-namespace netpen::mavlink {
+namespace netpen::net {  // the URL forms of net::Link
 namespace {
 
 std::string error_of(const std::string& url) {
@@ -54,4 +54,4 @@ TEST(MavlinkUrl, RejectedFormsSayWhy) {
 }
 
 }  // namespace
-}  // namespace netpen::mavlink
+}  // namespace netpen::net

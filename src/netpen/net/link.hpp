@@ -1,5 +1,5 @@
 #pragma once
-// MAVLink link endpoints: bytes over UDP or TCP, in the URL forms of MAVProxy and BlueOS.
+// Byte links (MAVLink, the DVL): bytes over UDP or TCP, in the URL forms of MAVProxy and BlueOS.
 //   udpin:ADDR:PORT   bind ADDR:PORT and listen; replies go to the last sender (PORT 0: any free port)
 //   udpout:HOST:PORT  send to HOST:PORT; anything that comes back to the local port is read
 //   tcp:HOST:PORT     TCP client
@@ -20,7 +20,7 @@
 #include <sys/socket.h>
 #include <vector>
 
-namespace netpen::mavlink {
+namespace netpen::net {
 
 enum class LinkKind { kUdpIn, kUdpOut, kTcpClient, kTcpIn };
 
@@ -96,4 +96,4 @@ class Link {
   std::string last_error_;
 };
 
-}  // namespace netpen::mavlink
+}  // namespace netpen::net

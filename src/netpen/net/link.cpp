@@ -1,4 +1,4 @@
-#include "netpen/mavlink/link.hpp"
+#include "netpen/net/link.hpp"
 
 #include <arpa/inet.h>
 #include <cerrno>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
-namespace netpen::mavlink {
+namespace netpen::net {
 
 namespace {
 
@@ -358,4 +358,4 @@ std::size_t Link::receive(std::span<std::uint8_t> buffer, int timeout_ms) {
   return static_cast<std::size_t>(n);
 }
 
-}  // namespace netpen::mavlink
+}  // namespace netpen::net

@@ -20,4 +20,10 @@ localizer:
   min_flip_chi2_gap: 16.0     # one tag, flip not decided by history or gravity: the other IPPE solution must have a
                               # chi2 (sum of squared corner errors / corner_sigma_px^2) larger by this, else no pose
   max_iterations: 10          # Ceres iterations per frame
+  map_uncertainty: true       # add the map's own error to the covariance: each used tag's pose sigmas (from the map
+                              # file) pushed through the pose's sensitivity to that tag (docs/mapping.md)
+  chi2_inflation_min_dof: 10  # from this many degrees of freedom (8 per tag - 6: two tags give 10), a fit whose chi2
+                              # exceeds chi2_inflation_quantile of its distribution has the corner part of the
+                              # covariance multiplied by the reduced chi2 (chi2/dof); 0 = never
+  chi2_inflation_quantile: 0.95  # the test's quantile: a right noise model is inflated in 5 % of frames
   covariance_scale: 1.0       # multiplies the reported covariance (unmodelled errors, e.g. turbidity)

@@ -43,6 +43,8 @@ struct WallScene {
         t.size_m = 0.12;
         t.X_WT = testing::wall_tag_pose(Eigen::Vector3d(2.0, -0.3 + 0.3 * c, 1.1 + 0.3 * r),
                                              Eigen::Vector3d(-1, 0, 0), 0.1 * c);
+        t.rotation_sigma_rad.setZero();  // the scene's map is exact: the frames are observed through it
+        t.position_sigma_m.setZero();
         map.bodies.front().tags.push_back(t);
       }
     }
@@ -184,8 +186,115 @@ TEST(Localizer, CovarianceIsConsistentOverManySeeds) {
   ASSERT_GT(n, 290);
   const double mean_nees = nees_sum / n;
   std::printf("mean NEES over %d frames: %.2f (ideal 6)\n", n, mean_nees);
-  EXPECT_GT(mean_nees, 6.0 - 1.0);
+  // The default Huber loss (2 sigma on each tag's 8-residual block) down-weights tags in the
+  // covariance too, which makes it conservative: about 5 (config/mapping/localizer.yaml). The chi2
+  // inflation (5 % of frames under a right model) lowers it a little more: 5.03 without it, 4.99
+  // with it on these 300 seeds. The bounds are that expectation +- 2 standard errors (0.2 each).
+  EXPECT_GT(mean_nees, 5.0 - 0.4);
   EXPECT_LT(mean_nees, 6.0 + 1.0);
+}
+
+// The map's own uncertainty. A map whose tags are each off by draws from their stated sigmas (the
+// localizer is given the nominal map with those sigmas, the frames are observed through the perturbed
+// one): with map_uncertainty the 6-DoF NEES has mean 6 (no robust loss, so the corner part is exact);
+// without it the covariance is overconfident. 300 trials, standard error 0.2 on the mean.
+TagMap with_sigmas(TagMap map, double rot_sigma_rad, double pos_sigma_m) {
+  for (auto& b : map.bodies)
+    for (auto& t : b.tags) {
+      t.rotation_sigma_rad.setConstant(rot_sigma_rad);
+      t.position_sigma_m.setConstant(pos_sigma_m);
+    }
+  return map;
+}
+
+TagMap perturbed(TagMap map, std::mt19937& rng) {
+  std::normal_distribution<double> n01;
+  for (auto& b : map.bodies)
+    for (auto& t : b.tags) {
+      const Eigen::Vector3d dth(t.rotation_sigma_rad(0) * n01(rng), t.rotation_sigma_rad(1) * n01(rng),
+                                t.rotation_sigma_rad(2) * n01(rng));
+      const Eigen::Vector3d dp(t.position_sigma_m(0) * n01(rng), t.position_sigma_m(1) * n01(rng),
+                               t.position_sigma_m(2) * n01(rng));
+      t.X_WT.linear() = t.X_WT.linear() * so3_exp(dth);  // right-multiplied, tag frame
+      t.X_WT.translation() += dp;                        // map frame
+    }
+  return map;
+}
+
+double mean_nees_with_uncertain_map(bool map_uncertainty) {
+  WallScene w;
+  const TagMap nominal = with_sigmas(w.map, 0.004, 0.003);
+  LocalizerParams p = default_params();
+  p.loss = RobustLoss::kNone;
+  p.map_uncertainty = map_uncertainty;
+  double nees_sum = 0;
+  int n = 0;
+  for (unsigned seed = 0; seed < 300; ++seed) {
+    std::mt19937 rng(9000 + seed);
+    std::uniform_real_distribution<double> u(-0.1, 0.1);
+    const Pose3 truth = w.rig(0.9 + u(rng), u(rng), 1.25 + u(rng), 10 * u(rng));
+    const TagMap true_map = perturbed(nominal, rng);
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, true_map, p.corner_sigma_px, rng, 0);
+    Localizer loc(nominal, {w.cam}, p);
+    const auto m = loc.localize(f);
+    if (!m) continue;
+    Vector6d e;
+    e << rot_error(m->X_WG, truth), truth.translation() - m->X_WG.translation();
+    nees_sum += e.dot(m->covariance.ldlt().solve(e));
+    ++n;
+    EXPECT_EQ(loc.stats().map_covariance_failures, 0);
+  }
+  EXPECT_GT(n, 290);
+  return nees_sum / n;
+}
+
+TEST(Localizer, MapUncertaintyMakesTheCovarianceConsistentWithAnUncertainMap) {
+  const double with = mean_nees_with_uncertain_map(true);
+  const double without = mean_nees_with_uncertain_map(false);
+  std::printf("mean NEES with a 4 mrad / 3 mm map: %.2f with the map term, %.2f without (ideal 6)\n", with, without);
+  EXPECT_GT(with, 6.0 - 0.6);
+  EXPECT_LT(with, 6.0 + 0.6);
+  EXPECT_GT(without, 2.0 * with);  // the map error is not negligible here: the test can tell
+}
+
+// map_covariance alone against a Monte Carlo of map errors with exact corners: the pose's
+// empirical covariance over 600 perturbed maps matches the first-order prediction.
+TEST(Localizer, MapCovarianceMatchesAMonteCarloOfMapErrors) {
+  WallScene w;
+  const TagMap nominal = with_sigmas(w.map, 0.004, 0.003);
+  const Pose3 truth = w.rig(0.92, 0.03, 1.24, 3.0);
+  LocalizerParams p = default_params();
+  p.loss = RobustLoss::kNone;
+  p.chi2_inflation_min_dof = 0;
+  // The prediction: the localizer's covariance minus its corner part (same frame, map term off).
+  std::mt19937 rng0(1);
+  const DetectionFrame exact = testing::observe_frame(w.cam, truth, nominal, 0.0, rng0, 0);
+  LocalizerParams p_off = p;
+  p_off.map_uncertainty = false;
+  const auto with = Localizer(nominal, {w.cam}, p).localize(exact);
+  const auto without = Localizer(nominal, {w.cam}, p_off).localize(exact);
+  ASSERT_TRUE(with && without);
+  const Matrix6d predicted = with->covariance - without->covariance;
+  // The Monte Carlo: exact corners of a perturbed map, localized against the nominal map.
+  Matrix6d empirical = Matrix6d::Zero();
+  int n = 0;
+  std::mt19937 rng(77);
+  for (int k = 0; k < 600; ++k) {
+    const TagMap true_map = perturbed(nominal, rng);
+    std::mt19937 unused(0);
+    const DetectionFrame f = testing::observe_frame(w.cam, truth, true_map, 0.0, unused, 0);
+    const auto m = Localizer(nominal, {w.cam}, p_off).localize(f);
+    if (!m) continue;
+    Vector6d e;
+    e << rot_error(m->X_WG, truth), truth.translation() - m->X_WG.translation();
+    empirical += e * e.transpose();
+    ++n;
+  }
+  ASSERT_GT(n, 590);
+  empirical /= n;
+  const double rel = (empirical - predicted).norm() / predicted.norm();
+  std::printf("map covariance: first order vs Monte Carlo (n=%d): relative difference %.3f\n", n, rel);
+  EXPECT_LT(rel, 0.15);  // Monte Carlo error of a 600-sample covariance is ~sqrt(2/600) = 6 % per entry
 }
 
 // Warm start (previous estimate, >= 2 tags, no IPPE search) must land on the same optimum as the
@@ -227,8 +336,9 @@ TEST(Localizer, WarmStartGivesTheSamePoseAsTheFullSearch) {
 TEST(Localizer, RefinementCovarianceIsCeresCovariance) {
   WallScene w;
   std::mt19937 rng(5);
-  const LocalizerParams p = default_params();
+  LocalizerParams p = default_params();
   ASSERT_EQ(p.loss, RobustLoss::kHuber);
+  p.chi2_inflation_min_dof = 0;  // the corner part alone (the exact map adds nothing)
   Localizer loc(w.map, {w.cam}, p);
   for (int k = 0; k < 4; ++k) {
     const Pose3 truth = w.rig(0.95, 0.005 * k, 1.22, 0.5 * k);
@@ -284,6 +394,7 @@ TEST(Localizer, WarmStartCovarianceMatchesAnIndependentJacobian) {
   // ceres::Covariance instead (RefinementCovarianceIsCeresCovariance).
   LocalizerParams p = default_params();
   p.loss = RobustLoss::kNone;
+  p.chi2_inflation_min_dof = 0;  // the corner part alone (the exact map adds nothing)
   Localizer loc(w.map, {w.cam}, p);
   for (int k = 0; k < 5; ++k) {
     const Pose3 truth = w.rig(0.95, 0.005 * k, 1.22, 0.5 * k);  // camera-rate motion: 5 mm, 0.5 deg

@@ -1,9 +1,11 @@
 #include "netpen/mapping/localizer.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/internal/pose_uncertainty.hpp"
 #include "netpen/mapping/internal/rig_pose_solver.hpp"
 
 namespace netpen::mapping {
@@ -28,6 +30,22 @@ internal::RigSolveOptions rig_solve_options(const LocalizerParams& p, const Eige
   return opt;
 }
 
+// Each observation's tag pose and its 1-sigma from the map (diagonal: the map file holds sigmas).
+std::vector<internal::TagPrior> tag_priors(const TagMap& map, const std::vector<internal::RigObs>& obs) {
+  std::vector<internal::TagPrior> out;
+  out.reserve(obs.size());
+  for (const internal::RigObs& o : obs) {
+    internal::TagPrior p;
+    p.X_WT = o.X_WT;
+    if (const MapTag* t = map.find(o.id)) {
+      p.covariance.diagonal().head<3>() = t->rotation_sigma_rad.cwiseAbs2();
+      p.covariance.diagonal().tail<3>() = t->position_sigma_m.cwiseAbs2();
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
 }  // namespace
 
 LocalizerParams parse_localizer_params(const io::YamlNode& node) {
@@ -46,6 +64,9 @@ LocalizerParams parse_localizer_params(const io::YamlNode& node) {
   p.min_flip_chi2_gap = node.get_double("min_flip_chi2_gap", io::Range::non_negative());
   p.max_iterations = node.get_int("max_iterations", io::Range::closed(1, 1000));
   p.covariance_scale = node.get_double("covariance_scale", io::Range::positive());
+  p.map_uncertainty = node.get_bool("map_uncertainty");
+  p.chi2_inflation_min_dof = node.get_int("chi2_inflation_min_dof", io::Range::closed(0, 100000));
+  p.chi2_inflation_quantile = node.get_double("chi2_inflation_quantile", io::Range::closed(0.5, 0.999999));
   node.expect_done();
   return p;
 }
@@ -62,9 +83,18 @@ Localizer::Localizer(const TagMap& map, std::vector<vision::CameraModel> cameras
   map_.validate();
   if (cameras_.empty()) throw std::invalid_argument("Localizer: at least one camera is required");
   if (!(params_.corner_sigma_px > 0) || !(params_.loss_scale > 0) || !(params_.consensus_px > 0) ||
-      !(params_.reject_px > 0) || params_.max_iterations < 1 || !(params_.covariance_scale > 0)) {
+      !(params_.reject_px > 0) || params_.max_iterations < 1 || !(params_.covariance_scale > 0) ||
+      params_.chi2_inflation_min_dof < 0 ||
+      !(params_.chi2_inflation_quantile >= 0.5 && params_.chi2_inflation_quantile < 1.0)) {
     throw std::invalid_argument("Localizer: invalid parameters");
   }
+  // The standard normal quantile z with Phi(z) = chi2_inflation_quantile, by bisection on erfc.
+  double lo = 0.0, hi = 10.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < params_.chi2_inflation_quantile ? lo : hi) = mid;
+  }
+  chi2_quantile_z_ = 0.5 * (lo + hi);
 }
 
 void Localizer::set_gravity_hint(const Eigen::Vector3d& f) {
@@ -132,7 +162,7 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
       all_agree = all_agree && internal::whitened_rms_px(res.back(), *previous, params_.corner_sigma_px) < params_.consensus_px;
     }
     if (all_agree) {
-      if (auto m = refine_with_rejection(res, *previous, frame)) return m;
+      if (auto m = refine_with_rejection(res, tag_priors(map_, obs), *previous, frame)) return m;
     }
   }
 
@@ -178,15 +208,48 @@ std::optional<RigPoseMeasurement> Localizer::localize(const DetectionFrame& fram
   m.capture_stamp = frame.capture_stamp;
   m.delivery_stamp = frame.delivery_stamp;
   m.X_WG = r.X_WG;
-  m.covariance = r.covariance * params_.covariance_scale;
+  {
+    std::vector<internal::RigCornersResidual> res;
+    res.reserve(cand_obs.size());
+    for (const auto& o : cand_obs) res.push_back(internal::make_rig_residual(o, cam));
+    m.covariance = reported_covariance(r, res, tag_priors(map_, cand_obs));
+  }
   m.tags_used = r.used_count;
   m.reprojection_rms_px = r.rms_px;
   last_ = m;
   return m;
 }
 
+Matrix6d Localizer::reported_covariance(const internal::RigSolveResult& r,
+                                        const std::vector<internal::RigCornersResidual>& res,
+                                        const std::vector<internal::TagPrior>& tags) {
+  Matrix6d cov = r.covariance;
+  const int dof = 8 * r.used_count - 6;
+  if (params_.chi2_inflation_min_dof > 0 && dof >= params_.chi2_inflation_min_dof) {
+    // The chi2 quantile by Wilson-Hilferty: (chi2/k)^(1/3) is about normal, mean 1 - 2/(9k),
+    // variance 2/(9k) (within 1 % of the exact quantile from k = 10 on).
+    const double k = dof, v = 2.0 / (9.0 * k);
+    const double quantile = k * std::pow(1.0 - v + chi2_quantile_z_ * std::sqrt(v), 3);
+    const double c2 = internal::chi2(res, r.used, r.X_WG);
+    if (std::isfinite(c2) && c2 > quantile) {
+      cov *= c2 / k;
+      ++stats_.frames_chi2_inflated;
+    }
+  }
+  if (params_.map_uncertainty) {
+    Matrix6d S;
+    if (internal::map_covariance(res, r.used, tags, r.X_WG, &S)) {
+      cov += S;
+    } else {
+      ++stats_.map_covariance_failures;
+    }
+  }
+  return cov * params_.covariance_scale;
+}
+
 std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
-    const std::vector<internal::RigCornersResidual>& res, const Pose3& T0, const DetectionFrame& frame) {
+    const std::vector<internal::RigCornersResidual>& res, const std::vector<internal::TagPrior>& tags, const Pose3& T0,
+    const DetectionFrame& frame) {
   const internal::RigSolveResult r =
       internal::refine_rig_pose(res, std::vector<bool>(res.size(), true), T0, rig_solve_options(params_, up_rig_, std::nullopt));
   if (!r.ok) return std::nullopt;
@@ -198,7 +261,7 @@ std::optional<RigPoseMeasurement> Localizer::refine_with_rejection(
   m.capture_stamp = frame.capture_stamp;
   m.delivery_stamp = frame.delivery_stamp;
   m.X_WG = r.X_WG;
-  m.covariance = r.covariance * params_.covariance_scale;
+  m.covariance = reported_covariance(r, res, tags);
   m.tags_used = r.used_count;
   m.reprojection_rms_px = r.rms_px;
   last_ = m;

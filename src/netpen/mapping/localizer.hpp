@@ -20,9 +20,15 @@
 //     through the distortion Jacobian, see internal/pinhole.hpp) with a robust loss; a tag whose RMS
 //     after the solve exceeds `reject_px` is dropped and the solve repeated.
 //  4. Covariance: (J^T J)^-1 of the refinement in the tangent space, 6x6 [rotation error (rad,
-//     right-multiplied), position (m)] as core/msgs.hpp documents, scaled by `covariance_scale`; J is
-//     Ceres' robustified Jacobian at the solution (the quantity ceres::Covariance computes; see
-//     internal::refine_rig_pose for why the 6x6 inverse is done directly).
+//     right-multiplied), position (m)] as core/msgs.hpp documents; J is Ceres' robustified Jacobian
+//     at the solution (the quantity ceres::Covariance computes; see internal::refine_rig_pose for why
+//     the 6x6 inverse is done directly). With `chi2_inflation_min_dof` > 0, at least that many
+//     degrees of freedom (8 per tag - 6), and a fit the noise model rejects (chi2 above its
+//     `chi2_inflation_quantile` for those dof: noise larger than corner_sigma_px, or a map error),
+//     this corner part is multiplied by the reduced chi-square chi2/dof. A fit the model explains is
+//     left alone, so a right noise model keeps its NEES of about 6. With `map_uncertainty`, the
+//     map's own error is added: sum_j A_j Sigma_tag_j A_j^T from each used tag's sigmas in the map
+//     (internal/pose_uncertainty.hpp). The sum is then scaled by `covariance_scale`.
 // Warm start: with two or more tags and a recent previous estimate that every tag reproduces within
 // `consensus_px`, step 2's search would pick the previous estimate anyway, so its per-tag IPPE is
 // skipped and the refinement starts there (stats().frames_warm_started).
@@ -40,6 +46,8 @@ class YamlNode;
 }
 namespace netpen::mapping::internal {
 struct RigCornersResidual;
+struct RigSolveResult;
+struct TagPrior;
 }
 
 namespace netpen::mapping {
@@ -60,6 +68,9 @@ struct LocalizerParams {
   double min_flip_chi2_gap = 16.0;    // single tag, flip undecided otherwise: needed chi2 gap between the IPPE branches
   int max_iterations = 10;
   double covariance_scale = 1.0;      // inflate the reported covariance (e.g. for unmodelled errors)
+  bool map_uncertainty = true;        // add the map's tag-pose uncertainty to the covariance
+  int chi2_inflation_min_dof = 10;    // scale by the reduced chi2 from this many dof; 0 = never
+  double chi2_inflation_quantile = 0.95;  // ...when chi2 exceeds this quantile of its distribution
 };
 
 // Parses a `localizer:` section (config/mapping/localizer.yaml documents every key).
@@ -82,6 +93,8 @@ struct LocalizerStats {
   long frames_ambiguous = 0;           // single-tag frames whose flip could not be decided: no pose
   long frames_warm_started = 0;        // localized from the previous estimate without the IPPE search
   long frames_full_search = 0;         // localized through the IPPE hypotheses (frames_localized = sum)
+  long frames_chi2_inflated = 0;       // covariance scaled up by the reduced chi2
+  long map_covariance_failures = 0;    // the map term could not be computed (the pose is still given)
 };
 
 class Localizer {
@@ -105,7 +118,11 @@ class Localizer {
  private:
   // internal::refine_rig_pose from T0 over all `res`; updates stats and last_ on success.
   std::optional<RigPoseMeasurement> refine_with_rejection(const std::vector<internal::RigCornersResidual>& res,
+                                                          const std::vector<internal::TagPrior>& tags,
                                                           const Pose3& T0, const DetectionFrame& frame);
+  // The reported covariance of a solution (step 4 above).
+  Matrix6d reported_covariance(const internal::RigSolveResult& r, const std::vector<internal::RigCornersResidual>& res,
+                               const std::vector<internal::TagPrior>& tags);
 
   TagMap map_;
   std::vector<vision::CameraModel> cameras_;
@@ -113,6 +130,7 @@ class Localizer {
   LocalizerStats stats_;
   Eigen::Vector3d up_rig_ = Eigen::Vector3d(0, 0, -1);  // unit specific force in the rig
   std::optional<RigPoseMeasurement> last_;
+  double chi2_quantile_z_ = 0.0;  // the standard normal quantile of chi2_inflation_quantile
 };
 
 }  // namespace netpen::mapping

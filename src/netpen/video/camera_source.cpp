@@ -189,7 +189,9 @@ void CameraSource::run(std::shared_ptr<State> s) {
       ++s->stats.failures;
       s->last_error = !grab_error.empty() ? grab_error
                                           : s->url.text + ": grab failed (end of stream or pipeline error" +
-                                                (s->pipeline.empty() ? std::string(")") : "; pipeline " + s->pipeline + ")");
+                                                (s->pipeline.empty() || s->url.kind == CameraKind::kGstreamer  // a gst: URL is its pipeline
+                                                     ? std::string(")")
+                                                     : "; pipeline " + s->pipeline + ")");
       if (s->options.reopen_interval_ms <= 0) {
         s->ended = true;
         s->changed.notify_all();

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   netpen::app::register_replay(app);
   netpen::app::register_mavlink_inspect(app);
   netpen::app::register_score_flight(app);
+  netpen::app::register_camera_probe(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

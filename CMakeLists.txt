@@ -101,6 +101,7 @@ add_subdirectory(src/netpen/control)
 add_subdirectory(src/netpen/onboard)
 add_subdirectory(src/netpen/rosbridge)
 add_subdirectory(src/netpen/replay)
+add_subdirectory(src/netpen/vehicle)
 add_subdirectory(src/netpen/mission)
 add_subdirectory(apps/netpen)
 

@@ -15,6 +15,7 @@ controller: ../controllers/nfc-paper.yaml   # the default controller (`netpen ru
 estimator: ../estimators/ekf.yaml           # the EKF's noise model and gates
 localizer: ../mapping/localizer.yaml        # tag-map localizer (a file with a top-level `localizer:`, or the section inline)
 map_builder: ../mapping/map-builder.yaml    # offline map builder (a file with `map_builder:`, or inline); map_setup below overrides its tag sizes and reference tag
+vehicle_link: ../vehicle_links/ardusub-bluerov2.yaml  # netpen vehicle: what netpen believes about ArduSub (docs/vehicle.md)
 
 # Facts of the installation that the map needs and the sensors cannot measure. Applied to the map
 # builder (tag_size_m -> its default tag size, tag_sizes_m -> per-id sizes, reference_tag -> its

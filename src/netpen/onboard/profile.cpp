@@ -141,6 +141,7 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
   if (const auto n = root.find("map_setup")) o.map_setup = parse_map_setup(*n);
   apply_map_setup(o.map_setup, &o.map_builder);
   if (root.has("map")) o.map_path = root.get_path("map");
+  if (root.has("vehicle_link")) o.vehicle_link_path = io::existing_file(root, "vehicle_link");
 
   o.detector = vision::parse_tag_detector_params(root.at("detector"));
   const io::YamlNode net_node = root.at("net");

@@ -21,6 +21,8 @@
 //                          rpy_deg | rotation: [9 numbers, R_WT row-major, exact to the bit]},
 //                          net_tag_ids: [...], net_tag_offset_m}: installation facts for the map
 //   map: path              optional default tag map
+//   vehicle_link: path     optional: the vehicle link file `netpen vehicle` reads (vehicle/link_config.hpp:
+//                          what netpen believes about the autopilot); only the path is read here
 //   detector: map          vision::parse_tag_detector_params
 //   net: map               io::parse_net_spec: the design net (NED, the map frame)
 //   tank: map              optional io::parse_tank_spec: walls the geofence keeps clear of (absent at sea)
@@ -97,6 +99,7 @@ struct OnboardProfile {
   mapping::MapBuilderParams map_builder;     // tag sizes and reference tag already applied from map_setup
   MapSetup map_setup;
   std::optional<std::filesystem::path> map_path;
+  std::optional<std::filesystem::path> vehicle_link_path;  // `vehicle_link:` (netpen vehicle), when given
 
   NetSpec net;                               // the design net the mission plans on
   std::optional<TankSpec> tank;              // the geofence's walls; absent at sea

@@ -54,6 +54,7 @@ const char* to_string(CommandOutcome o) {
     case CommandOutcome::kAccepted: return "accepted";
     case CommandOutcome::kRejected: return "rejected";
     case CommandOutcome::kTimedOut: return "timed_out";
+    case CommandOutcome::kCancelled: return "cancelled";
   }
   return "?";
 }
@@ -100,6 +101,7 @@ std::optional<mavlink::CommandLong> CommandSequencer::tick(Time now, EventLog& l
       finish(CommandOutcome::kTimedOut, now, log,
              ": no COMMAND_ACK after " + std::to_string(r.attempts) + " attempts of " +
                  std::to_string(timings_.timeout_s) + " s");
+      return std::nullopt;
     } else {
       ++r.attempts;
       ++stats_.sent;
@@ -122,6 +124,15 @@ std::optional<mavlink::CommandLong> CommandSequencer::tick(Time now, EventLog& l
     return message(r);
   }
   return std::nullopt;
+}
+
+void CommandSequencer::cancel_queued(Time now, EventLog& log) {
+  for (const std::size_t h : queue_) {
+    records_[h].outcome = CommandOutcome::kCancelled;
+    records_[h].finished = now;
+    log.add(now, "command_cancelled", records_[h].request.name);
+  }
+  queue_.clear();
 }
 
 void CommandSequencer::on_ack(const mavlink::CommandAck& ack, Time now, EventLog& log) {

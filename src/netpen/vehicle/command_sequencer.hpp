@@ -5,7 +5,8 @@
 // MAV_RESULT_ACCEPTED (0) completes it; IN_PROGRESS (5) restarts its timeout; any other result
 // fails it (rejected, with the result code). ACKs for another command, or addressed to another
 // system, are ignored (counted). Every outcome is logged to the EventLog. Pure: the caller passes
-// `now`, sends what tick() returns and feeds the ACKs back.
+// `now`, sends what tick() returns and feeds the ACKs back. The call that times a command out sends
+// nothing else, so the caller can look at the outcome (and cancel_queued()) before the next one goes.
 #include <array>
 #include <cstdint>
 #include <deque>
@@ -39,7 +40,7 @@ CommandRequest set_mode_request(std::uint32_t custom_mode);
 CommandRequest arm_request(bool arm);
 CommandRequest message_interval_request(std::uint32_t message_id, double rate_hz, const std::string& what);
 
-enum class CommandOutcome { kQueued, kInFlight, kAccepted, kRejected, kTimedOut };
+enum class CommandOutcome { kQueued, kInFlight, kAccepted, kRejected, kTimedOut, kCancelled };
 const char* to_string(CommandOutcome outcome);
 
 struct CommandRecord {
@@ -64,6 +65,8 @@ class CommandSequencer {
   // The COMMAND_LONG to send now (a first attempt or a retry), if any. Times out the one in flight.
   std::optional<mavlink::CommandLong> tick(Time now, EventLog& log);
   void on_ack(const mavlink::CommandAck& ack, Time now, EventLog& log);
+  // Drops every queued command (not the one in flight), each logged as cancelled.
+  void cancel_queued(Time now, EventLog& log);
 
   bool idle() const { return !in_flight_ && queue_.empty(); }
   const CommandRecord& record(std::size_t handle) const { return records_.at(handle); }

@@ -298,6 +298,20 @@ std::vector<mavlink::Frame> VehicleRuntime::tick(Time now) {
     emit(out, ts);
     next_timesync_ = now + from_seconds(clock_.synced() ? cfg_.timesync.period_s : cfg_.timesync.startup_period_s);
   }
+  if (phase_ == RuntimePhase::kStarting) {
+    for (const std::size_t h : startup_fatal_) {
+      const CommandRecord& r = commands_.record(h);
+      if (r.outcome == CommandOutcome::kRejected || r.outcome == CommandOutcome::kTimedOut) {
+        phase_ = RuntimePhase::kFailed;
+        commands_.cancel_queued(now, log_);  // no arm after a refused mode
+        log_.add(now, "startup_failed", r.request.name + " " + to_string(r.outcome) +
+                                            (r.outcome == CommandOutcome::kRejected ? " (MAV_RESULT " + std::to_string(r.result) + ")"
+                                                                                    : " after " + std::to_string(r.attempts) + " attempts") +
+                                            "; netpen sends nothing but heartbeats");
+        return out;
+      }
+    }
+  }
   if (const auto c = commands_.tick(now, log_)) emit(out, *c);
   if (arm_handle_ && !netpen_armed_ && commands_.record(*arm_handle_).outcome == CommandOutcome::kAccepted) {
     netpen_armed_ = true;
@@ -310,15 +324,8 @@ std::vector<mavlink::Frame> VehicleRuntime::tick(Time now) {
       done = done && o != CommandOutcome::kQueued && o != CommandOutcome::kInFlight;
     }
     for (const std::size_t h : startup_fatal_) {
-      const CommandRecord& r = commands_.record(h);
-      if (r.outcome == CommandOutcome::kRejected || r.outcome == CommandOutcome::kTimedOut) {
-        phase_ = RuntimePhase::kFailed;
-        log_.add(now, "startup_failed", r.request.name + " " + to_string(r.outcome) +
-                                            (r.outcome == CommandOutcome::kRejected ? " (MAV_RESULT " + std::to_string(r.result) + ")"
-                                                                                    : " after " + std::to_string(r.attempts) + " attempts") +
-                                            "; netpen sends nothing but heartbeats");
-        return out;
-      }
+      const CommandOutcome o = commands_.record(h).outcome;
+      done = done && o == CommandOutcome::kAccepted;  // a failure is handled on the next tick
     }
     if (done && clock_.synced()) {
       phase_ = RuntimePhase::kRunning;

@@ -11,6 +11,7 @@ namespace netpen::vehicle {
 
 namespace {
 constexpr double kEps = 1e-9;
+constexpr double kZeroThrustN = 1e-6;
 
 std::int16_t clamp_axis(double v, double lo, double hi) {
   return static_cast<std::int16_t>(std::clamp(std::lround(v), std::lround(lo), std::lround(hi)));
@@ -94,7 +95,9 @@ StickInputs StickSolver::solve_unbounded(const Wrench4& tau_B, bool* converged) 
   for (int it = 0; it < max_iterations; ++it) {
     Eigen::Matrix<double, kThrusterCount, 1> out;
     for (int i = 0; i < kThrusterCount; ++i) {
-      const double pwm = t200.pwm_from_command_us(t200.command_from_thrust(f(i)));
+      // A target within rounding of zero is zero: the inverse would put it at the deadband's edge.
+      const double target = std::abs(f(i)) < kZeroThrustN ? 0.0 : f(i);
+      const double pwm = t200.pwm_from_command_us(t200.command_from_thrust(target));
       out(i) = (pwm - fw.pwm_neutral_us) / fw.pwm_half_range_us;
     }
     s = StickInputs::from(mix_pinv_ * out);

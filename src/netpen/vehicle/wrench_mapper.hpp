@@ -11,7 +11,8 @@
 //
 // StickSolver inverts it: the inputs s whose wrench is tau_B.
 //   1. thrust targets f = B+ tau (the allocator's pseudo-inverse), commands c_i = T200^-1(f_i)
-//      (the deadband is jumped: a small thrust gets the command at the deadband's edge);
+//      (the deadband is jumped: a small thrust gets the command at the deadband's edge; a target
+//      below 1e-6 N is zero, so that rounding noise does not park a thruster at that edge);
 //   2. s = argmin |D A s - c|^2 (least squares over the 4 inputs; D = the motor directions);
 //   3. refinement: the wrench of s through the forward chain is compared with tau_B, and f += B+ (tau_B
 //      - wrench(s)); back to 1 (at most max_iterations, until the error is below tolerance_N). This

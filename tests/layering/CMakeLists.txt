@@ -3,7 +3,7 @@
 # with the compiler's "No such file or directory" for that header. The probes are never part of the
 # normal build (EXCLUDE_FROM_ALL); the test builds them. scripts/include-graph.sh --check also reads
 # every #include in src/ and fails on an arrow from an onboard module to sim or mission.
-set(NETPEN_ONBOARD_MODULES mcap ros2msg net mavlink vision mapping estimation planning control onboard rosbridge replay)
+set(NETPEN_ONBOARD_MODULES mcap ros2msg net mavlink vision mapping estimation planning control onboard rosbridge replay vehicle)
 set(probe_headers
   "mcap:netpen/mcap/writer.hpp"
   "ros2msg:netpen/ros2msg/messages.hpp"
@@ -16,7 +16,8 @@ set(probe_headers
   "control:netpen/control/controller.hpp"
   "onboard:netpen/onboard/navigation_stack.hpp"
   "rosbridge:netpen/rosbridge/run_log.hpp"
-  "replay:netpen/replay/replay.hpp")
+  "replay:netpen/replay/replay.hpp"
+  "vehicle:netpen/vehicle/vehicle_runtime.hpp")
 set(probe_targets "")
 foreach(entry ${probe_headers})
   string(REPLACE ":" ";" parts ${entry})

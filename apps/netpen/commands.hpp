@@ -47,5 +47,6 @@ void register_replay(CLI::App& app);      // the onboard stack on a recorded sen
 void register_mavlink_inspect(CLI::App& app);  // decoded MAVLink messages from an endpoint
 void register_score_flight(CLI::App& app);  // a two-process flight scored from its two logs
 void register_camera_probe(CLI::App& app);     // frame rate and counters of a camera URL
+void register_vehicle(CLI::App& app);          // the onboard stack on a live ArduSub vehicle
 
 }  // namespace netpen::app

@@ -9,3 +9,7 @@ netpen_add_test(test_integration_replay SOURCES test_replay.cpp DEPS netpen::mis
 netpen_add_test(test_integration_mcap_log SOURCES test_mcap_log.cpp DEPS netpen::mission LABELS integration
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" NETPEN_INTEROP_DIR="${CMAKE_SOURCE_DIR}/tests/interop"
   FIXTURES_REQUIRED tank_line_map)
+# The onboard stack over MAVLink bytes against the ArduSub stand-in, in one process (deterministic).
+netpen_add_test(test_integration_vehicle_loop SOURCES test_vehicle_loop.cpp
+  DEPS netpen::mission netpen::simvehicle netpen::vehicle LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <net/if.h>
 
+#include <array>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -225,6 +227,55 @@ TEST(ReportServer, BoundsCommandLines) {
     ++taken;
   }
   EXPECT_EQ(taken, ReportServer::kMaxQueuedCommands);
+}
+
+// `netpen dvl-inspect` end to end: this test is the DVL (a ReportServer), netpen connects, sends
+// get_config, prints the reports and the counters.
+TEST(DvlClient, InspectCommandPrintsReports) {
+  REQUIRE_OWN_NAMESPACE();
+  const auto bad = testing_cli::run_netpen("dvl-inspect udpin:0.0.0.0:16171");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("udpin:0.0.0.0:16171: expected tcp:HOST:PORT"), std::string::npos) << bad.out;
+
+  ReportServer server("tcpin:127.0.0.1:0");
+  const std::string cmd = "'" + testing_cli::netpen_binary() + "' dvl-inspect tcp:127.0.0.1:" +
+                          std::to_string(server.local_port()) + " --seconds 2 --command get_config 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  // Serve for at most 3 s: a velocity report every 20 ms, one bad line, and the answer to the command.
+  bool answered = false;
+  int sent = 0;
+  for (int k = 0; k < 150; ++k) {
+    server.poll(20);
+    if (!server.connected()) continue;
+    if (sent < 20 && server.send_line(encode(velocity(sent)))) {
+      ++sent;
+      if (sent == 10) {
+        EXPECT_TRUE(server.send_line("{\"type\": \"velocity\"}"));  // no fields: rejected
+      }
+    }
+    if (auto c = server.next_command(); c && parse_command(*c) && parse_command(*c)->command == "get_config") {
+      Response r;
+      r.response_to = "get_config";
+      r.success = true;
+      r.result = {{"speed_of_sound", 1475.0}, {"range_mode", "auto"}};
+      answered = server.send_line(encode(r));
+    }
+    if (answered && sent == 20) break;
+  }
+  std::string out;
+  std::array<char, 4096> line{};
+  while (std::fgets(line.data(), line.size(), p)) out += line.data();  // netpen exits after 2 s
+  const int status = ::pclose(p);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_TRUE(answered) << out;
+  EXPECT_NE(out.find("velocity valid   v_D [+1.9000 -0.2000 +0.0500] m/s"), std::string::npos) << out;
+  EXPECT_NE(out.find("tot-tov 20.0 ms (json_v3.1)"), std::string::npos) << out;
+  EXPECT_NE(out.find("response to get_config: success result {\"range_mode\":\"auto\",\"speed_of_sound\":1475.0}"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("reports: velocity 20, position_local 0, response 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("missing_fields 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("connects 1, disconnects 0"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -48,5 +48,6 @@ void register_mavlink_inspect(CLI::App& app);  // decoded MAVLink messages from 
 void register_score_flight(CLI::App& app);  // a two-process flight scored from its two logs
 void register_camera_probe(CLI::App& app);     // frame rate and counters of a camera URL
 void register_vehicle(CLI::App& app);          // the onboard stack on a live ArduSub vehicle
+void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
 
 }  // namespace netpen::app

@@ -102,6 +102,7 @@ add_subdirectory(src/netpen/onboard)
 add_subdirectory(src/netpen/rosbridge)
 add_subdirectory(src/netpen/replay)
 add_subdirectory(src/netpen/mission)
+add_subdirectory(src/netpen/simvehicle)
 add_subdirectory(apps/netpen)
 
 if(NETPEN_BUILD_TESTS)

@@ -45,5 +45,6 @@ void register_experiment(CLI::App& app);  // paper reproduction experiments
 void register_ekf_study(CLI::App& app);   // EKF closed-loop acceptance study
 void register_replay(CLI::App& app);      // the onboard stack on a recorded sensor log
 void register_mavlink_inspect(CLI::App& app);  // decoded MAVLink messages from an endpoint
+void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
 
 }  // namespace netpen::app

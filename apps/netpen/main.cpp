@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   netpen::app::register_ekf_study(app);
   netpen::app::register_replay(app);
   netpen::app::register_mavlink_inspect(app);
+  netpen::app::register_sim_vehicle(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -307,7 +307,7 @@ TEST(Emulator, TelemetryUnitsFromTheSensorSample) {
   ArduSubParams p;
   ArduSubEmulator e{p};
   SensorView s = sensors(0, 2.5);
-  s.imu->accel_m_s2 = Eigen::Vector3d(0.5, -40.0 * 9.80665, -9.80665);  // y saturates int16 mG
+  s.imu->accel_m_s2 = Eigen::Vector3d(0.5, 40.0 * 9.80665, -9.80665);  // y saturates int16 mG
   s.imu->gyro_rad_s = Eigen::Vector3d(0.0123, -0.5, 40.0);               // z saturates int16 mrad/s
   s.q_WB = quaternion_from_rpy(0.1, -0.05, 1.0);
   s.w_B_rad_s = Eigen::Vector3d(0.01, 0.02, 0.03);
@@ -362,11 +362,12 @@ TEST(Emulator, AltHoldHoldsDepthAndSurfaceAscends) {
   EXPECT_EQ(e.motor_pwm_us()[4], e.motor_pwm_us()[5]);
   run(e, 100 * kMs, 300 * kMs, 0.8);  // shallower: push down
   EXPECT_GT(e.motor_pwm_us()[4], 1500.0);
-  e.on_frame(mode_command(9), 300 * kMs);  // SURFACE: up, then ALT_HOLD at the surface
-  run(e, 300 * kMs, 400 * kMs, 0.8);
+  run(e, 300 * kMs, 2000 * kMs, 0.8);  // the depth rate of the step above decays (0.2 s low-pass)
+  e.on_frame(mode_command(9), 2000 * kMs);  // SURFACE: up, then ALT_HOLD at the surface
+  run(e, 2000 * kMs, 2100 * kMs, 0.8);
   EXPECT_LT(e.motor_pwm_us()[4], 1500.0);
   EXPECT_EQ(e.mode(), 9u);
-  run(e, 400 * kMs, 410 * kMs, 0.05);
+  run(e, 2100 * kMs, 2110 * kMs, 0.05);
   EXPECT_EQ(e.mode(), 2u);
 }
 

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -98,9 +99,13 @@ std::string csv_text(std::string s) {
   return out + "\"";
 }
 
+// The link's state for events.csv: connections and rejected frames (good frames are not events).
 std::string link_counters(const net::LinkStats& l, const mavlink::ParserStats& p) {
-  return "connects " + std::to_string(l.connects) + ", disconnects " + std::to_string(l.disconnects) + ", frames " +
-         std::to_string(p.frames) + ", rejected " + std::to_string(p.rejected()) + " (" + mavlink::to_string(p) + ")";
+  return "connects " + std::to_string(l.connects) + ", disconnects " + std::to_string(l.disconnects) +
+         ", socket_errors " + std::to_string(l.socket_errors) + ", rejected frames " + std::to_string(p.rejected()) +
+         " (bad_crc " + std::to_string(p.bad_crc) + ", unknown_msgid " + std::to_string(p.unknown_msgid) +
+         ", bad_length " + std::to_string(p.bad_length) + ", bad_incompat_flags " + std::to_string(p.bad_incompat_flags) +
+         ", signed_unsupported " + std::to_string(p.signed_unsupported) + ")";
 }
 
 void run_sim_vehicle(const SimVehicleOptions& o) {
@@ -178,14 +183,17 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
 
   while (!stop->load() && vehicle.boot_time() - sim_start < end_time) {
     // Wait for input until the next step is due (the poll is the sleep), then read what is there.
-    const double next_due_s = static_cast<double>(steps + 1) * dt_s;
-    const double now_s = std::chrono::duration<double>(Clock::now() - start).count();
-    const int wait_ms = next_due_s > now_s ? static_cast<int>((next_due_s - now_s) * 1000.0) : 0;
+    // poll() waits in whole ms, so the rest of the wait (under 1 ms) is a sleep to the due time.
+    const Clock::time_point due =
+        start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(static_cast<double>(steps + 1) * dt_s));
+    const double wait_s = std::chrono::duration<double>(due - Clock::now()).count();
+    const int wait_ms = wait_s > 0 ? static_cast<int>(wait_s * 1000.0) : 0;
     for (int reads = 0; reads < 16; ++reads) {
       const std::size_t n = link.receive(buffer, reads == 0 ? wait_ms : 0);
       if (n == 0) break;
       vehicle.receive(std::span<const std::uint8_t>(buffer.data(), n));
     }
+    if (Clock::now() < due) std::this_thread::sleep_until(due);
     if (mav_url.kind == net::LinkKind::kTcpClient && !link.can_send() && steps % 1000 == 0) link.reconnect(0);
     // Run every step that is due by now (a few at most; far behind, start again from now).
     const double elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();

@@ -12,6 +12,12 @@
 namespace netpen::simvehicle {
 namespace {
 
+std::string seconds_text(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", s);
+  return b;
+}
+
 // MAVLink enums used here (common.xml).
 constexpr std::uint8_t kMavTypeSubmarine = 12;
 constexpr std::uint8_t kMavAutopilotArdupilotmega = 3;
@@ -333,7 +339,7 @@ void ArduSubEmulator::run_failsafes(Time now) {
     } else if (!fs_pilot_) {
       fs_pilot_ = true;
       text(kSeverityCritical, "Lost manual control");
-      event(now, "failsafe", "pilot input: none for " + std::to_string(params_.pilot_input_timeout_s) + " s");
+      event(now, "failsafe", "pilot input: none for " + seconds_text(params_.pilot_input_timeout_s));
       set_neutral();
       if (params_.pilot_input_failsafe == PilotInputFailsafe::kDisarm) disarm(now, "pilot input failsafe");
     }
@@ -353,7 +359,7 @@ void ArduSubEmulator::run_failsafes(Time now) {
       }
       if (!fs_gcs_ && armed_) {
         fs_gcs_ = true;
-        event(now, "failsafe", "GCS heartbeat: none for " + std::to_string(params_.gcs_timeout_s) + " s");
+        event(now, "failsafe", "GCS heartbeat: none for " + seconds_text(params_.gcs_timeout_s));
         switch (params_.gcs_failsafe) {
           case GcsFailsafe::kDisarm: disarm(now, "GCS failsafe"); break;
           case GcsFailsafe::kHold:

@@ -3,7 +3,8 @@
 # every module A under src/netpen that includes a "netpen/B/..." header.
 #   scripts/include-graph.sh [SRC_DIR]            print the graph as Graphviz DOT (render with `dot -Tpng`)
 #   scripts/include-graph.sh --check [SRC_DIR]    fail if an onboard module has an arrow to sim (world
-#                                                 truth) or mission (the SIL runner), printing the offending lines
+#                                                 truth), mission (the SIL runner) or simvehicle (the ArduSub
+#                                                 stand-in), printing the offending lines
 set -euo pipefail
 check=0
 if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
@@ -11,7 +12,7 @@ if [[ "${1:-}" == "--help" || "${1:-}" == "-h" ]]; then sed -n '2,7p' "$0" | sed
 src="${1:-$(cd "$(dirname "$0")/.." && pwd)/src/netpen}"
 [[ -d "$src" ]] || { echo "include-graph: $src: no such folder" >&2; exit 2; }
 onboard="core io mcap ros2msg net mavlink model vision mapping estimation planning control onboard rosbridge replay"
-forbidden="sim mission"
+forbidden="sim mission simvehicle"
 
 edges=$(cd "$src" && grep -rHoE '^[[:space:]]*#[[:space:]]*include[[:space:]]*"netpen/[a-z_0-9]+/' --include='*.hpp' --include='*.cpp' . |
   sed -E 's#^\./([a-z_0-9]+)/[^:]*:.*"netpen/([a-z_0-9]+)/#\1 \2#' | awk '$1 != $2' | sort -u)

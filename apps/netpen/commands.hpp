@@ -49,5 +49,6 @@ void register_score_flight(CLI::App& app);  // a two-process flight scored from 
 void register_camera_probe(CLI::App& app);     // frame rate and counters of a camera URL
 void register_vehicle(CLI::App& app);          // the onboard stack on a live ArduSub vehicle
 void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
+void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
 
 }  // namespace netpen::app

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -27,6 +28,9 @@
 #include "netpen/mission/scenario.hpp"
 #include "netpen/net/link.hpp"
 #include "netpen/simvehicle/sim_vehicle.hpp"
+#include "netpen/dvl/client.hpp"
+#include "netpen/dvl/protocol.hpp"
+#include "netpen/video/rtp_sender.hpp"
 #include "signals.hpp"
 
 namespace netpen::app {
@@ -44,7 +48,16 @@ struct SimVehicleOptions {
   std::string camera = "udp:127.0.0.1:5600";
   std::string dvl = "tcpin:127.0.0.1:16171";
   double log_hz = 50.0;
+  bool no_camera = false;
+  bool hold_until_armed = true;
+  // Injected faults of the link (world side), [start, start + duration) in simulated seconds.
+  std::vector<double> mavlink_silent;  // start, duration: nothing sent, everything received dropped
+  std::vector<double> camera_off;      // start, duration: no camera frames sent
 };
+
+bool in_window(const std::vector<double>& w, Time t) {
+  return w.size() == 2 && to_seconds(t) >= w[0] && to_seconds(t) < w[0] + w[1];
+}
 
 struct CameraEndpoint {
   std::string host;
@@ -71,22 +84,104 @@ CameraEndpoint parse_camera_endpoint(const std::string& url) {
   return e;
 }
 
-// ---- LEAD: the two outputs that other modules provide -------------------------------------------
-// The rendered camera frames as an RTP H.264 stream (module video, video::RtpH264Sender). Until it is
-// wired, no hook is returned and nothing is rendered.
-simvehicle::SimVehicle::CameraHook make_camera_output(const CameraEndpoint& endpoint, const vision::CameraModel& camera,
-                                                      double rate_hz) {
-  (void)camera;
-  std::fprintf(stderr, "netpen sim-vehicle: camera stream to udp:%s:%d at %.0f Hz: not wired yet (video module)\n",
-               endpoint.host.c_str(), endpoint.port, rate_hz);
-  return {};
-}
-// The simulated DVL samples as a Water Linked A50 on TCP (module dvl, dvl::encode(VelocityReport)).
-// Until it is wired, no hook is returned.
-simvehicle::SimVehicle::DvlHook make_dvl_output(const net::LinkUrl& url, bool dvl_enabled) {
-  std::fprintf(stderr, "netpen sim-vehicle: DVL A50 on %s (%s): not wired yet (dvl module)\n", url.text.c_str(),
-               dvl_enabled ? "world DVL enabled" : "world DVL disabled");
-  return {};
+// ---- the two outputs the video and dvl modules provide ---------------------------------------------
+// What the outputs did, for summary.json.
+struct OutputCounters {
+  std::uint64_t camera_sent = 0, camera_failed = 0, camera_suppressed = 0;
+  std::uint64_t mavlink_suppressed_out = 0, mavlink_dropped_in_bytes = 0;
+  std::uint64_t dvl_sent = 0, dvl_not_connected = 0;
+  std::string camera_pipeline;
+};
+
+// The rendered camera frames as BlueOS streams them: RTP H.264 over UDP (video::RtpH264Sender). A
+// frame is queued at capture and sent once the world's camera latency (`latency_s`: capture to readout
+// at the host) has passed on the vehicle's clock (flush()), so what the onboard side sees is that
+// latency plus the encoder's, the network's and its decoder's.
+class CameraOutput {
+ public:
+  CameraOutput(const CameraEndpoint& endpoint, const vision::CameraModel& camera, double rate_hz, Time latency,
+               std::shared_ptr<OutputCounters> counters, std::vector<double> off_window)
+      : latency_(latency), counters_(std::move(counters)), off_window_(std::move(off_window)) {
+    video::RtpSenderOptions o;
+    o.host = endpoint.host;
+    o.port = endpoint.port;
+    o.width = camera.width_px();
+    o.height = camera.height_px();
+    o.fps = rate_hz;
+    o.key_int = std::max(1, static_cast<int>(std::lround(rate_hz)));
+    try {
+      sender_ = std::make_unique<video::RtpH264Sender>(o);
+    } catch (const std::exception& e) {
+      throw CommandError(std::string("--camera: ") + e.what(), 2);
+    }
+    counters_->camera_pipeline = sender_->pipeline();
+  }
+  void capture(const ImageU8& image, Time capture) {
+    if (in_window(off_window_, capture)) {
+      ++counters_->camera_suppressed;
+      return;
+    }
+    if (queue_.size() >= 16) queue_.pop_front();  // bounded: a stalled flush cannot grow it
+    queue_.emplace_back(capture + latency_, image);
+  }
+  // Sends every queued frame whose readout time has come.
+  void flush(Time now) {
+    while (!queue_.empty() && queue_.front().first <= now) {
+      if (sender_->send(queue_.front().second)) {
+        ++counters_->camera_sent;
+      } else {
+        ++counters_->camera_failed;
+      }
+      queue_.pop_front();
+    }
+  }
+
+ private:
+  Time latency_;
+  std::shared_ptr<OutputCounters> counters_;
+  std::vector<double> off_window_;
+  std::unique_ptr<video::RtpH264Sender> sender_;
+  std::deque<std::pair<Time, ImageU8>> queue_;
+};
+
+// The simulated DVL samples as a Water Linked A50 on TCP (dvl::ReportServer, dvl::encode): a velocity
+// report per sample, in the DVL frame, with the A50's fields (transducers, covariance, the time of
+// validity as the vehicle's boot time in µs: the simulated unit has no Unix clock).
+simvehicle::SimVehicle::DvlHook make_dvl_output(const net::LinkUrl& url, bool dvl_enabled,
+                                                std::shared_ptr<OutputCounters> counters) {
+  std::shared_ptr<dvl::ReportServer> server;
+  try {
+    server = std::make_shared<dvl::ReportServer>(url.text);
+  } catch (const std::exception& e) {
+    throw CommandError(std::string("--dvl: ") + e.what(), 2);
+  }
+  if (!dvl_enabled) std::fprintf(stderr, "netpen sim-vehicle: the world's DVL is disabled: %s serves no reports\n", url.text.c_str());
+  auto last = std::make_shared<Time>(-1);
+  return [server, counters, last](const DvlSample& sample, Time stamp) {
+    server->poll(0);  // accept a client, read its commands
+    while (server->next_command()) {
+    }
+    dvl::VelocityReport r;
+    r.time_ms = *last >= 0 ? to_seconds(stamp - *last) * 1e3 : 0.0;
+    *last = stamp;
+    r.v_D_m_s = sample.velocity_m_s;
+    r.velocity_valid = sample.valid;
+    r.fom = sample.valid ? 0.002 : 2.6;
+    r.covariance = Eigen::Matrix3d::Identity() * (r.fom * r.fom);
+    r.altitude_m = sample.valid ? 0.5 : -1.0;
+    r.time_of_validity_us = stamp / 1000;
+    r.time_of_transmission_us = stamp / 1000;
+    for (int i = 0; i < 4; ++i) {
+      r.transducers[static_cast<std::size_t>(i)].id = i;
+      r.transducers[static_cast<std::size_t>(i)].beam_valid = sample.valid;
+      r.transducers[static_cast<std::size_t>(i)].distance_m = sample.valid ? 0.55 : -1.0;
+    }
+    if (server->send_line(dvl::encode(r))) {
+      ++counters->dvl_sent;
+    } else {
+      ++counters->dvl_not_connected;
+    }
+  };
 }
 // --------------------------------------------------------------------------------------------------
 
@@ -122,8 +217,17 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
   const CameraEndpoint camera = parse_camera_endpoint(o.camera);
 
   simvehicle::SimVehicle vehicle(scenario, seed, autopilot);
-  vehicle.set_camera_hook(make_camera_output(camera, vehicle.environment().camera, vehicle.environment().camera_params.rate_hz));
-  vehicle.set_dvl_hook(make_dvl_output(dvl_url, scenario.sim.sensors.dvl.enabled));
+  vehicle.set_hold_until_armed(o.hold_until_armed);
+  auto outputs = std::make_shared<OutputCounters>();
+  std::unique_ptr<CameraOutput> camera_out;
+  if (!o.no_camera) {
+    camera_out = std::make_unique<CameraOutput>(camera, vehicle.environment().camera,
+                                                vehicle.environment().camera_params.rate_hz,
+                                                from_seconds(vehicle.environment().camera_params.latency_s), outputs,
+                                                o.camera_off);
+    vehicle.set_camera_hook([c = camera_out.get()](const ImageU8& image, Time capture) { c->capture(image, capture); });
+  }
+  vehicle.set_dvl_hook(make_dvl_output(dvl_url, scenario.sim.sensors.dvl.enabled, outputs));
 
   const std::filesystem::path out(o.out);
   std::filesystem::create_directories(out);
@@ -133,8 +237,8 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
   io::AtomicOutputFile events_csv(out / "events.csv");
   const auto put = [](io::AtomicOutputFile& f, const std::string& s) { f.write(s.data(), s.size()); };
   put(tum, "# t x y z qx qy qz qw  (ENU map frame, FLU base_link; netpen truth; t = vehicle boot time)\n");
-  put(truth_csv, "t_boot_ns,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,u_m_s,v_m_s,w_m_s,p_rad_s,q_rad_s,r_rad_s,"
-                 "pwm1_us,pwm2_us,pwm3_us,pwm4_us,pwm5_us,pwm6_us,mode,armed\n");
+  put(truth_csv, "t_ns,t_boot_ns,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,u_m_s,v_m_s,w_m_s,p_rad_s,q_rad_s,r_rad_s,"
+                 "pwm1_us,pwm2_us,pwm3_us,pwm4_us,pwm5_us,pwm6_us,custom_mode,armed\n");
   put(events_csv, "t_boot_s,kind,detail\n");
   const auto log_event = [&](Time t, const std::string& kind, const std::string& detail) {
     char ts[32];
@@ -164,6 +268,7 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
   Clock::time_point start = Clock::now();
   Clock::time_point last_status = start;
   const Clock::time_point wall_start = start;
+  bool fault_silent = false, fault_camera_off = false;
 
   const auto write_truth = [&]() {
     const sim::TruthState& t = vehicle.truth();
@@ -172,11 +277,13 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
     put(tum, line);
     const Eigen::Vector3d rpy = rpy_from_rotation(t.q_WB.toRotationMatrix());
     const auto& pwm = vehicle.emulator().motor_pwm_us();
+    const long long t_ns =
+        static_cast<long long>(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - wall_start).count());
     char row[512];
-    std::snprintf(row, sizeof row, "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.0f,%.0f,%.0f,%.0f,%.0f,%.0f,%s,%d\n",
-                  static_cast<long long>(t.stamp), t.p_WB_m.x(), t.p_WB_m.y(), t.p_WB_m.z(), rpy.x(), rpy.y(), rpy.z(),
+    std::snprintf(row, sizeof row, "%lld,%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.0f,%.0f,%.0f,%.0f,%.0f,%.0f,%u,%d\n",
+                  t_ns, static_cast<long long>(t.stamp), t.p_WB_m.x(), t.p_WB_m.y(), t.p_WB_m.z(), rpy.x(), rpy.y(), rpy.z(),
                   t.v_B_m_s.x(), t.v_B_m_s.y(), t.v_B_m_s.z(), t.w_B_rad_s.x(), t.w_B_rad_s.y(), t.w_B_rad_s.z(), pwm[0],
-                  pwm[1], pwm[2], pwm[3], pwm[4], pwm[5], simvehicle::mode_name(vehicle.emulator().mode()).c_str(),
+                  pwm[1], pwm[2], pwm[3], pwm[4], pwm[5], static_cast<unsigned>(vehicle.emulator().mode()),
                   vehicle.emulator().armed() ? 1 : 0);
     put(truth_csv, row);
   };
@@ -191,6 +298,10 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
     for (int reads = 0; reads < 16; ++reads) {
       const std::size_t n = link.receive(buffer, reads == 0 ? wait_ms : 0);
       if (n == 0) break;
+      if (in_window(o.mavlink_silent, vehicle.boot_time())) {
+        outputs->mavlink_dropped_in_bytes += n;
+        continue;
+      }
       vehicle.receive(std::span<const std::uint8_t>(buffer.data(), n));
     }
     if (Clock::now() < due) std::this_thread::sleep_until(due);
@@ -202,12 +313,28 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
       const double lag_s = elapsed_s - static_cast<double>(steps + 1) * dt_s;
       worst_lag_s = std::max(worst_lag_s, lag_s);
       if (lag_s > dt_s) ++overruns;
-      for (const mavlink::Frame& f : vehicle.step()) {
-        if (link.send(simvehicle::encode_frame(f).view())) ++frames_sent;
+      const bool silent = in_window(o.mavlink_silent, vehicle.boot_time());
+      const std::vector<mavlink::Frame> frames = vehicle.step();
+      if (camera_out) camera_out->flush(vehicle.boot_time());
+      for (const mavlink::Frame& f : frames) {
+        if (silent) {
+          ++outputs->mavlink_suppressed_out;
+        } else if (link.send(simvehicle::encode_frame(f).view())) {
+          ++frames_sent;
+        }
       }
       ++steps;
       ++catch_up;
       for (const simvehicle::EmulatorEvent& e : vehicle.emulator().take_events()) log_event(e.t, e.kind, e.detail);
+      const bool camera_off_now = in_window(o.camera_off, vehicle.boot_time());
+      if (silent != fault_silent) {
+        log_event(vehicle.boot_time(), "fault", silent ? "MAVLink silent (injected): nothing sent, nothing read" : "MAVLink silence ends");
+        fault_silent = silent;
+      }
+      if (camera_off_now != fault_camera_off) {
+        log_event(vehicle.boot_time(), "fault", camera_off_now ? "camera stream off (injected)" : "camera stream back");
+        fault_camera_off = camera_off_now;
+      }
       if (vehicle.boot_time() >= next_log) {
         write_truth();
         next_log += log_period;
@@ -269,6 +396,15 @@ void run_sim_vehicle(const SimVehicleOptions& o) {
                {"send_dropped", l.send_dropped}, {"connects", l.connects}, {"disconnects", l.disconnects},
                {"socket_errors", l.socket_errors}};
   j["sensors"] = {{"camera_frames", vehicle.camera_frames()}, {"dvl_samples", vehicle.dvl_samples()}};
+  j["outputs"] = {{"camera_frames_sent", outputs->camera_sent}, {"camera_send_failures", outputs->camera_failed},
+                  {"camera_pipeline", outputs->camera_pipeline}, {"camera_frames_suppressed", outputs->camera_suppressed},
+                  {"mavlink_frames_suppressed", outputs->mavlink_suppressed_out},
+                  {"mavlink_bytes_dropped", outputs->mavlink_dropped_in_bytes}, {"dvl_reports_sent", outputs->dvl_sent},
+                  {"dvl_reports_without_client", outputs->dvl_not_connected}};
+  // CLOCK_MONOTONIC at this run's time zero (truth.csv's t_ns): `netpen score-flight` joins the truth
+  // with an onboard log through it. The vehicle's boot time (t_boot_ns) is the simulated time.
+  j["clock"] = {{"monotonic_at_zero_ns", static_cast<std::int64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                             wall_start.time_since_epoch()).count())}};
   j["timing"] = {{"plant_steps", steps}, {"wall_time_s", wall_s}, {"realtime_factor", wall_s > 0 ? sim_s / wall_s : 0.0},
                  {"overruns", overruns}, {"resyncs", late_resyncs}, {"worst_lag_s", worst_lag_s}};
   io::write_file_atomic(out / "summary.json", j.dump(2) + "\n");
@@ -298,6 +434,15 @@ void register_sim_vehicle(CLI::App& app) {
   sub->add_option("--autopilot", o->autopilot, "firmware parameters: name under config/worlds/autopilots/ or file (default ardusub)");
   sub->add_option("--camera", o->camera, "RTP H.264 destination of the rendered camera (default udp:127.0.0.1:5600)");
   sub->add_option("--dvl", o->dvl, "simulated Water Linked A50 endpoint (default tcpin:127.0.0.1:16171)");
+  sub->add_flag("--no-camera", o->no_camera, "render and stream no camera frames");
+  sub->add_option("--hold-until-armed", o->hold_until_armed,
+                  "hold the vehicle at its start pose until it is first armed, as a crew does at launch (default true; "
+                  "the plant has no free surface, so a buoyant vehicle left alone rises out of the water)");
+  sub->add_option("--fault-mavlink-silent", o->mavlink_silent,
+                  "START DURATION (simulated s): the vehicle's link goes silent both ways (heartbeat loss)")
+      ->expected(2)->check(kFinite)->check(CLI::NonNegativeNumber);
+  sub->add_option("--fault-camera-off", o->camera_off, "START DURATION (simulated s): no camera frames are streamed")
+      ->expected(2)->check(kFinite)->check(CLI::NonNegativeNumber);
   sub->add_option("--log-hz", o->log_hz, "rows per second in truth.csv and truth.tum (default 50)")
       ->check(kFinite)->check(CLI::Range(1.0, 1000.0));
   sub->callback([o] { run_sim_vehicle(*o); });

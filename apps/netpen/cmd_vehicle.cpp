@@ -10,10 +10,12 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "commands.hpp"
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/io/config_paths.hpp"
 #include "netpen/io/tum.hpp"
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/mavlink/parser.hpp"
@@ -23,6 +25,8 @@
 #include "netpen/onboard/step_log.hpp"
 #include "netpen/vehicle/vehicle_runtime.hpp"
 #include "netpen/video/camera_source.hpp"
+#include "netpen/dvl/client.hpp"
+#include "netpen/dvl/protocol.hpp"
 #include "signals.hpp"
 
 namespace netpen::app {
@@ -61,9 +65,23 @@ FramePoller open_camera(const std::string& url, const vehicle::LinkConfig& confi
     return out;
   };
 }
-// open_dvl: dvl::DvlClient on URL (tcp:HOST:16171), each velocity report -> dvl::to_dvl_sample at arrival.
-DvlPoller open_dvl(const std::string& url, std::function<Time()> /*clock*/) {
-  throw CommandError("--dvl " + url + ": the DVL client (dvl::DvlClient) is not available in this build", 2);
+// open_dvl: dvl::DvlClient on URL (tcp:HOST:16171). Each velocity report becomes a DvlSample stamped
+// at arrival minus the DVL's own delay (time_of_transmission - time_of_validity, dvl::validity_stamp).
+DvlPoller open_dvl(const std::string& url, std::function<Time()> clock, std::shared_ptr<dvl::DvlClient>* client) {
+  try {
+    *client = std::make_shared<dvl::DvlClient>(url, dvl::DvlClient::Options{}, clock);
+  } catch (const std::exception& e) {
+    throw CommandError(std::string("--dvl: ") + e.what(), 2);
+  }
+  return [c = *client, clock](int timeout_ms) {
+    std::vector<DvlSample> out;
+    for (const dvl::Report& r : c->poll(timeout_ms)) {
+      if (const auto* v = std::get_if<dvl::VelocityReport>(&r)) {
+        out.push_back(dvl::to_dvl_sample(*v, dvl::validity_stamp(*v, clock())));
+      }
+    }
+    return out;
+  };
 }
 // ------------------------------------------------------------------------------------------------
 
@@ -96,7 +114,7 @@ void register_vehicle(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e6));
   sub->callback([o] {
     if (o->profile.empty() && o->scenario.empty()) throw CommandError("give --profile FILE or --scenario NAME", 2);
-    const onboard::OnboardProfile profile = o->profile.empty() ? onboard::load_scenario_profile(o->scenario)
+    const onboard::OnboardProfile profile = o->profile.empty() ? onboard::load_scenario_profile(io::resolve_config(o->scenario, "scenarios"))
                                                                : onboard::load_onboard_profile(o->profile);
     std::filesystem::path link_path = o->link;
     if (link_path.empty()) {
@@ -130,7 +148,8 @@ void register_vehicle(CLI::App& app) {
     DvlPoller dvl;
     std::shared_ptr<video::CameraSource> camera_source;
     if (!o->camera.empty()) camera = open_camera(o->camera, config, now_ns, &camera_source);
-    if (!o->dvl.empty()) dvl = open_dvl(o->dvl, now_ns);
+    std::shared_ptr<dvl::DvlClient> dvl_client;
+    if (!o->dvl.empty()) dvl = open_dvl(o->dvl, now_ns, &dvl_client);
     net::Link link(url, 2000);
     if (!link.last_error().empty()) std::fprintf(stderr, "netpen: %s\n", link.last_error().c_str());
     const auto* stop = install_interrupt_handler();
@@ -182,6 +201,16 @@ void register_vehicle(CLI::App& app) {
     summary["net"] = {{"bytes_received", ls.bytes_received}, {"bytes_sent", ls.bytes_sent}, {"send_dropped", ls.send_dropped},
                       {"connects", ls.connects}, {"disconnects", ls.disconnects}, {"socket_errors", ls.socket_errors},
                       {"last_error", link.last_error()}};
+    if (dvl_client) {
+      const dvl::ParserStats& ps = dvl_client->parser_stats();
+      summary["dvl"] = {{"url", o->dvl},
+                        {"connected", dvl_client->connected()},
+                        {"connects", dvl_client->stats().connects},
+                        {"disconnects", dvl_client->stats().disconnects},
+                        {"reconnect_attempts", dvl_client->stats().reconnect_attempts},
+                        {"velocity_reports", ps.velocity},
+                        {"lines_rejected", ps.rejected()}};
+    }
     if (camera_source) {
       const video::CameraStats cs = camera_source->stats();
       summary["camera"] = {{"url", o->camera},
@@ -195,9 +224,8 @@ void register_vehicle(CLI::App& app) {
     }
     // CLOCK_MONOTONIC at this run's time zero: `netpen score-flight` joins this log with a simulated
     // vehicle's truth through it (evaluation only; the runtime's own offset estimate is runtime.clock()).
-    summary["clock"] = {{"monotonic_at_zero_ns",
-                         static_cast<std::int64_t>(
-                             std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count())}};
+    summary["clock"]["monotonic_at_zero_ns"] = static_cast<std::int64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
     onboard::add_stack_counters(stack, summary);
     const std::filesystem::path out(o->out);
     std::filesystem::create_directories(out);

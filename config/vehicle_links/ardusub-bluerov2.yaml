@@ -18,15 +18,17 @@ vehicle_link:
       - {name: M4, yaw: 1, throttle: 0, forward: 1, lateral: -1, direction: 1, forward_coupling: 1}
       - {name: M5, yaw: 0, throttle: -1, forward: 0, lateral: 0, direction: 1}
       - {name: M6, yaw: 0, throttle: -1, forward: 0, lateral: 0, direction: 1}
-    joystick_gain: 0.5     # JS_GAIN_DEFAULT: MANUAL_CONTROL full scale gives +-gain on each input
+    joystick_gain: 1.0     # JS_GAIN_DEFAULT: MANUAL_CONTROL full scale gives +-gain on each input. ArduSub ships 0.5,
+                           # which halves the thrust the controller can command: set JS_GAIN_DEFAULT = 1 (and
+                           # JS_GAIN_MAX >= 1) on the vehicle, and keep this equal to it (docs/vehicle.md)
     throttle_gain: 1.0     # JS_THR_GAIN
     yaw_scale: 1.0         # ACRO_YAW_P over its default (MANUAL multiplies the yaw input by it)
     fv_coupling_k: 1.0     # MOT_FV_CPLNG_K
     pwm: {neutral_us: 1500, half_range_us: 400, min_us: 1100, max_us: 1900}
   ids: {vehicle_sysid: 1, vehicle_compid: 1, gcs_sysid: 255, gcs_compid: 190}
-  command_rate_hz: 50      # MANUAL_CONTROL (or RC override) at most this often; the stack's control steps in between are skipped
+  command_rate_hz: 200     # MANUAL_CONTROL (or RC override) at most this often; the stack's control steps in between are skipped
   imu_message: scaled_imu2 # or raw_imu (ArduPilot fills RAW_IMU with the same mG and mrad/s)
-  streams_hz: {imu: 50, pressure: 20, attitude: 20, sys_status: 2, servo_output: 10, system_time: 1}
+  streams_hz: {imu: 100, pressure: 50, attitude: 20, sys_status: 2, servo_output: 10, system_time: 1}
   failsafe:
     heartbeat_timeout_s: 3.0   # no vehicle heartbeat, or no GCS heartbeat sent, for this long -> Hold
     hold_s: 5.0                # Hold this long, then Surface
@@ -41,5 +43,8 @@ vehicle_link:
   camera_latency_s: 0.08       # capture = arrival - this, when the stream carries no time
   depth:
     water_density_kg_m3: 997.0     # fresh water; ~1025 at sea
-    surface_pressure_hpa: calibrate  # or a number (hPa); calibrate: the mean of the first samples, at the surface
-    calibration_samples: 20
+    surface_pressure_hpa: 1013.25  # hPa at the surface on the day, or `calibrate`: the mean of the first samples, which
+                                   # must then be taken AT the surface (the tank scenarios start 10 cm under it, where
+                                   # calibrating would put every depth 10 cm too shallow). Read it from
+                                   # `netpen mavlink-inspect` (SCALED_PRESSURE2) with the vehicle floating
+    # calibration_samples: 20    # with surface_pressure_hpa: calibrate, the samples averaged

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -50,6 +51,7 @@ LoopResult fly(const mission::Scenario& sc, const mapping::TagMap& map, std::uin
   constexpr Time kOffset = 12'345'678'901;  // companion clock = boot time + this
   constexpr Time kLinkDelay = 3 * kMs;      // each way
   simvehicle::SimVehicle sv(sc, seed, simvehicle::load_ardusub_params("ardusub"));
+  sv.set_hold_until_armed(true);  // as netpen sim-vehicle does
   const Time camera_latency = sv.environment().camera_params.delivery_delay();  // the world's
   onboard::NavigationStack stack(sc.onboard, map, onboard::make_controller(sc.onboard, sc.onboard.controller_path));
   EXPECT_TRUE(sc.onboard.vehicle_link_path.has_value());
@@ -69,6 +71,7 @@ LoopResult fly(const mission::Scenario& sc, const mapping::TagMap& map, std::uin
   mavlink::Parser companion_parser, vehicle_parser;
   LoopResult out;
   const Time end = static_cast<Time>(max_s * 1e9);
+  Time finished_at = -1;
   while (sv.boot_time() < end) {
     for (const mavlink::Frame& f : sv.step()) {
       const auto w = vehicle::to_wire(f);
@@ -94,7 +97,7 @@ LoopResult fly(const mission::Scenario& sc, const mapping::TagMap& map, std::uin
       const auto w = vehicle::to_wire(f);
       to_vehicle.push_back({now + kLinkDelay, {w.view().begin(), w.view().end()}});
     }
-    if (const onboard::ControlStep* s = rt.step()) {
+    if (const onboard::ControlStep* s = rt.step(); s != nullptr && finished_at < 0) {
       mission::OnboardRow row;
       row.stamp = s->stamp;
       row.state = s->mission.state;
@@ -108,7 +111,11 @@ LoopResult fly(const mission::Scenario& sc, const mapping::TagMap& map, std::uin
       sv.receive(to_vehicle.front().bytes);
       to_vehicle.pop_front();
     }
-    if (rt.phase() == vehicle::RuntimePhase::kFinished || rt.phase() == vehicle::RuntimePhase::kFailed) break;
+    // After the mission ends, one more second for the disarm to reach the vehicle and be acknowledged.
+    if (rt.phase() == vehicle::RuntimePhase::kFinished || rt.phase() == vehicle::RuntimePhase::kFailed) {
+      if (finished_at < 0) finished_at = sv.boot_time();
+      if (sv.boot_time() - finished_at > 1000 * kMs) break;
+    }
   }
   out.phase = rt.phase();
   out.offset_estimate_ns = rt.clock().offset_ns();
@@ -137,13 +144,29 @@ TEST(VehicleLoop, TankLineOverMavlinkReachesDoneNearTheInProcessRun) {
   EXPECT_EQ(r.frames_to_vehicle_rejected, 0u);
   EXPECT_EQ(r.frames_to_companion_rejected, 0u);
   EXPECT_GT(r.manual_control, 1000u);
-  // The runtime estimated the clock offset it was never told: within its own stated uncertainty
-  // (half the best round trip) plus a millisecond of time_boot_ms truncation.
-  const std::int64_t true_offset = 12'345'678'901;
+  // The runtime estimated the clock offset it was never told (vehicle time = companion time +
+  // offset): within its own stated uncertainty (half the best round trip) plus a millisecond of
+  // time_boot_ms truncation.
+  const std::int64_t true_offset = -12'345'678'901;
   EXPECT_LE(std::llabs(r.offset_estimate_ns - true_offset), r.offset_uncertainty_ns + 1'000'000)
       << "estimate " << r.offset_estimate_ns << " +- " << r.offset_uncertainty_ns;
 
   const mission::FlightScore loop = mission::score_flight(r.truth, r.rows, 0, sc.evaluation.include_turns_in_metrics);
+  if (const char* dump = std::getenv("NETPEN_VEHICLE_LOOP_DUMP")) {  // for a person looking into a failure
+    std::FILE* f = std::fopen(dump, "w");
+    if (f) {
+      std::fprintf(f, "t_ns,state,x,y,z,yaw,x_hat,y_hat,z_hat,yaw_hat,x_ref,y_ref,z_ref,yaw_ref\n");
+      for (const auto& row : r.rows) {
+        Vector4d eta;
+        if (!r.truth.at(row.stamp, eta)) continue;
+        std::fprintf(f, "%lld,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+                     static_cast<long long>(row.stamp), static_cast<int>(row.state), eta(0), eta(1), eta(2), eta(3),
+                     row.eta_hat(0), row.eta_hat(1), row.eta_hat(2), row.eta_hat(3), row.eta_d(0), row.eta_d(1),
+                     row.eta_d(2), row.eta_d(3));
+      }
+      std::fclose(f);
+    }
+  }
 
   mission::RunOptions o;
   o.seed = kSeed;
@@ -152,21 +175,24 @@ TEST(VehicleLoop, TankLineOverMavlinkReachesDoneNearTheInProcessRun) {
   const mission::RunResult sil = mission::run_mission(sc, map, o);
   const double sil_x = sil.summary["mae_x_m"].get<double>(), sil_z = sil.summary["mae_z_m"].get<double>(),
                sil_yaw = sil.summary["mae_yaw_rad"].get<double>();
-  std::printf("[vehicle-loop] tank-line seed %llu: over MAVLink MAE x %.2f mm, z %.2f mm, yaw %.3f deg, loc RMSE %.2f mm "
+  std::printf("[vehicle-loop] tank-line seed %llu: over MAVLink MAE x %.2f mm, z %.2f mm, yaw %.3f deg, loc RMSE %.2f mm, yaw %.3f deg "
               "(%lld scored, %.1f s); in-process MAE x %.2f mm, z %.2f mm, yaw %.3f deg; clock offset error %.3f ms "
               "(+- %.3f ms)\n",
               static_cast<unsigned long long>(kSeed), loop.x.mae() * 1e3, loop.z.mae() * 1e3,
-              loop.yaw.mae() * 180 / M_PI, loop.position_error_m.rmse() * 1e3, static_cast<long long>(loop.x.count()),
+              loop.yaw.mae() * 180 / M_PI, loop.position_error_m.rmse() * 1e3, loop.yaw_error_rad.rmse() * 180 / M_PI, static_cast<long long>(loop.x.count()),
               loop.duration_s, sil_x * 1e3, sil_z * 1e3, sil_yaw * 180 / M_PI,
               static_cast<double>(r.offset_estimate_ns - true_offset) * 1e-6,
               static_cast<double>(r.offset_uncertainty_ns) * 1e-6);
   ASSERT_GT(loop.x.count(), 1000);
-  // The MAVLink path costs accuracy (quantised IMU at a lower rate, the firmware's mixer inverted
-  // from a belief, the believed camera latency 10 ms off, MANUAL_CONTROL at 50 Hz), but it must still
-  // follow the net: within a centimetre net-normal and in depth, and a degree in yaw.
-  EXPECT_LT(loop.x.mae(), 0.01);
-  EXPECT_LT(loop.z.mae(), 0.01);
-  EXPECT_LT(loop.yaw.mae(), 1.0 * M_PI / 180);
+  // The MAVLink path costs accuracy: a quantised IMU at 100 Hz instead of 200 Hz, the firmware's
+  // mixer inverted from a belief and its whole-microsecond PWM, the believed camera latency 10 ms
+  // off, 3 ms of link delay each way. The bound is the paper's own real-tank NFC result (Ge et al.,
+  // docs/paper-reproduction.md: x 8.1 mm, z 15.7 mm, yaw 0.120 rad): over the vehicle's protocols
+  // netpen must do at least as well as the paper's vehicle did.
+  EXPECT_LT(loop.x.mae(), 0.0081);
+  EXPECT_LT(loop.z.mae(), 0.0157);
+  EXPECT_LT(loop.yaw.mae(), 0.120);
+  EXPECT_LT(loop.position_error_m.rmse(), 0.01);  // the estimate: within a centimetre of the truth
 }
 
 }  // namespace

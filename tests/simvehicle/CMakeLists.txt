@@ -11,3 +11,7 @@ add_dependencies(test_simvehicle_process netpen)
 add_test(NAME simvehicle.process_netns
   COMMAND sh ${NETPEN_SOURCE_DIR}/tests/mavlink/in_netns.sh $<TARGET_FILE:test_simvehicle_process>)
 set_tests_properties(simvehicle.process_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS simvehicle)
+
+# The simulated firmware and the onboard belief of it against servo outputs measured on ArduSub SITL.
+netpen_add_test(test_simvehicle_against_sitl SOURCES test_against_sitl.cpp DEPS netpen::simvehicle netpen::vehicle
+  TEST_PREFIX simvehicle. LABELS simvehicle)

@@ -8,7 +8,7 @@ identity: {sysid: 1, compid: 1, gcs_sysid: 255}        # MAV_SYSID, MAV_GCS_SYSI
 
 # ArduSub/joystick.cpp: MANUAL_CONTROL x, y, r become 1500 + 0.4*gain*axis us; z (0..1000, 500
 # neutral) becomes 1500 + 0.8*gain*throttle_gain*(z - 500) us.
-joystick: {gain: 0.5, throttle_gain: 1.0}               # JS_GAIN_DEFAULT, JS_THR_GAIN
+joystick: {gain: 1.0, throttle_gain: 1.0}               # JS_GAIN_DEFAULT (ArduSub ships 0.5; netpen's set-up, docs/vehicle.md, sets 1), JS_THR_GAIN
 
 # RC input channels 1..6 (pitch, roll, throttle, yaw, forward, lateral): norm_input() is
 # (pwm - trim)/(max - trim) above trim, (pwm - trim)/(trim - min) below, clamped to [-1, 1].

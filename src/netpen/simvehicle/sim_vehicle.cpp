@@ -10,7 +10,7 @@ ArduSubParams SimVehicle::bound(ArduSubParams params, const model::ThrusterGeome
 }
 
 SimVehicle::SimVehicle(const mission::Scenario& scenario, std::uint64_t seed, ArduSubParams params)
-    : env_(scenario, seed), emulator_(bound(std::move(params), scenario.sim.vehicle.geometry)) {}
+    : env_(scenario, seed), emulator_(bound(std::move(params), scenario.sim.vehicle.geometry)), start_(env_.truth()) {}
 
 void SimVehicle::receive(std::span<const std::uint8_t> bytes) {
   const Time now = boot_time();
@@ -19,6 +19,15 @@ void SimVehicle::receive(std::span<const std::uint8_t> bytes) {
 
 std::vector<mavlink::Frame> SimVehicle::step() {
   env_.step(emulator_.motor_commands(), Eigen::Vector3d::Zero());
+  if (hold_until_armed_ && !released_) {
+    if (emulator_.armed()) {
+      released_ = true;
+    } else {
+      sim::TruthState held = start_;
+      held.stamp = env_.truth().stamp;
+      env_.plant.reset(held);
+    }
+  }
   const sim::TruthState& t = env_.truth();
   if (auto imu = env_.imu.poll(t)) view_.imu = *imu;
   if (auto depth = env_.depth.poll(t)) view_.depth = *depth;

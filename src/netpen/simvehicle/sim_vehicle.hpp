@@ -37,6 +37,11 @@ class SimVehicle {
   // Set before stepping. Without a camera hook nothing is rendered (rendering is the costly part).
   void set_camera_hook(CameraHook hook) { camera_hook_ = std::move(hook); }
   void set_dvl_hook(DvlHook hook) { dvl_hook_ = std::move(hook); }
+  // The crew holds the vehicle at its start pose until it is first armed: the plant is put back to the
+  // start state (time still advancing) after every step until then. The plant has no free surface
+  // (issue 15), so a positively buoyant vehicle left alone while the companion connects would rise
+  // out of the water. Off by default; `netpen sim-vehicle` turns it on (--hold-until-armed).
+  void set_hold_until_armed(bool hold) { hold_until_armed_ = hold; }
 
   Time boot_time() const { return env_.truth().stamp; }
   double plant_dt_s() const { return env_.plant.dt_s(); }
@@ -59,6 +64,8 @@ class SimVehicle {
   DvlHook dvl_hook_;
   std::uint64_t camera_frames_ = 0;
   std::uint64_t dvl_samples_ = 0;
+  bool hold_until_armed_ = false, released_ = false;
+  sim::TruthState start_;
 };
 
 }  // namespace netpen::simvehicle

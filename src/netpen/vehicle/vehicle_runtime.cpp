@@ -346,6 +346,10 @@ std::vector<mavlink::Frame> VehicleRuntime::tick(Time now) {
     step_ = stack_.tick(now);
     if (step_ != nullptr) {
       ++counters_.control_steps;
+      if (const auto& tr = step_->mission.transition) {
+        log_.add(now, "mission", std::string(planning::to_string(tr->from)) + " -> " + planning::to_string(tr->to) + ": " +
+                                     tr->reason);
+      }
       if (fs == FailsafeState::kNominal) update_sticks_from_step(*step_, now);
       const planning::Mission& mission = stack_.navigator().mission();
       const bool abort = step_->mission.state == planning::MissionState::kAbort;

@@ -122,9 +122,10 @@ TEST(AutopilotFile, UnknownKeyAndBadValueNameFileAndLine) {
   EXPECT_THROW(bind_outputs(p, {"M1", "M2", "M3", "M4", "M5", "M6"}), std::invalid_argument);
 }
 
-TEST(AutopilotFile, ShippedFileHoldsArduSubDefaults) {
+TEST(AutopilotFile, ShippedFileHoldsArduSubDefaultsAndNetpensJoystickGain) {
   const ArduSubParams p = load_ardusub_params("ardusub");
-  EXPECT_EQ(p.joystick_gain, 0.5);
+  EXPECT_EQ(ArduSubParams{}.joystick_gain, 0.5);  // ArduSub's JS_GAIN_DEFAULT
+  EXPECT_EQ(p.joystick_gain, 1.0);                // netpen's set-up sets it to 1 (docs/vehicle.md)
   EXPECT_EQ(p.pilot_input_timeout_s, 3.0);
   EXPECT_EQ(p.gcs_timeout_s, 5.0);
   EXPECT_EQ(p.gcs_failsafe, GcsFailsafe::kDisarm);

@@ -38,7 +38,8 @@ TEST(LinkConfig, TheShippedFileIsTheArduSubVectoredFrameAndTheProfilesNameIt) {
     EXPECT_EQ(c.firmware.motors[i].throttle, v.motors[i].throttle) << i;
     EXPECT_EQ(c.firmware.motors[i].forward_coupling_direction, v.motors[i].forward_coupling_direction) << i;
   }
-  EXPECT_TRUE(c.depth.calibrate_surface);
+  EXPECT_FALSE(c.depth.calibrate_surface);  // the tank scenarios start under the surface: a fixed pressure
+  EXPECT_EQ(c.depth.surface_pressure_hpa, 1013.25);
   EXPECT_EQ(c.gcs_sysid, 255);
   const onboard::OnboardProfile p = onboard::load_onboard_profile(std::string(NETPEN_CONFIG_DIR) + "/onboard/tank.yaml");
   ASSERT_TRUE(p.vehicle_link_path.has_value());
@@ -57,9 +58,10 @@ TEST(LinkConfig, BadKeysAreReportedWithFileLineAndKey) {
   EXPECT_NE(error_of(t).find("retry"), std::string::npos);
   t = std::regex_replace(good, std::regex("direction: 1, forward_coupling: -1\\}"), "direction: 0, forward_coupling: -1}");
   EXPECT_NE(error_of(t).find("direction"), std::string::npos);
-  t = std::regex_replace(good, std::regex("surface_pressure_hpa: calibrate"), "surface_pressure_hpa: 1013");
+  t = std::regex_replace(good, std::regex("surface_pressure_hpa: 1013.25"),
+                         "surface_pressure_hpa: 1013.25\n    calibration_samples: 20");
   EXPECT_NE(error_of(t).find("calibration_samples"), std::string::npos);  // only with calibrate
-  t = std::regex_replace(good, std::regex("    calibration_samples: 20\n"), "");
-  t = std::regex_replace(t, std::regex("surface_pressure_hpa: calibrate"), "surface_pressure_hpa: 1013");
+  t = std::regex_replace(good, std::regex("surface_pressure_hpa: 1013.25"),
+                         "surface_pressure_hpa: calibrate\n    calibration_samples: 20");
   EXPECT_EQ(error_of(t), "");
 }

@@ -148,7 +148,7 @@ TEST(VehicleRuntime, StartupSyncsTheClockRequestsStreamsSetsManualArmsAndFlies) 
   ASSERT_EQ(rig.ap.commands.size(), 8u);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(rig.ap.commands[static_cast<std::size_t>(i)].command, kCmdSetMessageInterval);
   EXPECT_EQ(rig.ap.commands[0].param1, static_cast<float>(mavlink::ScaledImu2::kId));
-  EXPECT_EQ(rig.ap.commands[0].param2, 20000.0f);  // 50 Hz
+  EXPECT_EQ(rig.ap.commands[0].param2, 10000.0f);  // 100 Hz, the shipped link file's imu rate
   EXPECT_EQ(rig.ap.commands[6].command, kCmdDoSetMode);
   EXPECT_EQ(rig.ap.commands[7].command, kCmdComponentArmDisarm);
   // The clock: offset 42 s, within the (zero here) round trip of a 10 ms step.

@@ -1,4 +1,4 @@
-// DvlClient and ReportServer over loopback. Registered through tests/mavlink/in_netns.sh, which runs this
+// DvlClient and ReportServer over loopback. Registered through tests/common/in_netns.sh, which runs this
 // binary in a network namespace of its own with only loopback up; each test first checks that no other
 // interface exists and skips otherwise. Every wait is bounded: at most kMaxPolls polls of kPollMs each.
 #include <gtest/gtest.h>
@@ -31,7 +31,7 @@ bool only_loopback() {
 
 #define REQUIRE_OWN_NAMESPACE()                                                                         \
   if (!only_loopback()) {                                                                               \
-    GTEST_SKIP() << "interfaces other than lo exist: run through tests/mavlink/in_netns.sh (unshare -n)"; \
+    GTEST_SKIP() << "interfaces other than lo exist: run through tests/common/in_netns.sh (unshare -n)"; \
   }
 
 // A clock the test moves by hand: reconnect timing is checked exactly, not by sleeping.

@@ -17,7 +17,7 @@ netpen_add_test(test_integration_vehicle_loop SOURCES test_vehicle_loop.cpp
 # TCP, in real time, in a network namespace with only loopback (skips, 77, when not root): tank-line to
 # Done, scored; then injected camera and link faults and the failsafe timeline (two_process.sh).
 add_test(NAME integration.two_process_netns
-  COMMAND sh ${NETPEN_SOURCE_DIR}/tests/mavlink/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/two_process.sh
+  COMMAND sh ${NETPEN_SOURCE_DIR}/tests/common/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/two_process.sh
           $<TARGET_FILE:netpen> ${NETPEN_INTEGRATION_MAP} ${CMAKE_CURRENT_BINARY_DIR}/two-process)
 set_tests_properties(integration.two_process_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration
   FIXTURES_REQUIRED tank_line_map RUN_SERIAL TRUE)

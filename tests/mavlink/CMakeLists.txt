@@ -13,7 +13,7 @@ netpen_add_test(test_mavlink_xml SOURCES test_xml.cpp DEPS netpen::mavlink PkgCo
 add_executable(test_mavlink_link test_link.cpp)
 target_link_libraries(test_mavlink_link PRIVATE netpen::mavlink netpen::net GTest::gtest GTest::gtest_main netpen_options)
 target_compile_definitions(test_mavlink_link PRIVATE NETPEN_BINARY="$<TARGET_FILE:netpen>")  # mavlink-inspect
-add_test(NAME mavlink.link_loopback_netns COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh $<TARGET_FILE:test_mavlink_link>)
+add_test(NAME mavlink.link_loopback_netns COMMAND sh ${NETPEN_SOURCE_DIR}/tests/common/in_netns.sh $<TARGET_FILE:test_mavlink_link>)
 set_tests_properties(mavlink.link_loopback_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS mavlink)
 
 # Against node-mavlink (tests/interop), both directions.

@@ -37,7 +37,7 @@ bool only_loopback() {
 
 #define REQUIRE_OWN_NAMESPACE()                                                                          \
   if (!only_loopback()) {                                                                                \
-    GTEST_SKIP() << "interfaces other than lo exist: run through tests/mavlink/in_netns.sh (unshare -n)"; \
+    GTEST_SKIP() << "interfaces other than lo exist: run through tests/common/in_netns.sh (unshare -n)"; \
   }
 
 // Reads from `link` into `parser` until `want` frames arrived or kMaxPolls polls passed.

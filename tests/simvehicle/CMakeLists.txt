@@ -9,7 +9,7 @@ target_link_libraries(test_simvehicle_process PRIVATE netpen::simvehicle GTest::
 target_compile_definitions(test_simvehicle_process PRIVATE NETPEN_BINARY="$<TARGET_FILE:netpen>")
 add_dependencies(test_simvehicle_process netpen)
 add_test(NAME simvehicle.process_netns
-  COMMAND sh ${NETPEN_SOURCE_DIR}/tests/mavlink/in_netns.sh $<TARGET_FILE:test_simvehicle_process>)
+  COMMAND sh ${NETPEN_SOURCE_DIR}/tests/common/in_netns.sh $<TARGET_FILE:test_simvehicle_process>)
 set_tests_properties(simvehicle.process_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS simvehicle)
 
 # The simulated firmware and the onboard belief of it against servo outputs measured on ArduSub SITL.

@@ -1,5 +1,5 @@
 // `netpen sim-vehicle` as a separate process, seen from a GCS over TCP on loopback (run by
-// tests/mavlink/in_netns.sh inside a network namespace of its own): HEARTBEAT arrives, SCALED_IMU2
+// tests/common/in_netns.sh inside a network namespace of its own): HEARTBEAT arrives, SCALED_IMU2
 // comes at the rate SET_MESSAGE_INTERVAL asks for (counted on the vehicle's clock), arming is
 // acknowledged and shows in the heartbeat, and SIGTERM ends the process cleanly with its outputs.
 #include <gtest/gtest.h>

@@ -8,5 +8,5 @@ netpen_add_test(test_video SOURCES test_url.cpp test_sources.cpp DEPS netpen::vi
 # namespace. The tags are detected with vision::TagDetector.
 add_executable(test_video_stream test_stream.cpp)
 target_link_libraries(test_video_stream PRIVATE netpen::video netpen::vision GTest::gtest GTest::gtest_main netpen_options)
-add_test(NAME video.rtp_stream_netns COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh $<TARGET_FILE:test_video_stream>)
+add_test(NAME video.rtp_stream_netns COMMAND sh ${NETPEN_SOURCE_DIR}/tests/common/in_netns.sh $<TARGET_FILE:test_video_stream>)
 set_tests_properties(video.rtp_stream_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS video)

@@ -3,7 +3,7 @@
 # loopback (brought up here), so a test's sockets can reach nothing but 127.0.0.1 / ::1 of its own.
 # Needs root (CI runs as root); exits 77, which ctest reports as skipped, where unshare is refused.
 if ! unshare -n true 2>/dev/null; then
-  echo "SKIP: 'unshare -n' is not permitted here (needs root): the link tests need a network namespace of their own"
+  echo "SKIP: 'unshare -n' is not permitted here (needs root): the loopback tests need a network namespace of their own"
   exit 77
 fi
 if ! command -v ip >/dev/null 2>&1; then

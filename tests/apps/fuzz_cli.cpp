@@ -13,7 +13,6 @@
 // seed is NETPEN_FUZZ_SEED (default 19). A summary line gives the counts.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,7 +32,6 @@
 
 #include "../common/cli_run.hpp"
 
-extern char** environ;
 
 namespace netpen {
 namespace {
@@ -74,23 +72,12 @@ struct Outcome {
 };
 
 Outcome run_bounded(const std::vector<std::string>& args, const fs::path& log, std::chrono::seconds limit) {
-  std::vector<std::string> a{testing_cli::netpen_binary()};
-  a.insert(a.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = -1;
   Outcome o;
-  if (posix_spawn(&pid, a[0].c_str(), &fa, nullptr, argv.data(), environ) != 0) {
-    posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = testing_cli::spawn_netpen(args, log.string());
+  if (pid < 0) {
     o.output = "spawn failed";
     return o;
   }
-  posix_spawn_file_actions_destroy(&fa);
   const auto deadline = Clock::now() + limit;
   int status = 0;
   for (;;) {

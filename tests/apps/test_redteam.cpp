@@ -3,7 +3,6 @@
 // ignored signal, a silently wrong result. Each test failed (or hung) on the binary it was found on.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,7 +19,6 @@
 
 #include "../common/cli_run.hpp"
 
-extern char** environ;
 
 namespace netpen {
 namespace {
@@ -184,19 +182,9 @@ struct Spawned {
 };
 
 Spawned spawn_netpen(const std::vector<std::string>& args, const fs::path& output) {
-  std::vector<std::string> a{testing_cli::netpen_binary()};
-  a.insert(a.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   Spawned s;
   s.output = output;
-  posix_spawn(&s.pid, a[0].c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
+  s.pid = testing_cli::spawn_netpen(args, output.string());
   return s;
 }
 

@@ -2,12 +2,18 @@
 // the build's (the NETPEN_BINARY definition that netpen_add_test sets).
 #pragma once
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace netpen::testing_cli {
 
@@ -32,6 +38,24 @@ inline CliRun run_netpen(const std::string& args) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// Starts `netpen ARGS` without a shell, its stdout and stderr into the file `output`; returns its pid
+// (-1 if it could not be started). The caller waits for it (waitpid) and bounds that wait.
+inline pid_t spawn_netpen(const std::vector<std::string>& args, const std::string& output) {
+  std::vector<std::string> a{netpen_binary()};
+  a.insert(a.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, a[0].c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
 }
 
 }  // namespace netpen::testing_cli

@@ -2,7 +2,6 @@
 // binary in a network namespace of its own with only loopback up; each test first checks that no other
 // interface exists and skips otherwise. Every wait is bounded: at most kMaxPolls polls of kPollMs each.
 #include <gtest/gtest.h>
-#include <net/if.h>
 
 #include <array>
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include <vector>
 
 #include "../common/cli_run.hpp"
+#include "../common/own_netns.hpp"
 #include "netpen/dvl/client.hpp"
 
 namespace netpen::dvl {
@@ -19,20 +19,6 @@ namespace {
 
 constexpr int kPollMs = 10;
 constexpr int kMaxPolls = 200;  // 2 s at most per wait
-
-bool only_loopback() {
-  struct if_nameindex* names = ::if_nameindex();
-  if (names == nullptr) return false;
-  bool only_lo = true;
-  for (const struct if_nameindex* n = names; n->if_index != 0; ++n) only_lo = only_lo && std::string(n->if_name) == "lo";
-  ::if_freenameindex(names);
-  return only_lo;
-}
-
-#define REQUIRE_OWN_NAMESPACE()                                                                         \
-  if (!only_loopback()) {                                                                               \
-    GTEST_SKIP() << "interfaces other than lo exist: run through tests/common/in_netns.sh (unshare -n)"; \
-  }
 
 // A clock the test moves by hand: reconnect timing is checked exactly, not by sleeping.
 struct ManualClock {

@@ -86,6 +86,17 @@ struct Delivery {
   RigPoseMeasurement pose;
 };
 
+// Hands one message to a filter (estimation::Ekf, or anything with the same four calls).
+template <class Filter>
+void feed(Filter& filter, const Delivery& d) {
+  switch (d.kind) {
+    case 0: filter.add_imu(d.imu); break;
+    case 1: filter.add_depth(d.depth); break;
+    case 2: filter.add_dvl(d.dvl); break;
+    default: filter.add_rig_pose(d.pose); break;
+  }
+}
+
 struct Script {
   double duration_s = 30.0;
   double imu_hz = 200.0, depth_hz = 50.0, dvl_hz = 10.0, pose_hz = 20.0;

@@ -19,6 +19,7 @@ namespace netpen::estimation {
 namespace {
 
 using test::Delivery;
+using test::feed;
 using test::Extrinsics;
 using test::Script;
 using test::SensorNoise;
@@ -57,15 +58,6 @@ Extrinsics mounted() {
   e.X_BG = make_pose(rotation_from_rpy(-0.5 * kPi, 0.0, -0.5 * kPi), Eigen::Vector3d(0.2, 0.0, 0.05));
   e.depth_lever_B = Eigen::Vector3d(-0.15, 0.08, -0.05);
   return e;
-}
-
-void feed(Ekf& ekf, const Delivery& d) {
-  switch (d.kind) {
-    case 0: ekf.add_imu(d.imu); break;
-    case 1: ekf.add_depth(d.depth); break;
-    case 2: ekf.add_dvl(d.dvl); break;
-    default: ekf.add_rig_pose(d.pose); break;
-  }
 }
 
 struct RunResult {

@@ -16,6 +16,7 @@ namespace netpen::estimation {
 namespace {
 
 using test::Delivery;
+using test::feed;
 using test::Extrinsics;
 using test::Script;
 using test::SensorNoise;
@@ -34,15 +35,6 @@ EkfParams params_for(const SensorNoise& n) {
   p.rig_pose.min_attitude_std_rad = 0.0;
   p.gravity_alignment.enabled = false;
   return p;
-}
-
-void feed(Ekf& ekf, const Delivery& d) {
-  switch (d.kind) {
-    case 0: ekf.add_imu(d.imu); break;
-    case 1: ekf.add_depth(d.depth); break;
-    case 2: ekf.add_dvl(d.dvl); break;
-    default: ekf.add_rig_pose(d.pose); break;
-  }
 }
 
 // The rig pose turned by `dyaw` about the world's z axis through the body position: a planar flip

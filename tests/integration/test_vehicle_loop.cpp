@@ -41,7 +41,7 @@ struct LoopResult {
   vehicle::RuntimePhase phase = vehicle::RuntimePhase::kWaitVehicle;
   std::int64_t offset_estimate_ns = 0, offset_uncertainty_ns = 0;
   std::uint64_t manual_control = 0, frames_to_vehicle_rejected = 0, frames_to_companion_rejected = 0;
-  std::uint64_t images = 0, imu_accepted = 0, depth_accepted = 0;
+  std::uint64_t images = 0;  // camera frames handed to the runtime
   bool armed_at_end = true;
   std::string events;
 };
@@ -144,6 +144,7 @@ TEST(VehicleLoop, TankLineOverMavlinkReachesDoneNearTheInProcessRun) {
   EXPECT_EQ(r.frames_to_vehicle_rejected, 0u);
   EXPECT_EQ(r.frames_to_companion_rejected, 0u);
   EXPECT_GT(r.manual_control, 1000u);
+  EXPECT_GT(r.images, 500u);  // the poses came through the camera path (20 Hz over some 50 s)
   // The runtime estimated the clock offset it was never told (vehicle time = companion time +
   // offset): within its own stated uncertainty (half the best round trip) plus a millisecond of
   // time_boot_ms truncation.

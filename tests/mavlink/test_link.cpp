@@ -3,7 +3,6 @@
 // loopback up; each test first checks that no other interface exists and skips otherwise. Every wait
 // is bounded: at most kMaxPolls polls of kPollMs each.
 #include <gtest/gtest.h>
-#include <net/if.h>
 
 #include <cstdio>
 #include <memory>
@@ -12,6 +11,7 @@
 #include <vector>
 
 #include "../common/cli_run.hpp"
+#include "../common/own_netns.hpp"
 #include "netpen/net/link.hpp"
 #include "netpen/mavlink/parser.hpp"
 #include "sample_values.hpp"
@@ -25,20 +25,6 @@ namespace {
 
 constexpr int kPollMs = 20;
 constexpr int kMaxPolls = 100;  // 2 s at most per wait
-
-bool only_loopback() {
-  struct if_nameindex* names = ::if_nameindex();
-  if (names == nullptr) return false;
-  bool only_lo = true;
-  for (const struct if_nameindex* n = names; n->if_index != 0; ++n) only_lo = only_lo && std::string(n->if_name) == "lo";
-  ::if_freenameindex(names);
-  return only_lo;
-}
-
-#define REQUIRE_OWN_NAMESPACE()                                                                          \
-  if (!only_loopback()) {                                                                                \
-    GTEST_SKIP() << "interfaces other than lo exist: run through tests/common/in_netns.sh (unshare -n)"; \
-  }
 
 // Reads from `link` into `parser` until `want` frames arrived or kMaxPolls polls passed.
 std::vector<Frame> receive_frames(Link& link, Parser& parser, std::size_t want) {

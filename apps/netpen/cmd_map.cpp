@@ -290,6 +290,15 @@ void run_map(const MapOpts& o) {
   std::printf("priors: depth %d, gravity %d, net mount %d; reprojection RMS %.3f px; solver iterations %d\n",
               report.depth_priors, report.gravity_priors, report.net_priors, report.reprojection_rms_px,
               report.solver_iterations);
+  if (report.tags_without_covariance > 0) {
+    std::fprintf(stderr,
+                 "netpen map: WARNING: %d tag(s) have no covariance estimate (%s); their entries in %s carry no "
+                 "position_noise/rotation_noise, and the localizer assumes 1 mm / 1 mrad for them\n",
+                 report.tags_without_covariance,
+                 params.compute_covariance ? "ceres::Covariance failed: the problem is rank-deficient"
+                                           : "solver.compute_covariance is false",
+                 o.out.c_str());
+  }
   if (params.net_prior.enabled && !rec.net) {
     std::fprintf(stderr, "netpen map: WARNING: net_prior is enabled but %s states no net (setup.net): prior not used\n",
                  (std::filesystem::path(o.dir) / "recording.yaml").c_str());

@@ -12,7 +12,8 @@ map_builder:
   observations:
     corner_sigma_px: 0.5          # 1-sigma corner noise
     robust_loss: huber            # none | huber | cauchy
-    loss_scale: 2.0               # sigmas
+    loss_scale: 2.0               # threshold on each observation's 8-residual block norm (sigmas): most inlier
+                                  # blocks are in the linear zone (chi2_8 mean 8 > 2^2); docs/mapping.md says why
     max_hamming: 0
     min_decision_margin: 0.0
     min_tag_size_px: 12.0         # shortest tag edge in the image; smaller detections are unreliable

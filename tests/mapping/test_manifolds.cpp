@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "netpen/core/pose.hpp"
 #include "netpen/mapping/internal/manifolds.hpp"
 
 namespace netpen::mapping::internal {
@@ -133,6 +134,54 @@ TEST(Manifolds, AutodiffJacobiansMatchCentralDifferences) {
     }
     EXPECT_LT((M * J - Eigen::Matrix<double, 6, 6>::Identity()).cwiseAbs().maxCoeff(), 1e-12);
   }
+}
+
+// The gauge manifold: against core/pose.hpp's independent ZYX construction, yaw and x, y held, the
+// Ceres contract (Plus(x, 0) = x, Minus(Plus(x, d), x) = d, MinusJacobian * PlusJacobian = I).
+TEST(Manifolds, GaugePoseHoldsXYYawAndMovesTiltAndDepth) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const GaugePosePlus<true, true> op;
+  const GaugePoseManifoldTiltDepth manifold;
+  for (int trial = 0; trial < 20; ++trial) {
+    const double roll = 0.5 * u(rng), pitch = 0.5 * u(rng), yaw = 3.0 * u(rng);
+    Eigen::Quaterniond q0(rotation_from_rpy(roll, pitch, yaw));
+    if (trial % 2) q0.coeffs() *= -1.0;  // either sign of the stored quaternion
+    const Eigen::Vector3d p = random_vec(rng, 3.0);
+    const std::array<double, 7> x{q0.x(), q0.y(), q0.z(), q0.w(), p.x(), p.y(), p.z()};
+    const Eigen::Vector3d d(0.2 * u(rng), 0.2 * u(rng), 0.5 * u(rng));
+    std::array<double, 7> y{}, z{};
+    ASSERT_TRUE(op.Plus(x.data(), d.data(), y.data()));
+    const Eigen::Matrix3d expected = rotation_from_rpy(roll + d[0], pitch + d[1], yaw);
+    EXPECT_LT((as_q(y.data()).toRotationMatrix() - expected).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+    EXPECT_GT(as_q(y.data()).dot(as_q(x.data())), 0.0);  // the sign is kept
+    EXPECT_EQ(y[4], x[4]);
+    EXPECT_EQ(y[5], x[5]);
+    EXPECT_NEAR(y[6], x[6] + d[2], 1e-15);
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    ASSERT_TRUE(op.Plus(x.data(), zero.data(), z.data()));
+    for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(z[i], x[i], 1e-12) << "Plus(x, 0) = x, trial " << trial;
+    Eigen::Vector3d back;
+    ASSERT_TRUE(op.Minus(y.data(), x.data(), back.data()));
+    EXPECT_LT((back - d).norm(), 1e-12) << "trial " << trial;
+    Eigen::Matrix<double, 7, 3, Eigen::RowMajor> J;
+    Eigen::Matrix<double, 3, 7, Eigen::RowMajor> M;
+    ASSERT_TRUE(manifold.PlusJacobian(x.data(), J.data()));
+    ASSERT_TRUE(manifold.MinusJacobian(x.data(), M.data()));
+    EXPECT_LT((M * J - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+  }
+  // The one-DoF and two-DoF variants move only their own coordinates.
+  const Eigen::Quaterniond q(rotation_from_rpy(0.1, -0.2, 1.0));
+  const std::array<double, 7> x{q.x(), q.y(), q.z(), q.w(), 1.0, 2.0, 3.0};
+  std::array<double, 7> y{};
+  const double dz = 0.25;
+  ASSERT_TRUE((GaugePosePlus<false, true>().Plus(x.data(), &dz, y.data())));
+  EXPECT_LT((as_q(y.data()).toRotationMatrix() - q.toRotationMatrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(y[6], 3.25, 1e-15);
+  const double dt[2] = {0.05, -0.05};
+  ASSERT_TRUE((GaugePosePlus<true, false>().Plus(x.data(), dt, y.data())));
+  EXPECT_LT((as_q(y.data()).toRotationMatrix() - rotation_from_rpy(0.15, -0.25, 1.0)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(y[6], 3.0);
 }
 
 TEST(Manifolds, QuaternionStorageRoundTrip) {

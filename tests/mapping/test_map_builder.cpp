@@ -1,5 +1,7 @@
 // Map builder on a synthetic survey: accuracy against the true map, robustness to wrong-id
 // detections, anchoring without a reference tag, keyframe selection, and the params file.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gmock/gmock.h>
@@ -166,8 +168,65 @@ TEST_F(MapBuilderTest, WithoutAReferenceTagTheFirstKeyframeAnchorsTheMap) {
   std::printf("anchored on the first keyframe: %d tags, position RMS %.2f mm after aligning on tag %d\n", e.tags,
               e.position_rms_m * 1e3, ref);
   EXPECT_GT(e.tags, 20);
-  // Without the reference tag the yaw gauge comes from the first keyframe alone; ~9 mm here.
+  // Without the reference tag the yaw gauge comes from the first keyframe alone; ~7 mm here.
   EXPECT_LT(e.position_rms_m, 0.012);
+  // The covariance is defined in this gauge too: every tag has estimated sigmas.
+  EXPECT_EQ(rep.tags_without_covariance, 0);
+  for (const MapTag& t : map.all_tags()) EXPECT_TRUE(t.has_sigma) << "tag " << t.id;
+}
+
+TEST_F(MapBuilderTest, WithoutACovarianceNoSigmaIsClaimed) {
+  MapBuilderParams p = default_params();
+  p.reference_tag_id = -1;  // anchored on the first keyframe: no tag is exact by definition
+  p.compute_covariance = false;
+  SurveyRecording rec = survey_->rec;
+  rec.frames.resize(400);
+  MapBuildReport rep;
+  const TagMap map = MapBuilder(p).build(rec, &rep);
+  ASSERT_GT(map.tag_count(), 3u);
+  EXPECT_EQ(rep.tags_without_covariance, static_cast<int>(map.tag_count()));
+  for (const MapTag& t : map.all_tags()) EXPECT_FALSE(t.has_sigma) << "tag " << t.id;
+}
+
+// The gauge without a reference tag holds only x, y and yaw of the first keyframe. Its own gravity and
+// depth readings are corrupted here (3 deg of tilt, +3 cm of depth over its prior windows); every later
+// keyframe's priors are right. Holding all 6 DoF of that keyframe (the old gauge) fixed the map on a pose
+// its own tags contradict: the build threw "the anchoring first keyframe has no consistent observation".
+TEST_F(MapBuilderTest, WithoutAReferenceTagTheFirstKeyframesTiltAndDepthAreNotBakedIn) {
+  MapBuilderParams p = default_params();
+  p.reference_tag_id = -1;
+  SurveyRecording rec = survey_->rec;
+  rec.frames.resize(1300);
+  const Time t_end = rec.frames.front().capture_stamp + from_seconds(0.5);
+  const Eigen::Matrix3d tilt = rotation_from_rpy(deg_to_rad(3.0), 0.0, 0.0);
+  for (ImuSample& m : rec.imu) {
+    if (m.stamp <= t_end) m.accel_m_s2 = tilt * m.accel_m_s2;
+  }
+  for (DepthSample& d : rec.depth) {
+    if (d.stamp <= t_end) d.depth_m += 0.03;
+  }
+  MapBuildReport rep;
+  const TagMap map = MapBuilder(p).build(rec, &rep);
+  // Depth (absolute, from the depth priors) and tilt (absolute, from gravity) need no alignment.
+  double dz2 = 0, tilt2 = 0;
+  int n = 0;
+  for (const MapTag& t : map.all_tags()) {
+    const MapTag* g = truth_->find(t.id);
+    if (!g) continue;
+    dz2 += std::pow(t.X_WT.translation().z() - g->X_WT.translation().z(), 2);
+    // Tilt error: the angle between the tags' true and estimated normals' vertical components is
+    // yaw-free; use the angle between the world z axes expressed in the two tag frames.
+    const Eigen::Vector3d z_est = t.X_WT.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z_true = g->X_WT.linear().transpose() * Eigen::Vector3d::UnitZ();
+    tilt2 += std::pow(rad_to_deg(std::acos(std::clamp(z_est.dot(z_true), -1.0, 1.0))), 2);
+    ++n;
+  }
+  ASSERT_GT(n, 20);
+  const double dz_rms = std::sqrt(dz2 / n), tilt_rms = std::sqrt(tilt2 / n);
+  std::printf("first keyframe tilted 3 deg, +3 cm: tag depth RMS %.2f mm, tilt RMS %.3f deg over %d tags\n",
+              dz_rms * 1e3, tilt_rms, n);
+  EXPECT_LT(dz_rms, 0.006);
+  EXPECT_LT(tilt_rms, 0.5);
 }
 
 TEST_F(MapBuilderTest, FailsClearlyWhenTheReferenceTagIsNeverSeen) {

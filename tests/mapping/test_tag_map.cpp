@@ -72,6 +72,7 @@ TEST(TagMapYaml, SaveLoadRoundTripIsExactToPrintPrecision) {
   m.bodies.front().tags[2].observations = 7;
   m.bodies.front().tags[2].reprojection_rms_px = 0.25;
   m.bodies.front().tags[2].position_sigma_m = Eigen::Vector3d(0.001, 0.002, 0.004);
+  m.bodies.front().tags[2].has_sigma = true;
   const auto dir = std::filesystem::temp_directory_path() / "netpen_test_tag_map";
   std::filesystem::create_directories(dir);
   save_tag_map(m, dir / "map.yaml");
@@ -84,9 +85,14 @@ TEST(TagMapYaml, SaveLoadRoundTripIsExactToPrintPrecision) {
     EXPECT_DOUBLE_EQ(u->size_m, t.size_m);
     EXPECT_EQ(u->observations, t.observations);
     EXPECT_NEAR((u->position_sigma_m - t.position_sigma_m).norm(), 0.0, 1e-12);
+    EXPECT_EQ(u->has_sigma, t.has_sigma);
   }
   // The file is in ENU: the first tag's file x is its NED y.
   const io::YamlNode y = io::YamlNode::load_file(dir / "map.yaml");
+  // Only the tag with estimated sigmas carries noise keys: no placeholder is written as if estimated.
+  EXPECT_FALSE(y.raw()["bodies"][0]["map"]["tags"][0]["pose"]["position_noise"].IsDefined());
+  EXPECT_TRUE(y.raw()["bodies"][0]["map"]["tags"][2]["pose"]["position_noise"].IsDefined());
+  EXPECT_TRUE(y.raw()["bodies"][0]["map"]["tags"][2]["pose"]["rotation_noise"].IsDefined());
   const double x_file = y.raw()["bodies"][0]["map"]["tags"][0]["pose"]["position"]["x"].as<double>();
   EXPECT_NEAR(x_file, m.bodies.front().tags[0].X_WT.translation().y(), 1e-10);
   std::filesystem::remove_all(dir);

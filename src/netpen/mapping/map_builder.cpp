@@ -335,14 +335,18 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       mt.observations = tr.observations_used;
       mt.reprojection_rms_px = tr.reprojection_rms_px;
       if (id == P.reference_tag_id) {
-        mt.rotation_sigma_rad.setZero();
+        mt.rotation_sigma_rad.setZero();  // the gauge: exact by definition
         mt.position_sigma_m.setZero();
+        mt.has_sigma = true;
       } else if (cov_ok.count(id)) {
         Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cq, cp;
         cov->GetCovarianceBlockInTangentSpace(tv.q.data(), tv.q.data(), cq.data());
         cov->GetCovarianceBlockInTangentSpace(tv.p.data(), tv.p.data(), cp.data());
         mt.rotation_sigma_rad = cq.diagonal().cwiseMax(0.0).cwiseSqrt();
         mt.position_sigma_m = cp.diagonal().cwiseMax(0.0).cwiseSqrt();
+        mt.has_sigma = true;
+      } else {
+        ++report.tags_without_covariance;  // no estimate: the file gets no noise keys for it
       }
       map.bodies.front().tags.push_back(mt);
     }

@@ -176,6 +176,8 @@ struct MapBuildReport {
   bool odometry_rejected = false;       // inconsistent: the map was rebuilt without odometry
   int tags_unreached = 0;               // seen but never connected to the anchor
   double reprojection_rms_px = 0.0;
+  int tags_without_covariance = 0;      // mapped tags (not the reference) without a covariance estimate:
+                                        // compute_covariance off, or ceres::Covariance failed (rank-deficient)
   int solver_iterations = 0;
   double final_cost = 0.0;
   std::vector<TagReport> tags;          // by id

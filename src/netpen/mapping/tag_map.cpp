@@ -103,6 +103,7 @@ MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const
   t.X_WT = object_pose_enu_to_ned(X_ET);
   if (fp.position_noise) t.position_sigma_m = (R_EW() * *fp.position_noise).cwiseAbs();
   if (fp.rotation_noise) t.rotation_sigma_rad = *fp.rotation_noise;  // tag frame: unchanged
+  t.has_sigma = fp.position_noise && fp.rotation_noise;
   if (auto q = n.find("quality")) {
     if (!q->is_map()) q->fail("expected a map {observations, reprojection_rms_px}");
     t.observations = q->get_int("observations", 0, io::Range::non_negative());
@@ -236,8 +237,10 @@ std::string format_tag_map(const TagMap& map) {
       os << "          pose:\n";
       write_xyz(os, ind, "position", T_enu.translation());
       write_xyz(os, ind, "rotation", so3_log(T_enu.linear()));
-      write_xyz(os, ind, "position_noise", (R_EW() * t.position_sigma_m).cwiseAbs());
-      write_xyz(os, ind, "rotation_noise", t.rotation_sigma_rad);
+      if (t.has_sigma) {
+        write_xyz(os, ind, "position_noise", (R_EW() * t.position_sigma_m).cwiseAbs());
+        write_xyz(os, ind, "rotation_noise", t.rotation_sigma_rad);
+      }
       os << "          quality:\n";
       os << "            observations: " << t.observations << "\n";
       os << "            reprojection_rms_px: " << t.reprojection_rms_px << "\n";

@@ -22,8 +22,12 @@ struct MapTag {
   double size_m = 0.0;                          // black-square edge (core/tag_geometry.hpp)
   Pose3 X_WT = Pose3::Identity();          // map = NED
   // 1-sigma of the tag pose: rotation error (rad, right-multiplied) and position (m), map frame.
+  // has_sigma says whether they were estimated (the builder's covariance) or read from the file (both
+  // noise keys present). Without, they hold the assumed 1 mm / 1 mrad that the localizer uses for a
+  // tag of unknown uncertainty, and save() writes no noise keys for the tag.
   Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Constant(1e-3);
   Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Constant(1e-3);
+  bool has_sigma = false;
   int observations = 0;                         // quality: observations used by the builder
   double reprojection_rms_px = 0.0;             // quality: corner reprojection RMS
 };

@@ -35,6 +35,26 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
   ceres::LossFunction* loss = make_loss(static_cast<RobustLossKind>(P.loss), P.loss_scale);
   std::set<int> tags_in, epochs_in;
   std::vector<bool> cam_in(ncam, false);
+  // Gauge without a reference tag: the anchor keyframe's x, y and yaw are held; its tilt and depth stay
+  // free when some keyframe in the problem carries a gravity or a depth prior (manifolds.hpp).
+  bool any_gravity = false, any_depth = false;
+  if (P.reference_tag_id < 0) {
+    for (int e : g.kfs) {
+      const Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
+      bool used = false;
+      for (int oi : ep.obs) used = used || use_obs(g.obs[static_cast<std::size_t>(oi)]);
+      if (!used) continue;
+      any_gravity = any_gravity || (P.use_gravity_prior && ep.up_rig);
+      any_depth = any_depth || (P.use_depth_prior && ep.depth_m);
+    }
+  }
+  auto pose_manifold = [&](int e) -> ceres::Manifold* {
+    if (P.reference_tag_id >= 0 || e != g.anchor_epoch) return new PoseManifold;
+    if (any_gravity && any_depth) return new GaugePoseManifoldTiltDepth;
+    if (any_gravity) return new GaugePoseManifoldTilt;
+    if (any_depth) return new GaugePoseManifoldDepth;
+    return nullptr;  // nothing observes the anchor: held constant below
+  };
   for (int e : g.kfs) {
     Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
     for (int oi : ep.obs) {
@@ -42,7 +62,7 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
       if (!use_obs(o)) continue;
       TagVar& tv = g.tags[o.ro.id];
       const auto c = static_cast<std::size_t>(o.ro.camera);
-      if (!problem->HasParameterBlock(ep.x.data())) problem->AddParameterBlock(ep.x.data(), 7, new PoseManifold);
+      if (!problem->HasParameterBlock(ep.x.data())) problem->AddParameterBlock(ep.x.data(), 7, pose_manifold(e));
       for (auto* q : {tv.q.data(), g.cam_q[c].data()}) {
         if (!problem->HasParameterBlock(q)) problem->AddParameterBlock(q, 4, new RightQuaternionManifold);
       }
@@ -198,7 +218,9 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     if (!epochs_in.count(g.anchor_epoch)) {
       throw std::runtime_error("map builder: the anchoring first keyframe has no consistent observation");
     }
-    problem->SetParameterBlockConstant(g.epochs[static_cast<std::size_t>(g.anchor_epoch)].x.data());
+    if (!any_gravity && !any_depth) {
+      problem->SetParameterBlockConstant(g.epochs[static_cast<std::size_t>(g.anchor_epoch)].x.data());
+    }
   }
   ceres::Solver::Options so;
   if (gs.odometry_links > 0) {

@@ -7,8 +7,8 @@
 // consecutive keyframes of the problem (whatever their gap in time: an epoch only exists where tags
 // are seen) with their segments' biases, the bias priors and the random walk between segments
 // (odometry_residual.hpp), the net-plane priors of the tags on the net (each associated with the
-// panel nearest its current estimate). Gauge: the reference tag, else g.anchor_epoch, held constant;
-// the extrinsics are constant unless P.optimize_extrinsics (camera 0 always). Solver: sparse normal
+// panel nearest its current estimate). Gauge: the reference tag held constant, else g.anchor_epoch's x, y
+// and yaw held, its tilt and z free where gravity and depth priors observe them (GaugePosePlus); the extrinsics are constant unless P.optimize_extrinsics (camera 0 always). Solver: sparse normal
 // Cholesky with odometry links, else (dense or sparse) Schur with the rig poses eliminated first.
 // Throws std::runtime_error when nothing is left to solve, the gauge is not in the problem or Ceres
 // fails. problem_out receives the problem (for covariance / evaluation), odometry_out its odometry

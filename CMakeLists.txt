@@ -106,6 +106,7 @@ add_subdirectory(src/netpen/replay)
 add_subdirectory(src/netpen/vehicle)
 add_subdirectory(src/netpen/mission)
 add_subdirectory(src/netpen/simvehicle)
+add_subdirectory(src/netpen/campaign)
 add_subdirectory(apps/netpen)
 
 if(NETPEN_BUILD_TESTS)

@@ -8,4 +8,9 @@ namespace netpen::app {
 
 const std::atomic<bool>* install_interrupt_handler();
 
+// For a supervisor of child processes (`netpen campaign`): counts SIGINT, SIGTERM and SIGHUP and
+// never exits by itself, so the caller can stop its children first (a first signal: terminate them;
+// a second: kill them) and keep the finished results.
+const std::atomic<int>* install_counting_interrupt_handler();
+
 }  // namespace netpen::app

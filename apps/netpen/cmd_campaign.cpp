@@ -101,7 +101,7 @@ void clear_progress_line() {
 
 // Runs `to_run` with at most `jobs` children at a time. Returns false if interrupted.
 bool run_jobs(const std::string& binary, const campaign::CampaignConfig& cfg, const std::vector<campaign::Job>& to_run,
-              const fs::path& out, int jobs, double timeout_s) {
+              const fs::path& out, int jobs, double timeout_s, std::size_t* n_finished) {
   const std::atomic<int>* signals = install_counting_interrupt_handler();
   io::ProgressBar bar("campaign", static_cast<double>(to_run.size()));
   std::vector<Child> running;
@@ -176,6 +176,7 @@ bool run_jobs(const std::string& binary, const campaign::CampaignConfig& cfg, co
     if (!running.empty() || (next < to_run.size() && !stopping)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   bar.finish();
+  *n_finished = finished;
   return !stopping;
 }
 
@@ -339,8 +340,9 @@ void register_campaign(CLI::App& app) {
                 campaign::make_sets(cfg).size(), cfg.seeds, jobs.size(), out.c_str(), plan.done.size(),
                 plan.to_run.size(), n_jobs);
     const auto t0 = Clock::now();
-    const bool complete = run_jobs(binary, cfg, plan.to_run, out, n_jobs, o->run_timeout_s);
-    std::printf("campaign: %zu run(s) in %.1f s wall\n", plan.to_run.size(),
+    std::size_t n_finished = 0;
+    const bool complete = run_jobs(binary, cfg, plan.to_run, out, n_jobs, o->run_timeout_s, &n_finished);
+    std::printf("campaign: %zu of %zu run(s) ended in %.1f s wall\n", n_finished, plan.to_run.size(),
                 std::chrono::duration<double>(Clock::now() - t0).count());
     write_outputs(cfg, out, !o->no_plots);
     if (!complete) throw CommandError("interrupted: finished runs kept in " + out.string() + "/runs; run again to resume", 130);

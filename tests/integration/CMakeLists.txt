@@ -21,3 +21,6 @@ add_test(NAME integration.two_process_netns
           $<TARGET_FILE:netpen> ${NETPEN_INTEGRATION_MAP} ${CMAKE_CURRENT_BINARY_DIR}/two-process)
 set_tests_properties(integration.two_process_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration
   FIXTURES_REQUIRED tank_line_map RUN_SERIAL TRUE)
+# netpen campaign through the real binary on the fixture's map: run, resume, refuse, emit, failures.
+netpen_add_test(test_integration_campaign SOURCES test_campaign.cpp DEPS netpen::io nlohmann_json::nlohmann_json
+  LABELS integration DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -314,8 +314,8 @@ std::string to_markdown(const CampaignAggregate& a) {
     for (const auto& m : kErrorMetrics) {
       const auto it = s.metrics.find(m);
       const Quantiles q = quantiles(it == s.metrics.end() ? std::vector<double>{} : it->second);
-      md << "| " << s.set.name << " | `" << m << "` | " << q.n << " | " << fmt(q.p50) << " | " << fmt(q.p95) << " | "
-         << fmt(q.p99) << " | " << fmt(q.max) << " |\n";
+      md << "| " << s.set.name << " | `" << m << "` | " << q.n << " | " << fmt(q.p50, "%.5f") << " | " << fmt(q.p95, "%.5f")
+         << " | " << fmt(q.p99, "%.5f") << " | " << fmt(q.max, "%.5f") << " |\n";
     }
   }
   bool any_fault = false;

@@ -131,8 +131,14 @@ bool run_jobs(const std::string& binary, const campaign::CampaignConfig& cfg, co
       Child c;
       c.job = j;
       c.dir = out / j.rel_dir;
-      campaign::clear_run_folder(c.dir);
-      c.pid = spawn_run(binary, campaign::run_arguments(cfg, j, c.dir), c.dir);
+      try {
+        campaign::clear_run_folder(c.dir);
+        c.pid = spawn_run(binary, campaign::run_arguments(cfg, j, c.dir), c.dir);
+      } catch (...) {  // leave no child running behind the error
+        for (Child& r : running) ::kill(-r.pid, SIGKILL);
+        for (Child& r : running) ::waitpid(r.pid, nullptr, 0);
+        throw;
+      }
       c.start = Clock::now();
       running.push_back(std::move(c));
     }
@@ -156,7 +162,6 @@ bool run_jobs(const std::string& binary, const campaign::CampaignConfig& cfg, co
       int code = r < 0 ? 1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       if (c.timed_out) code = 124;
       else if (c.stopped) code = 130;
-      ::kill(-c.pid, SIGKILL);  // whatever the run left in its group (nothing, normally)
       campaign::write_exit_code(c.dir, code);
       ++finished;
       const campaign::RunRecord rec = campaign::classify_run(c.job, campaign::read_run_facts(c.dir, 3));

@@ -17,6 +17,10 @@ PACKAGES=(
   libbenchmark-dev       # benchmarks
   gnuplot-nox            # plots (pngcairo)
   libzstd-dev            # MCAP chunk compression
+  libbz2-dev liblz4-dev  # ROS 1 bag chunks (bz2; lz4 = roslz4's LZ4 frame format), docs/bags.md
+  # TEST-ONLY, never linked: the independent ROS 1 bag reader/writer the bag tests compare netpen with
+  # (tests/bag/compare_rosbag.py, run by /usr/bin/python3). They pull ROS 1's Python and C++ runtime in.
+  python3-rosbag python3-roslz4 python3-sensor-msgs
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
   # The camera stream through OpenCV's GStreamer backend (libopencv-dev does not pull these in):

@@ -1,18 +1,23 @@
-// netpen detect: the AprilTag front end on real images, folders of images or video, frame by frame.
+// netpen detect: the AprilTag front end on real images, folders of images, video or the image topic of a
+// ROS 1 / ROS 2 MCAP bag, frame by frame.
 // Prints the detections (and, with a calibration and a tag size, each tag's pose with its
 // ambiguity) as text or as JSON Lines (one object per frame, then one summary object).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "bag_listing.hpp"
 #include "commands.hpp"
+#include "netpen/bag/typed_decode.hpp"
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/vision/camera_model.hpp"
@@ -35,6 +40,9 @@ struct DetectOpts {
   std::optional<std::string> family;
   std::optional<double> decimate;
   bool json = false;
+  std::string topic;              // bag input: the image topic
+  std::string camera_info_topic;  // bag input: calibration from this topic's first message
+  bool list = false;              // bag input: list the bag's topics and stop
 };
 
 bool is_image_path(const fs::path& p) {
@@ -232,6 +240,145 @@ void run_video(Runner& r, const fs::path& path) {
   r.fail_if_skipped(path.string());
 }
 
+bool is_bag_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  char head[9] = {};
+  in.read(head, sizeof head);
+  const std::string h(head, static_cast<std::size_t>(in.gcount()));
+  return h.rfind("#ROSBAG V", 0) == 0 || (h.size() >= 5 && h[0] == '\x89' && h.compare(1, 4, "MCAP") == 0);
+}
+
+// The calibration in the first message of a CameraInfo topic.
+vision::CameraModel camera_from_bag(bag::BagSource& b, const std::string& topic) {
+  const bag::TopicInfo& t = b.topic(topic);
+  if (bag::kind_of(t) != bag::MessageKind::kCameraInfo)
+    throw CommandError(b.path() + ": --camera-info-topic " + topic + " is " + t.type + ", not sensor_msgs/CameraInfo");
+  std::optional<bag::BagCameraInfo> info;
+  std::string error;
+  b.read({topic}, [&](const bag::BagMessage& m) {
+    if (info) return;
+    bag::BagCameraInfo c;
+    if (bag::decode_camera_info(m, c, error)) info = c;
+  });
+  if (!info) throw CommandError(b.path() + ": " + (error.empty() ? "topic " + topic + " has no messages" : error));
+  vision::CameraIntrinsics in;
+  in.width_px = static_cast<int>(info->width);
+  in.height_px = static_cast<int>(info->height);
+  in.fx = info->k[0], in.fy = info->k[4], in.cx = info->k[2], in.cy = info->k[5];
+  const std::string& dm = info->distortion_model;
+  const bool all_zero = std::all_of(info->d.begin(), info->d.end(), [](double d) { return d == 0.0; });
+  if (dm.empty() || dm == "none" || (all_zero && dm != "equidistant")) {
+    in.model = vision::DistortionModel::kNone;
+  } else if (dm == "plumb_bob" || dm == "rational_polynomial") {
+    in.model = vision::DistortionModel::kPlumbBob;
+    in.distortion = info->d;
+  } else if (dm == "equidistant") {
+    in.model = vision::DistortionModel::kEquidistant;
+    in.distortion = info->d;
+  } else {
+    throw CommandError(b.path() + ": topic " + topic + ": distortion model '" + dm +
+                       "' is not one netpen reads (plumb_bob, rational_polynomial, equidistant, none)");
+  }
+  try {
+    return vision::CameraModel(in);
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(b.path() + ": topic " + topic + ": " + e.what());
+  }
+}
+
+// One bag image as 8-bit grey; empty Mat if it cannot be read (then `why` says why).
+cv::Mat bag_image_grey(const bag::BagImage& im, std::string& why) {
+  if (im.compressed) {
+    cv::Mat g;
+    try {
+      g = cv::imdecode(im.data, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception& e) {
+      why = std::string("cv::imdecode: ") + e.what();
+    }
+    if (g.empty() && why.empty()) why = "compressed image (format '" + im.format + "') does not decode";
+    return g;
+  }
+  struct Enc {
+    const char* name;
+    int type, code;  // code -1: already grey
+  };
+  static constexpr Enc kEnc[] = {{"mono8", CV_8UC1, -1},
+                                 {"8UC1", CV_8UC1, -1},
+                                 {"bgr8", CV_8UC3, cv::COLOR_BGR2GRAY},
+                                 {"rgb8", CV_8UC3, cv::COLOR_RGB2GRAY},
+                                 {"bgra8", CV_8UC4, cv::COLOR_BGRA2GRAY},
+                                 {"rgba8", CV_8UC4, cv::COLOR_RGBA2GRAY}};
+  for (const Enc& e : kEnc) {
+    if (im.encoding != e.name) continue;
+    const cv::Mat view(static_cast<int>(im.height), static_cast<int>(im.width), e.type, const_cast<std::uint8_t*>(im.data.data()),
+                       im.step);
+    if (im.step < im.width * static_cast<std::uint32_t>(CV_ELEM_SIZE(e.type))) {
+      why = "row step " + std::to_string(im.step) + " is shorter than a row of " + std::to_string(im.width) + " " + e.name + " pixels";
+      return {};
+    }
+    cv::Mat g;
+    if (e.code < 0) g = view.clone();
+    else cv::cvtColor(view, g, e.code);
+    return g;
+  }
+  throw CommandError("image encoding '" + im.encoding +
+                     "' is not read (netpen detect reads mono8, 8UC1, bgr8, rgb8, bgra8, rgba8, and CompressedImage)");
+}
+
+void run_bag(const DetectOpts& o, const vision::TagDetectorParams& dp, const vision::TagPoseParams& pp,
+             std::optional<vision::CameraModel> camera) {
+  const auto b = open_bag_or_fail(o.input);
+  if (o.list) {
+    print_bag_listing(*b, o.json, "detect");
+    return;
+  }
+  if (o.topic.empty()) {
+    print_bag_listing(*b, false, "detect");
+    throw CommandError(o.input + ": a bag needs --topic IMAGE_TOPIC (the topics are listed above)");
+  }
+  const bag::TopicInfo* topic = nullptr;
+  try {
+    topic = &b->topic(o.topic);
+    if (!o.camera_info_topic.empty()) {
+      if (camera) throw CommandError("give --camera or --camera-info-topic, not both");
+      camera = camera_from_bag(*b, o.camera_info_topic);
+    }
+  } catch (const bag::BagError& e) {
+    throw CommandError(e.what());
+  }
+  const bag::MessageKind kind = bag::kind_of(*topic);
+  if (kind != bag::MessageKind::kImage && kind != bag::MessageKind::kCompressedImage)
+    throw CommandError(o.input + ": topic " + o.topic + " is " + topic->type + " (" + topic->encoding_name +
+                       "), not sensor_msgs/Image or CompressedImage");
+  if (o.tag_size_m && !camera) throw CommandError("--tag-size needs --camera or --camera-info-topic: a pose needs the calibration");
+  Runner r(o, vision::TagDetector(dp), std::move(camera), pp);
+  std::optional<Time> t0;
+  long index = 0;
+  b->read({o.topic}, [&](const bag::BagMessage& m) {
+    const std::string source = o.topic + "#" + std::to_string(index++);
+    bag::BagImage im;
+    std::string why;
+    if (!bag::decode_image(m, im, why)) {
+      std::fprintf(stderr, "netpen detect: warning: %s: %s\n", source.c_str(), why.c_str());
+      r.unreadable(source);
+      return;
+    }
+    const cv::Mat grey = bag_image_grey(im, why);
+    if (grey.empty()) {
+      std::fprintf(stderr, "netpen detect: warning: %s: %s\n", source.c_str(), why.c_str());
+      r.unreadable(source);
+      return;
+    }
+    if (!t0) t0 = m.log_time_ns;
+    r.frame(grey, source, 1e-6 * static_cast<double>(m.log_time_ns - *t0));
+  });
+  const auto problems = b->problems();
+  for (const auto& p : problems) std::fprintf(stderr, "netpen detect: warning: %s\n", p.c_str());
+  r.summary(problems.empty() ? "end of bag" : std::to_string(problems.size()) + " problem(s) reading the bag");
+  r.fail_if_skipped(o.input);
+  if (!problems.empty()) throw CommandError(o.input + ": " + std::to_string(problems.size()) + " problem(s) reading the bag (see above)");
+}
+
 void run_detect(const DetectOpts& o) {
   const fs::path input(o.input);
   std::error_code ec;
@@ -254,9 +401,12 @@ void run_detect(const DetectOpts& o) {
   }
   std::optional<vision::CameraModel> camera;
   if (!o.camera.empty()) camera.emplace(vision::load_camera_file(o.camera, o.kalibr_camera));
-  if (o.tag_size_m && !camera) throw CommandError("--tag-size needs --camera: a pose needs the calibration");
   if (o.tag_size_m && !(*o.tag_size_m > 0.0)) throw CommandError("--tag-size must be > 0 (metres, black-square edge)");
 
+  if (!fs::is_directory(input, ec) && is_bag_file(input)) return run_bag(o, dp, pp, std::move(camera));
+  if (!o.topic.empty() || !o.camera_info_topic.empty() || o.list)
+    throw CommandError(o.input + ": --topic, --camera-info-topic and --list are for bag input (a ROS 1 .bag or an MCAP file)");
+  if (o.tag_size_m && !camera) throw CommandError("--tag-size needs --camera: a pose needs the calibration");
   Runner r(o, vision::TagDetector(dp), std::move(camera), pp);
   if (fs::is_directory(input, ec)) {
     std::vector<fs::path> files;
@@ -294,9 +444,14 @@ void register_detect(CLI::App& app) {
   auto o = std::make_shared<DetectOpts>();
   CLI::App* sub = app.add_subcommand(
       "detect",
-      "Run the AprilTag front end on an image, a folder of images or a video, frame by frame. With --camera and "
-      "--tag-size it also estimates each tag's pose (IPPE) and reports its ambiguity.");
-  sub->add_option("input", o->input, "image file, folder of images, or video file")->required();
+      "Run the AprilTag front end on an image, a folder of images, a video, or an image topic of a ROS 1 or ROS 2 "
+      "MCAP bag, frame by frame. With --camera and --tag-size it also estimates each tag's pose (IPPE) and reports "
+      "its ambiguity.");
+  sub->add_option("input", o->input, "image file, folder of images, video file, or bag (.bag, .mcap)")->required();
+  sub->add_option("--topic", o->topic, "bag input: the sensor_msgs/Image or CompressedImage topic");
+  sub->add_option("--camera-info-topic", o->camera_info_topic,
+                  "bag input: take the calibration from this sensor_msgs/CameraInfo topic (its first message)");
+  sub->add_flag("--list", o->list, "bag input: list the bag's topics (as netpen bag-info) and stop");
   sub->add_option("--camera", o->camera, "calibration: ROS camera_info or Kalibr camchain YAML");
   sub->add_option("--kalibr-camera", o->kalibr_camera, "which camchain entry to use (default cam0)");
   sub->add_option("--tag-size", o->tag_size_m, "tag black-square edge in metres (enables poses)")->check(kFinite);

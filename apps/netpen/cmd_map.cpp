@@ -1,6 +1,7 @@
 // netpen map DIR --out map.yaml [--config FILE] [--reference-tag ID]: builds the tag map from a
 // survey recording (mapping::MapBuilder) and writes it as a TagSLAM poses.yaml (ENU), then prints a
-// per-tag table (observations, reprojection RMS) and totals.
+// per-tag table (observations, reprojection RMS) and totals. With --bag FILE --detections-topic T
+// (--camera, --tag-size) the detections come from a ROS 1 or ROS 2 MCAP bag instead of a folder.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -15,7 +16,9 @@
 
 #include <Eigen/Geometry>
 
+#include "bag_listing.hpp"
 #include "commands.hpp"
+#include "netpen/bag/typed_decode.hpp"
 #include "netpen/core/angles.hpp"
 #include "netpen/core/tag_geometry.hpp"
 #include "netpen/mapping/localizer.hpp"
@@ -36,7 +39,47 @@ struct MapOpts {
   std::string config = std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder.yaml";
   std::optional<int> reference_tag;
   std::string compare_scenario;
+  // Bag input (instead of the folder): detections topics, one calibration per topic (or one Kalibr
+  // camchain whose camK is topic K), the tag size.
+  std::string bag;
+  std::vector<std::string> detections_topics;
+  std::vector<std::string> cameras;
+  std::optional<double> tag_size_m;
+  bool list = false;
 };
+
+// The recording a bag of tag detections gives: the frames (corners undistorted through each topic's
+// camera), the cameras; no IMU, depth or DVL streams, no setup facts.
+mapping::SurveyRecording recording_from_bag(const MapOpts& o) {
+  if (o.detections_topics.empty()) throw CommandError("--bag needs --detections-topic (one per camera)");
+  const std::size_t n = o.detections_topics.size();
+  if (o.cameras.size() != n && o.cameras.size() != 1)
+    throw CommandError("--bag: give one --camera per --detections-topic, or one Kalibr camchain (camK for topic K)");
+  mapping::SurveyRecording rec;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool camchain = o.cameras.size() == 1 && n > 1;
+    rec.cameras.push_back(vision::load_camera_file(camchain ? o.cameras[0] : o.cameras[i], "cam" + std::to_string(camchain ? i : 0)));
+  }
+  const auto b = open_bag_or_fail(o.bag);
+  std::vector<std::string> skipped;
+  try {
+    rec.frames = bag::read_detection_frames(*b, o.detections_topics, skipped);
+  } catch (const bag::BagError& e) {
+    throw CommandError(e.what());
+  }
+  for (const auto& s : skipped) std::fprintf(stderr, "netpen map: warning: %s: %s; skipped\n", o.bag.c_str(), s.c_str());
+  const auto problems = b->problems();
+  for (const auto& p : problems) std::fprintf(stderr, "netpen map: warning: %s\n", p.c_str());
+  if (!problems.empty()) throw CommandError(o.bag + ": " + std::to_string(problems.size()) + " problem(s) reading the bag (see above)");
+  for (auto& f : rec.frames) {
+    const vision::CameraModel& cam = rec.cameras[static_cast<std::size_t>(f.camera_index)];
+    for (auto& t : f.tags) {
+      for (int k = 0; k < 4; ++k) t.corners_undistorted_px[static_cast<std::size_t>(k)] = cam.undistort_px(t.corners_px[static_cast<std::size_t>(k)]);
+    }
+  }
+  std::fprintf(stderr, "netpen map: %s: %zu detection frames from %zu topic(s)\n", o.bag.c_str(), rec.frames.size(), n);
+  return rec;
+}
 
 // ---- evaluation against a simulated scenario's truth (never used to build the map) --------------
 
@@ -231,6 +274,15 @@ void compare_with_scenario(const MapOpts& o, const mapping::TagMap& map,
 }
 
 void run_map(const MapOpts& o) {
+  if (!o.bag.empty() && o.list) {
+    print_bag_listing(*open_bag_or_fail(o.bag), false, "map");
+    return;
+  }
+  if (o.out.empty()) throw CommandError("--out is required");
+  if (o.dir.empty() == o.bag.empty()) throw CommandError("give a recording folder or --bag FILE (one of the two)");
+  if (o.bag.empty() && (!o.detections_topics.empty() || !o.cameras.empty() || o.tag_size_m))
+    throw CommandError("--detections-topic, --camera and --tag-size are for --bag input");
+  if (!o.bag.empty() && !o.compare_scenario.empty()) throw CommandError("--compare-scenario needs a simulated recording folder");
   mapping::MapBuilderParams params = mapping::load_map_builder_params(o.config);
   if (o.reference_tag) {
     if (*o.reference_tag != params.reference_tag_id) {
@@ -239,15 +291,16 @@ void run_map(const MapOpts& o) {
     }
     params.reference_tag_id = *o.reference_tag;
   }
+  if (o.tag_size_m) params.default_tag_size_m = *o.tag_size_m;
   const auto t0 = std::chrono::steady_clock::now();
-  const mapping::SurveyRecording rec = mapping::read_recording(o.dir);
+  const mapping::SurveyRecording rec = o.bag.empty() ? mapping::read_recording(o.dir) : recording_from_bag(o);
   const auto t1 = std::chrono::steady_clock::now();
   mapping::MapBuildReport report;
   mapping::TagMap map;
   try {
     map = mapping::MapBuilder(params).build(rec, &report);
   } catch (const std::runtime_error& e) {
-    throw CommandError(std::string(e.what()) + " (recording " + o.dir + ")");
+    throw CommandError(std::string(e.what()) + " (" + (o.bag.empty() ? "recording " + o.dir : "bag " + o.bag) + ")");
   }
   const auto t2 = std::chrono::steady_clock::now();
   mapping::save_tag_map(map, o.out);
@@ -290,7 +343,7 @@ void run_map(const MapOpts& o) {
   std::printf("priors: depth %d, gravity %d, net mount %d; reprojection RMS %.3f px; solver iterations %d\n",
               report.depth_priors, report.gravity_priors, report.net_priors, report.reprojection_rms_px,
               report.solver_iterations);
-  if (params.net_prior.enabled && !rec.net) {
+  if (params.net_prior.enabled && !rec.net && o.bag.empty()) {
     std::fprintf(stderr, "netpen map: WARNING: net_prior is enabled but %s states no net (setup.net): prior not used\n",
                  (std::filesystem::path(o.dir) / "recording.yaml").c_str());
   }
@@ -303,10 +356,20 @@ void run_map(const MapOpts& o) {
 void register_map(CLI::App& app) {
   auto opts = std::make_shared<MapOpts>();
   CLI::App* cmd = app.add_subcommand("map", "build the tag map (TagSLAM poses.yaml, ENU) from a survey recording");
-  cmd->add_option("dir", opts->dir, "survey recording folder (netpen survey, or docs/mapping.md)")
-      ->required()
+  cmd->add_option("dir", opts->dir, "survey recording folder (netpen survey, or docs/mapping.md); or use --bag")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--out", opts->out, "output map YAML")->required();
+  cmd->add_option("--out", opts->out, "output map YAML");
+  cmd->add_option("--bag", opts->bag, "read the detections from this ROS 1 (.bag) or ROS 2 MCAP bag instead of a folder")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--detections-topic", opts->detections_topics,
+                  "bag: an apriltag_msgs detections topic, one per camera (repeat; camera index = order)");
+  cmd->add_option("--camera", opts->cameras,
+                  "bag: the calibration of each detections topic (ROS camera_info or Kalibr YAML with netpen_T_rig_camera), "
+                  "or one Kalibr camchain whose camK belongs to topic K");
+  cmd->add_option("--tag-size", opts->tag_size_m, "bag: tag black-square edge in metres (the config's default_tag_size_m)")
+      ->check(kFinite)
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--list", opts->list, "bag: list the bag's topics and stop");
   cmd->add_option("--config", opts->config, "map builder parameters (map_builder: section)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--reference-tag", opts->reference_tag, "anchor the map on this tag id (pose from --config)");

@@ -50,5 +50,6 @@ void register_camera_probe(CLI::App& app);     // frame rate and counters of a c
 void register_vehicle(CLI::App& app);          // the onboard stack on a live ArduSub vehicle
 void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
 void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
+void register_bag_info(CLI::App& app);         // topics, types, counts of a ROS 1 or ROS 2 MCAP bag
 
 }  // namespace netpen::app

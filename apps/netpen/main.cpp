@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   netpen::app::register_vehicle(app);
   netpen::app::register_dvl_inspect(app);
   netpen::app::register_sim_vehicle(app);
+  netpen::app::register_bag_info(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

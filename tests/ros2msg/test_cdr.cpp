@@ -65,7 +65,7 @@ TEST(Cdr, EveryTypeRoundTripsAndRejectsEveryTruncation) {
       }
     }
   });
-  EXPECT_EQ(types, 53);
+  EXPECT_EQ(types, 56);
 }
 
 TEST(Cdr, MalformedBytesGiveErrorsNotCrashes) {

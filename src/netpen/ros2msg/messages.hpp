@@ -1,6 +1,7 @@
 #pragma once
 // Every ROS 2 message type netpen defines, and a way to visit them all by type (for tools that pick a
 // decoder by schema name, and for the tests that check each type against real data).
+#include "netpen/ros2msg/apriltag_msgs.hpp"
 #include "netpen/ros2msg/cdr.hpp"
 #include "netpen/ros2msg/diagnostic_msgs.hpp"
 #include "netpen/ros2msg/geometry_msgs.hpp"
@@ -33,7 +34,8 @@ using AllMessageTypes = TypeList<
     visualization_msgs::UVCoordinate, visualization_msgs::MeshFile, visualization_msgs::Marker,
     visualization_msgs::MarkerArray,
     diagnostic_msgs::KeyValue, diagnostic_msgs::DiagnosticStatus, diagnostic_msgs::DiagnosticArray,
-    rcl_interfaces::Log>;
+    rcl_interfaces::Log,
+    apriltag_msgs::Point, apriltag_msgs::AprilTagDetection, apriltag_msgs::AprilTagDetectionArray>;
 
 // Calls f.template operator()<T>() for each type T in the list, in order.
 template <class F, class... T>

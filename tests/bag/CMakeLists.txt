@@ -1,0 +1,12 @@
+find_package(BZip2 REQUIRED)
+netpen_add_test(test_bag SOURCES test_ros1.cpp test_mcap_source.cpp test_map_cli.cpp
+  DEPS netpen::bag netpen::vision netpen::mapping BZip2::BZip2 yaml-cpp)
+# Runs the real `netpen bag-info` and `netpen detect`.
+add_dependencies(test_bag netpen)
+# netpen's decode of every message against python3-rosbag's (skipped, exit 77, without python3-rosbag).
+add_executable(bag_dump bag_dump.cpp)
+target_link_libraries(bag_dump PRIVATE netpen::bag nlohmann_json::nlohmann_json netpen_options)
+add_test(NAME bag.compare_rosbag
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_rosbag.py $<TARGET_FILE:bag_dump>
+          ${NETPEN_SOURCE_DIR}/../shared/testdata/tagslam ${CMAKE_CURRENT_BINARY_DIR}/compare_rosbag)
+set_tests_properties(bag.compare_rosbag PROPERTIES SKIP_RETURN_CODE 77)

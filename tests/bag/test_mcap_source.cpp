@@ -43,7 +43,8 @@ TEST(Ros2Bag, RealRosbag2FileListsAsItsMetadataSays) {
   EXPECT_EQ(total, meta["message_count"].as<std::uint64_t>());
   EXPECT_EQ(first, meta["starting_time"]["nanoseconds_since_epoch"].as<std::int64_t>());
   EXPECT_EQ(last - first, meta["duration"]["nanoseconds"].as<std::int64_t>());
-  // The sensor types netpen decodes, decoded from rosbag2's own bytes.
+  // The sensor types netpen decodes, decoded from rosbag2's own bytes. Its Image is a stub (480 rows of
+  // 1920 bytes declared, 30 bytes of data): typed decoding refuses it, with the reason.
   std::map<MessageKind, int> decoded;
   std::vector<std::string> topics;
   for (const auto& t : b->topics())
@@ -76,10 +77,15 @@ TEST(Ros2Bag, RealRosbag2FileListsAsItsMetadataSays) {
       }
       default: break;
     }
+    if (kind_of(*m.topic) == MessageKind::kImage) {
+      EXPECT_FALSE(ok);
+      EXPECT_NE(error.find("image of 480 rows of 1920 bytes holds only 30 bytes"), std::string::npos) << error;
+      return;
+    }
     EXPECT_TRUE(ok) << m.topic->topic << ": " << error;
     if (ok) ++decoded[kind_of(*m.topic)];
   });
-  EXPECT_EQ(decoded.size(), 5u);
+  EXPECT_EQ(decoded.size(), 4u);
   for (const auto& [k, n] : decoded) EXPECT_EQ(n, 2) << to_string(k);
 }
 

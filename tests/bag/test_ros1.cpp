@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <set>
+#include <tuple>
 
 #include "bag_test_util.hpp"
 #include "netpen/bag/bag_source.hpp"
@@ -127,8 +128,13 @@ std::vector<Frame> read_detections(BagSource& b) {
   return out;
 }
 
-bool same(const std::vector<Frame>& a, const std::vector<Frame>& b) {
+// Equal messages; messages with equal receive times may come in another topic order (a rewritten bag
+// holds them in another file order), so both sides are ordered by (time, topic) first.
+bool same(std::vector<Frame> a, std::vector<Frame> b) {
   if (a.size() != b.size()) return false;
+  const auto order = [](const Frame& x, const Frame& y) { return std::tie(x.t, x.topic) < std::tie(y.t, y.topic); };
+  std::stable_sort(a.begin(), a.end(), order);
+  std::stable_sort(b.begin(), b.end(), order);
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i].topic != b[i].topic || a[i].t != b[i].t || a[i].f.capture_stamp != b[i].f.capture_stamp ||
         a[i].f.tags.size() != b[i].f.tags.size())

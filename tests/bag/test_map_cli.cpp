@@ -40,21 +40,32 @@ TEST(MapFromBag, TagslamTest1MatchesTagslamsTagDistances) {
   const mapping::TagMap map = mapping::load_tag_map(dir / "map.yaml");
   const YAML::Node ref = YAML::LoadFile((tagslam_dir() / "test_1" / "reference_tags.yaml").string());
   std::map<int, Eigen::Vector3d> want;
+  std::map<int, Eigen::Matrix3d> want_R;
   for (const auto& t : ref) {
     const auto p = t.second["position"].as<std::vector<double>>();
+    const auto q = t.second["quaternion_xyzw"].as<std::vector<double>>();
     want[t.first.as<int>()] = {p[0], p[1], p[2]};
+    want_R[t.first.as<int>()] = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
   }
   ASSERT_EQ(want.size(), 4u);
   ASSERT_EQ(map.tag_count(), 4u) << r.out;
-  double worst = 0;
+  // Distances between centres, and each tag's orientation seen from another tag (R_TaTb = R_WTa^T R_WTb):
+  // both free of the gauge and of the world frame (NED or ENU); the second catches a mirrored corner order,
+  // which leaves the centres where they are.
+  double worst = 0, worst_deg = 0;
   for (const auto& [a, pa] : want) {
     for (const auto& [b, pb] : want) {
       if (b <= a) continue;
       ASSERT_TRUE(map.find(a) && map.find(b));
       const double got = (map.find(a)->X_WT.translation() - map.find(b)->X_WT.translation()).norm();
       worst = std::max(worst, std::abs(got - (pa - pb).norm()));
+      const Eigen::Matrix3d R_got = map.find(a)->X_WT.linear().transpose() * map.find(b)->X_WT.linear();
+      const Eigen::Matrix3d R_want = want_R[a].transpose() * want_R[b];
+      worst_deg = std::max(worst_deg, Eigen::AngleAxisd(R_want.transpose() * R_got).angle() * 180.0 / 3.14159265358979323846);
     }
   }
+  EXPECT_LT(worst_deg, 1.0) << r.out;  // a mirrored corner order gives 31 deg here
+  std::printf("largest relative-orientation difference to TagSLAM: %.3f deg\n", worst_deg);
   // TagSLAM and netpen agree to about a millimetre on this case (issue 16); 5 mm is far below what a
   // wrong corner order or a wrong camera would give.
   EXPECT_LT(worst, 0.005) << r.out;

@@ -51,5 +51,6 @@ void register_vehicle(CLI::App& app);          // the onboard stack on a live Ar
 void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
 void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
 void register_campaign(CLI::App& app);         // many runs (sets x seeds), resumable, aggregated
+void register_bag_info(CLI::App& app);         // topics, types, counts of a ROS 1 or ROS 2 MCAP bag
 
 }  // namespace netpen::app

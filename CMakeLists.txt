@@ -13,6 +13,8 @@ option(NETPEN_WERROR "Treat warnings as errors" OFF)
 option(NETPEN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(NETPEN_BUILD_TESTS "Build the test suite" ON)
 option(NETPEN_BUILD_BENCH "Build the benchmarks" ON)
+option(NETPEN_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments every netpen library)" OFF)
+option(NETPEN_TSAN "Build with ThreadSanitizer" OFF)
 
 # Project-wide warning and sanitizer flags live on one interface target that every netpen target links.
 add_library(netpen_options INTERFACE)
@@ -27,6 +29,23 @@ if(NETPEN_WERROR)
 endif()
 if(NETPEN_SANITIZE)
   target_compile_options(netpen_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(netpen_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(NETPEN_TSAN)
+  if(NETPEN_SANITIZE OR NETPEN_FUZZ)
+    message(FATAL_ERROR "NETPEN_TSAN cannot be combined with NETPEN_SANITIZE or NETPEN_FUZZ")
+  endif()
+  target_compile_options(netpen_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(netpen_options INTERFACE -fsanitize=thread)
+endif()
+if(NETPEN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "NETPEN_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Every library gets libFuzzer's coverage instrumentation and ASan + UBSan; only the fuzz targets
+  # link libFuzzer's main (fuzz/CMakeLists.txt).
+  target_compile_options(netpen_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(netpen_options INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -134,6 +153,10 @@ if(NETPEN_BUILD_TESTS)
       PROPERTIES LABELS "${ARG_LABELS}" ${fixture_props})
   endfunction()
   add_subdirectory(tests)
+endif()
+
+if(NETPEN_FUZZ OR NETPEN_BUILD_TESTS)
+  add_subdirectory(fuzz)  # libFuzzer targets, or (with the tests) their corpus replays
 endif()
 
 if(NETPEN_BUILD_BENCH)

@@ -1,6 +1,10 @@
 # netpen: the two commands the README gives.
 #   make demo   install missing deps, build, run the paper-tank experiment
 #   make test   install missing deps, build, run the whole test suite
+# Developer targets (README, "Developer notes"; docs/fuzzing.md):
+#   make asan        the whole suite under AddressSanitizer + UBSan (build/asan)
+#   make tsan        the threaded modules' tests (video, DVL, vehicle, MAVLink) under ThreadSanitizer
+#   make fuzz-smoke  each libFuzzer target for FUZZ_TIME seconds (clang, build/fuzz)
 PRESET ?= release
 ifeq ($(CI),true)
 PRESET := ci
@@ -10,7 +14,12 @@ JOBS ?= 2
 # Per-test limit (s). The sanitizer build runs the integration survey several times slower.
 TEST_TIMEOUT ?= 900
 
-.PHONY: all deps configure build demo test bench asan clean
+FUZZ_TIME ?= 5
+# The ctest labels `make tsan` runs: the modules with threads of their own (the camera capture thread,
+# the DVL client, the vehicle runtime, the simulated vehicle) and the MAVLink links between them.
+TSAN_LABELS ?= video|dvl|vehicle|mavlink|simvehicle
+
+.PHONY: all deps configure build demo test bench asan tsan fuzz-build fuzz-smoke clean
 
 all: build
 
@@ -35,6 +44,19 @@ bench: build
 
 asan:
 	@$(MAKE) test PRESET=asan TEST_TIMEOUT=3600
+
+tsan: deps
+	@cmake --preset tsan >/dev/null
+	@cmake --build build/tsan -j $(JOBS)
+	@cd build/tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+	  ctest --output-on-failure -j $(JOBS) --timeout 1800 -L '$(TSAN_LABELS)'
+
+fuzz-build: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build build/fuzz -j $(JOBS) --target fuzzers
+
+fuzz-smoke: fuzz-build
+	@bash scripts/fuzz.sh -- -max_total_time=$(FUZZ_TIME)
 
 clean:
 	rm -rf build

@@ -3,18 +3,22 @@
 // against the run's own counters and rates, a connected tf tree, the estimate Odometry equal to
 // estimate.tum after the ENU conversion) and with Foxglove's libraries (tests/interop/mcap_check.mjs:
 // @mcap/core indexed and streamed, every message decoded by @foxglove/rosmsg2-serialization from the
-// file's schemas). A `netpen run` killed with SIGKILL leaves no run.mcap at the final path; its
-// hidden temporary holds the chunks written so far, which a lenient reader reads.
+// file's schemas). Crash safety (issue 19): a `netpen run` killed with SIGKILL leaves run.mcap (written
+// in place) readable by the lenient reader up to its last complete chunk, log.csv readable up to its
+// last complete row, and no summary.json.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -205,9 +209,13 @@ TEST_F(McapLog, IndependentReaderDecodesEveryMessage) {
   EXPECT_NE(out.find("| /netpen/estimate | nav_msgs/msg/Odometry |"), std::string::npos) << out;
 }
 
-TEST(McapLogKilled, SigkillLeavesNoHalfWrittenFileAndTheTemporaryIsReadable) {
+TEST(McapLogKilled, SigkillLeavesReadableLogsAndNoSummary) {
   if (!std::filesystem::exists(NETPEN_INTEGRATION_MAP)) GTEST_SKIP() << "no map (fixture tank_line_map)";
   const auto dir = fresh_dir("killed");
+  // A summary of an earlier run in the folder must not survive beside the killed run's logs.
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "summary.json") << "{}\n";
+  std::ofstream(dir / "onboard.csv") << "stale\n";
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -217,28 +225,69 @@ TEST(McapLogKilled, SigkillLeavesNoHalfWrittenFileAndTheTemporaryIsReadable) {
             NETPEN_INTEGRATION_MAP, "--no-plots", "--out", out.c_str(), "--mcap-image-hz", "20", static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Kill it once its temporary has grown past a few chunks (or after 60 s at most).
-  const std::filesystem::path tmp = dir / (".run.mcap.tmp." + std::to_string(pid));
+  // Kill it once run.mcap has grown past a few chunks (or after 60 s at most).
+  const std::filesystem::path mcap_path = dir / "run.mcap";
   for (int i = 0; i < 600; ++i) {
     std::error_code ec;
-    if (std::filesystem::exists(tmp, ec) && std::filesystem::file_size(tmp, ec) > (std::uintmax_t{3} << 20)) break;
+    if (std::filesystem::exists(mcap_path, ec) && std::filesystem::file_size(mcap_path, ec) > (std::uintmax_t{3} << 20)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "netpen run ended before it was killed (status " << status << ")";
-  EXPECT_FALSE(std::filesystem::exists(dir / "run.mcap"));
-  ASSERT_TRUE(std::filesystem::exists(tmp));
+  EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));  // absent, never stale or half-written
+  EXPECT_FALSE(std::filesystem::exists(dir / "onboard.csv"));   // written whole at the end, like the summary
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "temporary left: " << e.path();
+  }
+
+  // run.mcap: no footer, every complete chunk readable leniently; strict refuses it.
+  ASSERT_TRUE(std::filesystem::exists(mcap_path));
   mcap::ReadOptions lenient;
   lenient.strict = false;
-  mcap::McapReader r = mcap::McapReader::open(tmp, lenient);
+  mcap::McapReader r = mcap::McapReader::open(mcap_path, lenient);
   long messages = 0;
-  r.read_messages([&](const mcap::MessageView&) { ++messages; });
+  std::uint64_t last_mcap_ns = 0;
+  r.read_messages([&](const mcap::MessageView& m) {
+    ++messages;
+    last_mcap_ns = std::max(last_mcap_ns, m.log_time);
+  });
   EXPECT_GT(messages, 100);
   ASSERT_FALSE(r.problems().empty());  // it says the file was never closed
   EXPECT_NE(r.problems().front().find("never closed"), std::string::npos) << r.problems().front();
-  EXPECT_THROW(mcap::McapReader::open(tmp), mcap::McapError);  // strict: refused
+  EXPECT_THROW(mcap::McapReader::open(mcap_path), mcap::McapError);  // strict: refused
+
+  // log.csv: the header, then rows of as many numbers; only the last line may be cut (no newline).
+  std::ifstream in(dir / "log.csv", std::ios::binary);
+  ASSERT_TRUE(in);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = text.find('\n', start)) != std::string::npos; start = nl + 1) {
+    lines.push_back(text.substr(start, nl - start));
+  }
+  ASSERT_GE(lines.size(), 2u) << "log.csv holds no complete row";
+  const std::size_t columns = static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), ',')) + 1;
+  double last_t_s = -1.0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    std::istringstream row(lines[i]);
+    std::string cell;
+    std::size_t n = 0;
+    while (std::getline(row, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      ASSERT_TRUE(!cell.empty() && *end == '\0') << "log.csv:" << i + 1 << ": '" << cell << "'";
+      if (n == 0) {
+        EXPECT_GT(v, last_t_s) << "log.csv:" << i + 1;
+        last_t_s = v;
+      }
+      ++n;
+    }
+    ASSERT_EQ(n, columns) << "log.csv:" << i + 1;
+  }
+  // Line-buffered rows: the log reaches at least as far as the MCAP's last complete chunk.
+  EXPECT_GE(last_t_s + 0.1, static_cast<double>(last_mcap_ns) * 1e-9);
   std::filesystem::remove_all(dir);
 }
 

@@ -110,6 +110,43 @@ TEST(Csv, RoundTripAndMalformedRows) {
   }
 }
 
+// Crash safety: each row is in the file (handed to the OS) as soon as write_row returns, with the
+// writer still open and never flushed, so a process killed at that moment leaves every complete row.
+TEST(Csv, EveryRowReachesTheFileAsItIsWritten) {
+  const auto d = temp_dir("csv_rows");
+  CsvWriter w(d / "r.csv", {"t", "x"});
+  EXPECT_EQ(read_file(d / "r.csv"), "t,x\n");
+  w.write_row({0.5, 1.0});
+  EXPECT_EQ(read_file(d / "r.csv"), "t,x\n0.5,1\n");
+  w.write_row({1.5, 2.0});
+  EXPECT_EQ(read_file(d / "r.csv"), "t,x\n0.5,1\n1.5,2\n");
+}
+
+// In place, the target is the file being written: flush() puts everything written so far in it, and
+// a writer destroyed without commit() (a crash) leaves that partial file; commit() keeps it whole.
+TEST(AtomicOutputFile, InPlaceFlushesIntoTheTargetAndLeavesItWhenNotCommitted) {
+  const auto d = temp_dir("in_place");
+  std::ofstream(d / "log.bin") << "previous run";
+  {
+    AtomicOutputFile out(d / "log.bin", AtomicOutputFile::Staging::kInPlace);
+    EXPECT_EQ(read_file(d / "log.bin"), "");  // truncated at open: the previous run is gone
+    out.write("abc", 3);
+    out.flush();
+    EXPECT_EQ(read_file(d / "log.bin"), "abc");
+    out.write("def", 3);
+  }  // destroyed without commit()
+  EXPECT_EQ(read_file(d / "log.bin"), "abcdef");
+  {
+    AtomicOutputFile out(d / "log.bin", AtomicOutputFile::Staging::kInPlace);
+    out.write("xyz", 3);
+    out.commit();
+  }
+  EXPECT_EQ(read_file(d / "log.bin"), "xyz");
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(d)) ++entries;
+  EXPECT_EQ(entries, 1u);  // no temporary beside it
+}
+
 // The writer's numbers are printf's "%.9g", character for character (logs from older netpen
 // versions compare equal): random values over many magnitudes, and the special values.
 TEST(Csv, NumbersAreWrittenAsPrintfPercentNineG) {

@@ -95,7 +95,9 @@ std::vector<Written> write_sample(const std::filesystem::path& path, const Write
     w.write(m.channel, m.log_time, m.publish_time, m.data);
     all.push_back(std::move(m));
   }
-  EXPECT_FALSE(std::filesystem::exists(path)) << "the file must appear only at close()";
+  if (!opt.in_place) {
+    EXPECT_FALSE(std::filesystem::exists(path)) << "the file must appear only at close()";
+  }
   w.close();
   return all;
 }
@@ -178,6 +180,49 @@ TEST(McapWriter, DestroyedWithoutCloseLeavesNoFileAndEmptyFileIsValid) {
   const std::uint8_t b[1] = {0};
   EXPECT_THROW(w.write(9, 0, 0, b), std::invalid_argument);
   EXPECT_THROW(w.add_channel(5, "/t", "cdr"), std::invalid_argument);
+}
+
+// in_place (a run's log): a writer that dies before close() leaves the file, holding every chunk it
+// completed, each flushed whole: the lenient reader reads exactly the messages of those chunks, in
+// order, and says the file was never closed. Closed, the same file is a complete, strict-valid MCAP.
+TEST(McapWriter, InPlaceWithoutCloseLeavesEveryCompleteChunkReadable) {
+  const auto dir = temp_dir("in_place");
+  WriterOptions opt;
+  opt.in_place = true;
+  opt.chunk_size_bytes = 1000;
+  std::vector<std::uint64_t> flushed_times;  // messages of chunks completed before the "crash"
+  {
+    McapWriter w(dir / "run.mcap", opt);
+    const auto c = w.add_channel(0, "/x", "json");
+    std::vector<std::uint8_t> data(90, 'x');
+    std::vector<std::uint64_t> open_chunk;
+    for (std::uint64_t i = 0; i < 35; ++i) {
+      const std::uint64_t chunks_before = w.statistics().chunk_count;
+      w.write(c, 100 + i, 100 + i, data);
+      open_chunk.push_back(100 + i);
+      if (w.statistics().chunk_count != chunks_before) {
+        flushed_times.insert(flushed_times.end(), open_chunk.begin(), open_chunk.end());
+        open_chunk.clear();
+      }
+    }
+    ASSERT_GE(w.statistics().chunk_count, 3u);
+    ASSERT_FALSE(open_chunk.empty());  // the test needs messages lost with the unfinished chunk
+    // The chunks are in the file while the writer is still open (what a SIGKILL would leave).
+    ReadOptions lenient;
+    lenient.strict = false;
+    McapReader r = McapReader::open(dir / "run.mcap", lenient);
+    std::vector<std::uint64_t> seen;
+    r.read_messages([&](const MessageView& m) { seen.push_back(m.log_time); });
+    EXPECT_EQ(seen, flushed_times);
+    ASSERT_FALSE(r.problems().empty());
+    EXPECT_NE(r.problems().front().find("never closed"), std::string::npos) << r.problems().front();
+  }  // destroyed without close(): the partial file stays
+  ASSERT_TRUE(std::filesystem::exists(dir / "run.mcap"));
+  EXPECT_THROW(McapReader::open(dir / "run.mcap"), McapError);
+  const auto all = write_sample(dir / "closed.mcap", opt, 200);
+  McapReader closed = McapReader::open(dir / "closed.mcap");
+  EXPECT_EQ(closed.statistics()->message_count, all.size());
+  EXPECT_TRUE(closed.check_summary().empty());
 }
 
 // The summary cross-check must notice an index that disagrees with the data: a perturbed Statistics

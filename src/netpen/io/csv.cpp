@@ -16,6 +16,9 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::s
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  // Line-buffered: every row reaches the OS as it is written (one write per row), so a process killed
+  // at any moment (SIGKILL) leaves the file readable up to its last complete row.
+  std::setvbuf(file_, nullptr, _IOLBF, std::size_t{1} << 12);
   for (std::size_t i = 0; i < header.size(); ++i) std::fprintf(file_, "%s%s", i ? "," : "", header[i].c_str());
   std::fputc('\n', file_);
 }

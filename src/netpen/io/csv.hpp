@@ -1,6 +1,7 @@
 #pragma once
-// A small streaming CSV writer with a fixed header. Rows are flushed as they are written so that an
-// interrupted run still leaves a valid file up to its last complete row.
+// A small streaming CSV writer with a fixed header. The file is line-buffered: each row is handed to
+// the OS as it is written, so that a run killed at any moment (SIGKILL) leaves a valid file up to its
+// last complete row (at most the row being written is cut).
 #include <cstdio>
 #include <filesystem>
 #include <string>

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -56,11 +57,12 @@ std::vector<std::string> dvl_header() { return {"stamp_ns", "valid", "vx", "vy",
 // A strict reader for one recording CSV: exact header, exact column count, every cell parsed in full.
 class CsvReader {
  public:
-  CsvReader(const std::filesystem::path& path, const std::vector<std::string>& header) : path_(path) {
-    in_.open(path);
-    if (!in_) throw std::runtime_error(path.string() + ": cannot open (missing stream file?)");
+  // `in` is the file's content (nullptr: the file is missing); `path` names it in messages.
+  CsvReader(const std::filesystem::path& path, std::unique_ptr<std::istream> in, const std::vector<std::string>& header)
+      : path_(path), in_(std::move(in)) {
+    if (!in_ || !*in_) throw std::runtime_error(path.string() + ": cannot open (missing stream file?)");
     std::string line;
-    if (!std::getline(in_, line)) throw std::runtime_error(path.string() + ":1: empty file, expected a header line");
+    if (!std::getline(*in_, line)) throw std::runtime_error(path.string() + ":1: empty file, expected a header line");
     line_no_ = 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string expected = join_header(header);
@@ -75,9 +77,9 @@ class CsvReader {
   // Reads the next row into cells_; false at a clean end of file.
   bool next() {
     std::string line;
-    if (!std::getline(in_, line)) return false;
+    if (!std::getline(*in_, line)) return false;
     ++line_no_;
-    if (in_.eof()) fail("truncated: last line has no newline (file cut mid-record?)");
+    if (in_->eof()) fail("truncated: last line has no newline (file cut mid-record?)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     cells_.clear();
     std::size_t start = 0;
@@ -123,7 +125,7 @@ class CsvReader {
 
  private:
   std::filesystem::path path_;
-  std::ifstream in_;
+  std::unique_ptr<std::istream> in_;
   std::vector<std::string> header_;
   std::vector<std::string> cells_;
   std::size_t columns_ = 0;
@@ -136,6 +138,33 @@ void check_count(const std::filesystem::path& path, std::size_t found, std::size
                              std::to_string(expected) + " " + what + ", the file holds " + std::to_string(found));
   }
 }
+
+// Where read_recording finds the folder's files: on disk under `dir`, or in `files` (name relative to the
+// folder -> content) when that is given. Paths in messages are dir / name either way.
+struct Source {
+  std::filesystem::path dir;
+  const RecordingFiles* files = nullptr;
+
+  std::filesystem::path path(const std::filesystem::path& name) const { return name.is_relative() ? dir / name : name; }
+  const std::string* find(const std::filesystem::path& name) const {
+    if (!name.is_relative()) return nullptr;  // in memory only names inside the folder exist
+    const auto it = files->find(name.lexically_normal().generic_string());
+    return it == files->end() ? nullptr : &it->second;
+  }
+  std::unique_ptr<std::istream> open(const std::filesystem::path& name) const {
+    if (!files) return std::make_unique<std::ifstream>(path(name));
+    const std::string* text = find(name);
+    return text ? std::make_unique<std::istringstream>(*text) : nullptr;
+  }
+  io::YamlNode yaml(const std::filesystem::path& name) const {
+    if (!files) return io::YamlNode::load_file(path(name));
+    const std::string* text = find(name);
+    if (!text) throw io::ConfigError(path(name).string() + ": file not found");
+    return io::YamlNode::parse_string(*text, path(name).string());
+  }
+};
+
+SurveyRecording read_from(const Source& src);
 
 std::string camera_file_name(std::size_t i) { return "cameras/cam" + std::to_string(i) + ".yaml"; }
 
@@ -366,7 +395,18 @@ void write_recording(const std::filesystem::path& dir, const SurveyRecording& re
 SurveyRecording read_recording(const std::filesystem::path& dir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": not a recording folder");
-  const io::YamlNode hdr = io::YamlNode::load_file(dir / "recording.yaml");
+  return read_from(Source{dir, nullptr});
+}
+
+SurveyRecording read_recording(const RecordingFiles& files, const std::filesystem::path& dir) {
+  return read_from(Source{dir, &files});
+}
+
+namespace {
+
+SurveyRecording read_from(const Source& src) {
+  const std::filesystem::path& dir = src.dir;
+  const io::YamlNode hdr = src.yaml("recording.yaml");
   const std::string format = hdr.get_string("format");
   if (format != kFormatName) hdr.fail("format", "expected '" + std::string(kFormatName) + "', found '" + format + "'");
   SurveyRecording rec;
@@ -377,9 +417,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   }
   const io::YamlNode cams = hdr.at("cameras");
   for (std::size_t i = 0; i < cams.size(); ++i) {
-    std::filesystem::path p = cams[i].as_string();
-    if (p.is_relative()) p = dir / p;
-    rec.cameras.push_back(vision::load_camera_file(p));
+    rec.cameras.push_back(vision::parse_camera(src.yaml(cams[i].as_string())));
   }
   const io::YamlNode counts = hdr.at("counts");
   const io::Range count_range = io::Range::closed(0, 2e9);
@@ -428,7 +466,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   std::vector<std::size_t> declared_tags;
   bool any_image = false;
   {
-    CsvReader r(dir / "frames.csv", frames_header());
+    CsvReader r(dir / "frames.csv", src.open("frames.csv"), frames_header());
     while (r.next()) {
       const long long idx = r.get_int(0);
       if (idx != static_cast<long long>(rec.frames.size())) {
@@ -456,7 +494,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   }
   if (!any_image) rec.image_paths.clear();
   {
-    CsvReader r(dir / "detections.csv", detections_header());
+    CsvReader r(dir / "detections.csv", src.open("detections.csv"), detections_header());
     std::size_t count = 0;
     long long last_frame = 0;
     while (r.next()) {
@@ -497,7 +535,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
     }
   }
   {
-    CsvReader r(dir / "imu.csv", imu_header());
+    CsvReader r(dir / "imu.csv", src.open("imu.csv"), imu_header());
     while (r.next()) {
       ImuSample s;
       s.stamp = r.get_int(0);
@@ -509,7 +547,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
     check_count(r.path(), rec.imu.size(), n_imu, "IMU samples");
   }
   {
-    CsvReader r(dir / "depth.csv", depth_header());
+    CsvReader r(dir / "depth.csv", src.open("depth.csv"), depth_header());
     while (r.next()) {
       DepthSample s;
       s.stamp = r.get_int(0);
@@ -520,7 +558,7 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
     check_count(r.path(), rec.depth.size(), n_depth, "depth samples");
   }
   if (rec.format_version >= 2) {
-    CsvReader r(dir / "dvl.csv", dvl_header());
+    CsvReader r(dir / "dvl.csv", src.open("dvl.csv"), dvl_header());
     while (r.next()) {
       DvlSample s;
       s.stamp = r.get_int(0);
@@ -535,6 +573,8 @@ SurveyRecording read_recording(const std::filesystem::path& dir) {
   }
   return rec;
 }
+
+}  // namespace
 
 std::vector<std::pair<int, double>> parse_tag_sizes(const io::YamlNode& sizes) {
   if (!sizes.is_map()) sizes.fail("expected a map {id: size_m}");

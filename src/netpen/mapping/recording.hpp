@@ -25,6 +25,7 @@
 // Every file is written atomically. Reading checks the header counts against the streams, so a
 // truncated or corrupt file is a std::runtime_error naming the file and the line (or record).
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -64,6 +65,11 @@ struct SurveyRecording {
 void write_recording(const std::filesystem::path& dir, const SurveyRecording& rec);
 // Throws std::runtime_error "file:line: what" (or io::ConfigError for the YAML header / cameras).
 SurveyRecording read_recording(const std::filesystem::path& dir);
+// The same reader on files already in memory: name relative to the folder ("recording.yaml",
+// "frames.csv", "cameras/cam0.yaml") -> content. `dir` names the folder in messages; nothing is read
+// from disk (a camera file named by an absolute path is missing).
+using RecordingFiles = std::map<std::string, std::string>;
+SurveyRecording read_recording(const RecordingFiles& files, const std::filesystem::path& dir);
 
 // The ROS camera_info YAML (plus netpen_T_rig_camera) that vision::load_camera_file reads back.
 std::string format_camera_yaml(const vision::CameraModel& camera, const std::string& name);

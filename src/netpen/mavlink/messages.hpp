@@ -580,8 +580,11 @@ constexpr bool member_matches(const FieldDef& def) {
 // True if struct Msg lists exactly the fields of its table row, in XML order, with matching C++ types.
 template <class Msg>
 constexpr bool matches_table() {
-  const MessageDef* def = find_message(Msg::kId);
-  if (def == nullptr) return false;
+  // By index, not find_message()'s pointer: GCC's sanitizers make a pointer compared with nullptr
+  // a non-constant expression, which broke `make asan` at these static_asserts.
+  const std::size_t k = message_index(Msg::kId);
+  if (k >= kMessageCount) return false;
+  const MessageDef* def = &kMessages[k];
   Msg m{};
   std::size_t i = 0;
   bool ok = true;

@@ -50,7 +50,8 @@ McapWriter::McapWriter(std::filesystem::path path, WriterOptions options)
     : path_(std::move(path)), options_(std::move(options)) {
   if (options_.chunk_size_bytes == 0) throw std::invalid_argument("McapWriter: chunk_size_bytes must be > 0");
   try {
-    file_ = std::make_unique<io::AtomicOutputFile>(path_);
+    file_ = std::make_unique<io::AtomicOutputFile>(
+        path_, options_.in_place ? io::AtomicOutputFile::Staging::kInPlace : io::AtomicOutputFile::Staging::kTemporary);
   } catch (const std::runtime_error& e) {
     throw McapError(e.what());
   }
@@ -65,7 +66,8 @@ McapWriter::McapWriter(std::filesystem::path path, WriterOptions options)
   out(scratch_.data(), scratch_.size());
 }
 
-McapWriter::~McapWriter() = default;  // without close(), file_'s destructor discards the temporary
+// Without close(), file_'s destructor discards the temporary (in place: leaves the partial file).
+McapWriter::~McapWriter() = default;
 
 void McapWriter::require_open() const {
   if (closed_) throw std::logic_error(path_.string() + ": McapWriter used after close()");
@@ -189,6 +191,13 @@ void McapWriter::flush_chunk() {
   }
   ci.message_index_length = offset_ - indexes_start;
   chunk_indexes_.push_back(std::move(ci));
+  if (options_.in_place) {  // the chunk and its indexes reach the OS whole: what a SIGKILL cannot take
+    try {
+      file_->flush();
+    } catch (const std::runtime_error& e) {
+      throw McapError(e.what());
+    }
+  }
   ++stats_.chunk_count;
 
   chunk_.clear();

@@ -3,9 +3,11 @@
 //   magic, Header, [Chunk (Schema, Channel, Message records), MessageIndex per channel]..., DataEnd,
 //   summary: Schema..., Channel..., Statistics, ChunkIndex..., SummaryOffset..., Footer, magic.
 // Chunks hold about `chunk_size_bytes` of uncompressed records, zstd-compressed or stored; every CRC
-// the format has is filled in (chunk uncompressed CRC, data section CRC, summary CRC). The file
-// appears atomically at close(): until then it is a hidden temporary in the same folder, and a writer
-// destroyed without close() leaves the target untouched.
+// the format has is filled in (chunk uncompressed CRC, data section CRC, summary CRC). By default the
+// file appears atomically at close(): until then it is a hidden temporary in the same folder, and a
+// writer destroyed without close() leaves the target untouched. With options.in_place (a run's log) the
+// target is written directly and flushed to the OS after every chunk: a writer killed mid-run (SIGKILL)
+// leaves a file without summary that McapReader's lenient mode reads up to its last complete chunk.
 //
 // Steady state allocates nothing per message: records go into buffers that keep their capacity.
 // Not thread-safe; one writer per file.
@@ -36,6 +38,7 @@ struct WriterOptions {
   Compression compression = Compression::kZstd;
   int zstd_level = 1;               // 1 is fast enough to run inside the simulator loop
   std::size_t chunk_size_bytes = std::size_t{1} << 20;  // close a chunk once its records reach this
+  bool in_place = false;            // write the target directly, flushed per chunk (see above)
 };
 
 class McapWriter {

@@ -28,6 +28,7 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 FilePtr open_or_throw(const std::filesystem::path& p) {
   FilePtr f(std::fopen(p.c_str(), "w"));
   if (!f) throw std::runtime_error(p.string() + ": cannot write");
+  std::setvbuf(f.get(), nullptr, _IOLBF, std::size_t{1} << 12);  // each line reaches the OS whole (SIGKILL-safe)
   return f;
 }
 

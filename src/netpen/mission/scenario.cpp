@@ -54,8 +54,9 @@ InitialState parse_initial(const io::YamlNode& n) {
 
 }  // namespace
 
-Scenario load_scenario(const std::string& name_or_path) {
-  const ScenarioDocument doc = open_scenario(name_or_path);
+namespace {
+
+Scenario parse_document(const ScenarioDocument& doc) {
   const io::YamlNode& root = doc.root;
   Scenario s;
   s.path = doc.path;
@@ -96,6 +97,16 @@ Scenario load_scenario(const std::string& name_or_path) {
     root.fail("world", os.str());
   }
   return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& name_or_path) { return parse_document(open_scenario(name_or_path)); }
+
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& path) {
+  io::YamlNode root = io::YamlNode::parse_string(yaml_text, path.string());
+  const std::string name = root.get_string("name", path.stem().string());
+  return parse_document({path, root, name});
 }
 
 }  // namespace netpen::mission

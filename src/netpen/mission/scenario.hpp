@@ -87,5 +87,8 @@ struct Scenario {
 // Loads and validates a whole scenario (every section, unknown top-level keys rejected).
 // Throws io::ConfigError "file:line: key: message".
 Scenario load_scenario(const std::string& name_or_path);
+// The same for scenario text already in memory (the fuzz target's entry point): `path` names it in
+// messages and anchors its relative paths (onboard:, world:, map:), which are still read from disk.
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& path);
 
 }  // namespace netpen::mission

@@ -196,10 +196,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   if (write) {
     // The previous run's summary goes first: a run that dies before its end must not leave it
     // beside a new partial log. summary.json present = this folder's run completed (or was
-    // interrupted and says so).
-    std::error_code ec;
-    std::filesystem::remove(opt.out_dir / "summary.json", ec);
-    if (ec) throw std::runtime_error((opt.out_dir / "summary.json").string() + ": cannot remove: " + ec.message());
+    // interrupted and says so). onboard.csv is also written whole at the end: an old one goes too.
+    for (const char* name : {"summary.json", "onboard.csv"}) {
+      std::error_code ec;
+      std::filesystem::remove(opt.out_dir / name, ec);
+      if (ec) throw std::runtime_error((opt.out_dir / name).string() + ": cannot remove: " + ec.message());
+    }
     writers.push_back(std::make_unique<RunLogWriter>(opt.out_dir));
     writers.push_back(std::make_unique<OnboardLogWriter>(opt.out_dir / "onboard.csv"));
   }

@@ -49,6 +49,7 @@ mcap::WriterOptions writer_options(const McapLogOptions& o) {
   mcap::WriterOptions w;
   w.compression = o.zstd_level > 0 ? mcap::Compression::kZstd : mcap::Compression::kNone;
   w.zstd_level = o.zstd_level > 0 ? o.zstd_level : 1;
+  w.in_place = true;  // a run killed mid-way leaves run.mcap readable up to its last complete chunk
   return w;
 }
 

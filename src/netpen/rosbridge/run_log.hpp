@@ -17,8 +17,10 @@
 // Every stamp is the run's time in ns (t = 0 at the start); log_time = publish_time = header stamp.
 // Channels are registered on first use, so a log holds only the topics its runner produced.
 // Messages are encoded into reused buffers: no heap allocation per message once the buffers have
-// grown. The file is written to a hidden temporary and renamed into place at close(); a run that
-// dies before (SIGKILL) leaves no run.mcap (mcap/writer.hpp).
+// grown. The file is written in place (mcap::WriterOptions::in_place) and flushed after every chunk;
+// close() adds the summary and footer. A run that dies before (SIGKILL, a crash) leaves a run.mcap
+// without summary that McapReader's lenient mode reads up to its last complete chunk; summary.json,
+// written only at the end, tells a complete run from such a one.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -62,7 +64,7 @@ std::vector<std::pair<std::string, Pose3>> installation_frames(const io::Install
 
 class McapRunLog {
  public:
-  // Opens PATH (a temporary beside it until close()). Throws std::invalid_argument / mcap::McapError.
+  // Opens PATH (truncating it; written in place). Throws std::invalid_argument / mcap::McapError.
   McapRunLog(const std::filesystem::path& path, McapScene scene, const McapLogOptions& options);
   ~McapRunLog();
   McapRunLog(const McapRunLog&) = delete;

@@ -16,8 +16,15 @@ namespace netpen::fuzz {
   std::abort();
 }
 
+// NETPEN_FUZZ_VERBOSE=1 prints every rejection (to see why a seed is refused: replay it).
+inline void note_rejection(std::string_view message) {
+  static const bool verbose = std::getenv("NETPEN_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "rejected: %.*s\n", static_cast<int>(message.size()), message.data());
+}
+
 // A rejection message must start with the name of what was read ("file:line: key: what").
 inline void check_names_source(std::string_view message, std::string_view source) {
+  note_rejection(message);
   if (message.substr(0, source.size()) != source) finding("message does not name the source", message);
 }
 

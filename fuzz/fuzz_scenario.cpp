@@ -20,6 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // The message names the scenario, or a file it points at (a profile, a world, a map: an absolute
     // path, as every path of the scenario is resolved against its folder), then says what is wrong.
     const std::string_view m = e.what();
+    netpen::fuzz::note_rejection(m);
     if (m.empty() || m.front() != '/' || m.find(": ") == std::string_view::npos) {
       netpen::fuzz::finding("message does not name a file", m);
     }

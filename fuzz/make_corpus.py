@@ -56,7 +56,7 @@ def tag_maps():
         out("tag_map", f"netpen-{n}.yaml", header + body + tags + f"# end of netpen tag map: {n} tags\n")
     # TagSLAM's own form: no netpen header, so no end line; a default size and a body pose.
     out("tag_map", "tagslam.yaml",
-        "bodies:\n  - rig:\n      is_static: false\n      default_tag_size: 0.2\n"
+        "bodies:\n  - rig:\n      is_static: true\n      default_tag_size: 0.2\n"
         "      pose:\n        position: {x: 1, y: 0, z: 0}\n        rotation: {x: 0, y: 0, z: 1.5707963}\n"
         "      tags:\n        - id: 7\n          pose:\n            position: {x: 0, y: 0, z: 0}\n"
         "            rotation: {x: 0, y: 0, z: 0}\n")
@@ -161,11 +161,11 @@ def mcap_file(chunked=True, summary=True):
         mi_end = len(body)
     else:
         body += schema + channel + b"".join(msgs)
-    body += rec(0x0F, struct.pack("<I", zlib.crc32(body[8:]) & 0xFFFFFFFF))
+    body += rec(0x0F, struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF))  # CRC of everything before
     summary_start = len(body) if summary else 0
     if summary:
         body += schema + channel
-        body += rec(0x0B, struct.pack("<QHIIIQQ", 3, 1, 1, 0, 1 if chunked else 0, 0, 20) + struct.pack("<I", 10)
+        body += rec(0x0B, struct.pack("<QHIIIIQQ", 3, 1, 1, 0, 0, 1 if chunked else 0, 0, 20) + struct.pack("<I", 10)
                     + struct.pack("<HQ", 1, 3))
         if chunked:
             idx = struct.pack("<HQ", 1, mi_start)

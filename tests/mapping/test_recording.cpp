@@ -1,4 +1,5 @@
 // Survey recordings: exact round trip, and clear errors for truncated or corrupt streams.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -86,6 +87,46 @@ TEST_F(RecordingTest, RoundTripIsExact) {
   EXPECT_EQ(r.depth[5].depth_m, survey_.depth[5].depth_m);
   ASSERT_EQ(r.image_paths.size(), r.frames.size());
   EXPECT_EQ(r.image_paths[3], "images/000003.png");
+}
+
+// The in-memory reader (the fuzz target's entry point) is the same reader: the folder's files as a map
+// read exactly as the folder does, and its errors name the same file and line.
+TEST_F(RecordingTest, InMemoryFilesReadAsTheFolderDoes) {
+  RecordingFiles files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_)) {
+    if (e.is_regular_file()) files[e.path().lexically_relative(dir_).generic_string()] = io::read_file(e.path());
+  }
+  ASSERT_TRUE(files.count("cameras/cam0.yaml"));
+  const SurveyRecording a = read_recording(dir_);
+  const SurveyRecording b = read_recording(files, dir_);
+  ASSERT_EQ(b.frames.size(), a.frames.size());
+  for (std::size_t i = 0; i < a.frames.size(); ++i) {
+    ASSERT_EQ(b.frames[i].tags.size(), a.frames[i].tags.size());
+    EXPECT_EQ(b.frames[i].capture_stamp, a.frames[i].capture_stamp);
+    for (std::size_t k = 0; k < a.frames[i].tags.size(); ++k) {
+      EXPECT_EQ(b.frames[i].tags[k].corners_px, a.frames[i].tags[k].corners_px);
+    }
+  }
+  EXPECT_EQ(b.imu.size(), a.imu.size());
+  EXPECT_EQ(b.dvl.size(), a.dvl.size());
+  EXPECT_EQ(b.image_paths, a.image_paths);
+  EXPECT_EQ(b.cameras.at(0).intrinsics().fx, a.cameras.at(0).intrinsics().fx);
+
+  files["imu.csv"] += "12,x,0,0,0,0,0\n";
+  const std::size_t imu_lines = static_cast<std::size_t>(std::count(files["imu.csv"].begin(), files["imu.csv"].end(), '\n'));
+  try {
+    read_recording(files, dir_);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr((dir_ / "imu.csv").string() + ":" + std::to_string(imu_lines) + ": column 'gx'"));
+  }
+  files.erase("cameras/cam0.yaml");
+  try {
+    read_recording(files, dir_);
+    FAIL() << "expected an error";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir_ / "cameras/cam0.yaml").string() + ": file not found");
+  }
 }
 
 TEST_F(RecordingTest, TruncatedMidRecordNamesFileAndLine) {

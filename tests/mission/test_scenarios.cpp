@@ -107,6 +107,29 @@ TEST(Scenarios, ShippedScenariosLoad) {
   }
 }
 
+// parse_scenario (text in memory, the fuzz target's entry point) is load_scenario on the same text: the
+// same scenario, its relative paths resolved against the given path's folder, its errors naming it.
+TEST(Scenarios, ParseScenarioFromTextIsLoadScenario) {
+  const std::string path = config("scenarios/tank-line.yaml");
+  const Scenario a = load_scenario(path);
+  const Scenario b = parse_scenario(read(path), path);
+  EXPECT_EQ(b.name, a.name);
+  EXPECT_EQ(b.duration_s, a.duration_s);
+  EXPECT_EQ(b.seed, a.seed);
+  EXPECT_EQ(fs::weakly_canonical(b.onboard.path), fs::weakly_canonical(a.onboard.path));
+  EXPECT_EQ(fs::weakly_canonical(b.sim.path), fs::weakly_canonical(a.sim.path));
+  EXPECT_EQ(b.initial.p_W_m, a.initial.p_W_m);
+  std::string bad = read(path);
+  replace_once(&bad, "duration_s:", "duration_s: -1\nx_duration_s:");
+  try {
+    parse_scenario(bad, path);
+    FAIL() << "expected an error";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("duration_s"), std::string::npos) << e.what();
+  }
+}
+
 // The profiles state, written out, what the worlds place today: the surveyed reference tag's pose
 // bit for bit, the printed sizes, the tags on the net and their mount offset (as the survey used to
 // derive them from the world), and the design net.

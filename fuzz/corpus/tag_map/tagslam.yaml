@@ -1,6 +1,6 @@
 bodies:
   - rig:
-      is_static: false
+      is_static: true
       default_tag_size: 0.2
       pose:
         position: {x: 1, y: 0, z: 0}

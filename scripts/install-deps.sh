@@ -19,6 +19,7 @@ PACKAGES=(
   libzstd-dev            # MCAP chunk compression
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
+  clang libclang-rt-14-dev  # the libFuzzer targets (make fuzz-smoke; libFuzzer itself is in libclang-rt)
   # The camera stream through OpenCV's GStreamer backend (libopencv-dev does not pull these in):
   gstreamer1.0-plugins-base   # appsrc, appsink, videoconvert
   gstreamer1.0-plugins-good   # udpsrc/udpsink, rtpjitterbuffer, rtph264pay/depay, rtspsrc, v4l2src

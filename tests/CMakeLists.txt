@@ -1,5 +1,5 @@
 # One folder per module, mirroring src/netpen; each folder's CMakeLists registers its tests.
-foreach(dir core io mcap ros2msg mavlink dvl video model sim vision mapping estimation planning control onboard rosbridge mission simvehicle vehicle apps integration layering)
+foreach(dir core io mcap ros2msg dds mavlink dvl video model sim vision mapping estimation planning control onboard rosbridge mission simvehicle vehicle apps integration layering)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

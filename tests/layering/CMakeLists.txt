@@ -3,10 +3,11 @@
 # with the compiler's "No such file or directory" for that header. The probes are never part of the
 # normal build (EXCLUDE_FROM_ALL); the test builds them. scripts/include-graph.sh --check also reads
 # every #include in src/ and fails on an arrow from an onboard module to sim or mission.
-set(NETPEN_ONBOARD_MODULES mcap ros2msg net mavlink dvl video vision mapping estimation planning control onboard rosbridge replay vehicle)
+set(NETPEN_ONBOARD_MODULES mcap ros2msg dds net mavlink dvl video vision mapping estimation planning control onboard rosbridge replay vehicle)
 set(probe_headers
   "mcap:netpen/mcap/writer.hpp"
   "ros2msg:netpen/ros2msg/messages.hpp"
+  "dds:netpen/dds/endpoint.hpp"
   "net:netpen/net/link.hpp"
   "mavlink:netpen/mavlink/codec.hpp"
   "dvl:netpen/dvl/client.hpp"

@@ -10,6 +10,7 @@
 #include "netpen/mission/sil_runner.hpp"
 #include "netpen/mission/survey.hpp"
 #include "mcap_options.hpp"
+#include "ros2_options.hpp"
 #include "run_support.hpp"
 #include "signals.hpp"
 
@@ -28,6 +29,7 @@ void register_run(CLI::App& app) {
     bool true_map = false;
     bool record_sensors = false;
     rosbridge::McapLogOptions mcap;
+    Ros2Cli ros2;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("run", "Run one closed-loop mission in the software-in-the-loop simulator.");
@@ -50,6 +52,7 @@ void register_run(CLI::App& app) {
   sub->add_flag("--record-sensors", o->record_sensors,
                 "also record the onboard stack's inputs to OUT/sensors/ for `netpen replay` (it reproduces OUT/onboard.csv)");
   add_mcap_options(sub, o->mcap);
+  add_ros2_options(sub, o->ros2);
   sub->callback([o] {
     const mission::Scenario sc = mission::load_scenario(o->scenario);
     const std::filesystem::path out =
@@ -69,6 +72,11 @@ void register_run(CLI::App& app) {
     ro.map_path = map_path;
     ro.record_sensors = o->record_sensors;
     ro.mcap = o->mcap;
+    ro.ros2 = resolve_ros2(o->ros2);
+    if (ro.ros2.enabled) {
+      std::printf("ros2: publishing on DDS domain %u (%s)\n", ro.ros2.participant.domain_id,
+                  ro.ros2.participant.config.empty() ? "CYCLONEDDS_URI" : ro.ros2.participant.config.c_str());
+    }
     ro.stop_requested = install_interrupt_handler();
     const mission::RunResult r = mission::run_mission(sc, map, ro);
     print_run_summary(r.summary);

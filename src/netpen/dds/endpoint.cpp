@@ -65,6 +65,10 @@ void RawWriter::write(std::span<const std::uint8_t> cdr) {
   check(dds_writecdr(writer_, detail::make_raw_serdata(type_, cdr)), "DDS write on " + topic_);
 }
 
+bool RawWriter::wait_for_acks(std::chrono::milliseconds timeout) {
+  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
 int RawWriter::matched() const {
   dds_publication_matched_status_t st{};
   check(dds_get_publication_matched_status(writer_, &st), "DDS matched status of " + topic_);

@@ -29,6 +29,9 @@ class RawWriter {
   // Sends `cdr` (encapsulation header included) as one sample. Throws DdsError when Cyclone refuses
   // (a reliable writer whose history is full for longer than 100 ms reports a timeout).
   void write(std::span<const std::uint8_t> cdr);
+  // Waits until every sample written so far is acknowledged by the reliable subscribers matched now, or
+  // `timeout` passes; true if they all were.
+  bool wait_for_acks(std::chrono::milliseconds timeout);
   // Matched subscriptions now.
   int matched() const;
   // Waits (polling every 10 ms) until at least `n` subscriptions are matched or `timeout` passes.

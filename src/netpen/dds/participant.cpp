@@ -1,5 +1,8 @@
 #include "netpen/dds/participant.hpp"
 
+#include <charconv>
+#include <filesystem>
+
 namespace netpen::dds {
 
 dds_return_t check(dds_return_t rc, const std::string& what) {
@@ -30,6 +33,34 @@ Participant::~Participant() {
   } else if (participant_ > 0) {
     dds_delete(participant_);
   }
+}
+
+std::string choose_config(const std::string& file, const char* env_uri, const std::string& loopback_file) {
+  const auto uri = [](const std::string& f, const char* what) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(f, ec)) throw std::invalid_argument(f + ": " + what + ": no such file");
+    return "file://" + std::filesystem::absolute(f).lexically_normal().string();
+  };
+  if (!file.empty()) return uri(file, "DDS configuration (--dds-config)");
+  if (env_uri != nullptr && *env_uri != '\0') return "";
+  return uri(loopback_file, "netpen's loopback DDS configuration");
+}
+
+std::uint32_t choose_domain_id(const std::optional<long long>& option, const char* env) {
+  long long id = 0;
+  std::string from = "--ros-domain-id";
+  if (option) {
+    id = *option;
+  } else if (env != nullptr && *env != '\0') {
+    from = "ROS_DOMAIN_ID";
+    const std::string_view s(env);
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), id);
+    if (ec != std::errc() || end != s.data() + s.size()) {
+      throw std::invalid_argument("ROS_DOMAIN_ID=\"" + std::string(s) + "\" is not an integer 0..232");
+    }
+  }
+  if (id < 0 || id > 232) throw std::invalid_argument(from + " " + std::to_string(id) + " is not in 0..232");
+  return static_cast<std::uint32_t>(id);
 }
 
 dds_qos_t* make_qos(const TopicQos& q) {

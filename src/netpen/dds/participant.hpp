@@ -2,6 +2,7 @@
 // A DDS domain participant (RAII over Cyclone DDS's C API), and the ROS 2 QoS profiles netpen uses.
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -59,6 +60,16 @@ class Participant {
   dds_entity_t participant_ = 0;
   std::uint32_t domain_id_ = 0;
 };
+
+// The configuration a `--ros2` command uses (docs/dds.md): `file` (--dds-config) when given; else none
+// (Cyclone reads CYCLONEDDS_URI) when `env_uri` (that variable) is set and not empty; else netpen's
+// loopback-only `loopback_file`. A file is returned as a file:// URI of its absolute path; throws
+// std::invalid_argument when it does not exist.
+std::string choose_config(const std::string& file, const char* env_uri, const std::string& loopback_file);
+
+// The ROS domain id: `option` (--ros-domain-id) when given, else the ROS_DOMAIN_ID value `env` when set
+// and not empty, else 0. Throws std::invalid_argument for a value that is not an integer 0..232.
+std::uint32_t choose_domain_id(const std::optional<long long>& option, const char* env);
 
 // A dds_qos_t for `q` (reliable with 100 ms max blocking, durability, KEEP_LAST depth). Owned by the
 // caller (dds_delete_qos).

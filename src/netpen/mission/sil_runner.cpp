@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/mission/dds_observer.hpp"
 #include "netpen/mission/mcap_observer.hpp"
 #include "netpen/mission/report.hpp"
 #include "netpen/mission/sim_environment.hpp"
@@ -211,6 +212,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   if (write && opt.mcap.enabled) {
     writers.push_back(std::make_unique<McapRunObserver>(opt.out_dir / "run.mcap", sc.onboard, map, stack, opt.mcap));
   }
+  if (opt.ros2.enabled) writers.push_back(std::make_unique<DdsRunObserver>(opt.ros2, sc.onboard, map, stack));
   if (opt.show_progress) writers.push_back(std::make_unique<ProgressObserver>("netpen run " + sc.name, duration_s));
   std::vector<RunObserver*> observers{&metrics, &samples};
   for (auto& w : writers) observers.push_back(w.get());

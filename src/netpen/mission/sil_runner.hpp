@@ -24,6 +24,7 @@
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/mission/observers.hpp"
 #include "netpen/mission/scenario.hpp"
+#include "netpen/rosbridge/dds_sink.hpp"
 #include "netpen/rosbridge/run_log.hpp"
 
 namespace netpen::mission {
@@ -53,6 +54,8 @@ struct RunOptions {
   bool record_sensors = false;
   // OUT/run.mcap (rosbridge/run_log.hpp): on by default when out_dir is set.
   rosbridge::McapLogOptions mcap;
+  // `--ros2`: publish the run over DDS while it runs (mission/dds_observer.hpp, docs/dds.md).
+  rosbridge::Ros2Options ros2;
   const std::atomic<bool>* stop_requested = nullptr;  // Ctrl-C: finish early, marked interrupted
 };
 

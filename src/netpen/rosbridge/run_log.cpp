@@ -18,6 +18,26 @@ void validate(const McapLogOptions& o) {
   if (o.zstd_level < 0 || o.zstd_level > 19) throw std::invalid_argument("mcap zstd_level must be 0..19 (0 = stored)");
 }
 
+void validate(const RunTopicOptions& o) {
+  if (!std::isfinite(o.image_hz) || o.image_hz < 0) throw std::invalid_argument("image_hz must be >= 0 (0 = no images)");
+  if (!std::isfinite(o.diagnostics_hz) || o.diagnostics_hz < 0) throw std::invalid_argument("diagnostics_hz must be >= 0 (0 = none)");
+  if (!std::isfinite(o.water_density_kg_m3) || o.water_density_kg_m3 <= 0) throw std::invalid_argument("water_density_kg_m3 must be > 0");
+  if (!std::isfinite(o.surface_pressure_pa) || o.surface_pressure_pa < 0) throw std::invalid_argument("surface_pressure_pa must be >= 0");
+}
+
+void McapTopicSink::write(const Topic& topic, std::span<const std::uint8_t> cdr, Time t) {
+  auto ch = channels_.find(topic.name);
+  if (ch == channels_.end()) {
+    auto sc = schemas_.find(topic.type);
+    if (sc == schemas_.end()) {
+      sc = schemas_.emplace(std::string(topic.type), writer_.add_schema(topic.type, "ros2msg", topic.schema())).first;
+    }
+    ch = channels_.emplace(std::string(topic.name), writer_.add_channel(sc->second, topic.name, "cdr")).first;
+  }
+  const auto stamp = static_cast<std::uint64_t>(std::max<Time>(t, 0));
+  writer_.write(ch->second, stamp, stamp, cdr);
+}
+
 std::vector<std::pair<std::string, Pose3>> installation_frames(const io::Installation& inst) {
   std::vector<std::pair<std::string, Pose3>> out;
   for (const std::string& name : inst.frames()) {
@@ -27,11 +47,8 @@ std::vector<std::pair<std::string, Pose3>> installation_frames(const io::Install
   return out;
 }
 
-// Channel ids (0 = not registered yet) and the reused messages of the per-step topics.
-struct McapRunLog::Channels {
-  std::map<std::string, std::uint16_t, std::less<>> schemas;
-  std::uint16_t tf_static = 0, tf = 0, estimate = 0, truth = 0, pose = 0, path = 0, markers = 0, wrench = 0,
-                thrusters = 0, state = 0, diagnostics = 0, image = 0, camera_info = 0;
+// The reused messages of the per-step topics.
+struct RosRunLog::Messages {
   rm::tf2_msgs::TFMessage tf_msg;
   rm::nav_msgs::Odometry odom_msg;
   gm::PoseWithCovarianceStamped pose_msg;
@@ -40,9 +57,18 @@ struct McapRunLog::Channels {
   rm::std_msgs::String state_msg;
   rm::sensor_msgs::Image image_msg;
   rm::sensor_msgs::CameraInfo info_msg;
+  rm::sensor_msgs::Imu imu_msg;
+  rm::sensor_msgs::FluidPressure pressure_msg;
 };
 
 namespace {
+
+RunTopicOptions topic_options(const McapLogOptions& o) {
+  RunTopicOptions t;
+  t.image_hz = o.image_hz;
+  t.diagnostics_hz = o.diagnostics_hz;
+  return t;
+}
 
 mcap::WriterOptions writer_options(const McapLogOptions& o) {
   validate(o);
@@ -100,10 +126,19 @@ Time period_ns(double hz) { return hz > 0 ? std::max<Time>(1, static_cast<Time>(
 
 }  // namespace
 
+namespace detail {
+McapSinkHolder::McapSinkHolder(const std::filesystem::path& path, const McapLogOptions& options)
+    : sink(path, writer_options(options)) {}
+}  // namespace detail
+
 McapRunLog::McapRunLog(const std::filesystem::path& path, McapScene scene, const McapLogOptions& options)
-    : scene_(std::move(scene)), options_(options), writer_(path, writer_options(options)), ch_(std::make_unique<Channels>()) {
+    : detail::McapSinkHolder(path, options), RosRunLog(std::move(scene), topic_options(options), sink) {}
+
+RosRunLog::RosRunLog(McapScene scene, const RunTopicOptions& options, TopicSink& sink)
+    : scene_(std::move(scene)), options_(options), sink_(sink), ch_(std::make_unique<Messages>()) {
+  validate(options_);
   buf_.reserve(4096);
-  Channels& c = *ch_;
+  Messages& c = *ch_;
   c.tf_msg.transforms.resize(2);
   c.tf_msg.transforms[0].header.frame_id = "map";
   c.tf_msg.transforms[0].child_frame_id = "odom";
@@ -120,31 +155,25 @@ McapRunLog::McapRunLog(const std::filesystem::path& path, McapScene scene, const
     fill_camera_info(scene_.cameras.front(), c.info_msg);
     c.info_msg.header.frame_id = "camera0";
   }
+  c.imu_msg.header.frame_id = "imu";
+  c.imu_msg.orientation_covariance[0] = -1.0;  // no orientation (sensor_msgs/Imu)
+  c.pressure_msg.header.frame_id = "depth";
 }
 
-McapRunLog::~McapRunLog() = default;
+RosRunLog::~RosRunLog() = default;
 
 template <class Msg>
-void McapRunLog::put(std::uint16_t& channel, const char* topic, const Msg& msg, Time t) {
-  if (channel == 0) {
-    auto it = ch_->schemas.find(Msg::kTypeName);
-    if (it == ch_->schemas.end()) {
-      const std::uint16_t id = writer_.add_schema(Msg::kTypeName, "ros2msg", rm::schema_text<Msg>());
-      it = ch_->schemas.emplace(std::string(Msg::kTypeName), id).first;
-    }
-    channel = writer_.add_channel(it->second, topic, "cdr");
-  }
+void RosRunLog::put(const char* topic, const Msg& msg, Time t, bool latched) {
   rm::encode(msg, buf_);
-  const auto stamp = static_cast<std::uint64_t>(std::max<Time>(t, 0));
-  writer_.write(channel, stamp, stamp, buf_);
+  sink_.write(Topic{topic, Msg::kTypeName, &rm::schema_text<Msg>, latched}, buf_, t);
 }
 
-void McapRunLog::write_static(Time t) {
+void RosRunLog::write_static(Time t) {
   rm::tf2_msgs::TFMessage tf;
   for (const auto& [name, X_BF] : scene_.frames_X_BF) {
     tf.transforms.push_back(transform(t, "base_link", name, sensor_in_base_link(X_BF)));
   }
-  put(ch_->tf_static, "/tf_static", tf, t);
+  put("/tf_static", tf, t, /*latched=*/true);
 
   rm::visualization_msgs::MarkerArray ma;
   auto marker = [&](const char* ns, int id, std::int32_t type) -> rm::visualization_msgs::Marker& {
@@ -198,14 +227,14 @@ void McapRunLog::write_static(Time t) {
       text.text = std::to_string(tag.id);
     }
   }
-  if (!ma.markers.empty()) put(ch_->markers, "/netpen/markers", ma, t);
+  if (!ma.markers.empty()) put("/netpen/markers", ma, t, /*latched=*/true);
 }
 
-void McapRunLog::write_estimate(const NavState& nav) {
+void RosRunLog::write_estimate(const NavState& nav) {
   if (!nav.valid) return;
-  Channels& c = *ch_;
+  Messages& c = *ch_;
   fill_odometry(nav, c.odom_msg);
-  put(c.estimate, "/netpen/estimate", c.odom_msg, nav.stamp);
+  put("/netpen/estimate", c.odom_msg, nav.stamp);
   const Pose3 X_MB = map_base_link(nav);
   const auto& tw = c.odom_msg.twist.twist;
   odom_.update(nav.stamp, X_MB, {tw.linear.x, tw.linear.y, tw.linear.z}, {tw.angular.x, tw.angular.y, tw.angular.z});
@@ -217,49 +246,49 @@ void McapRunLog::write_estimate(const NavState& nav) {
   for (auto& ts : c.tf_msg.transforms) ts.header.stamp = ros_time(nav.stamp);
   c.tf_msg.transforms[0].transform = to_ros_transform(odom_.X_MO());
   c.tf_msg.transforms[1].transform = to_ros_transform(odom_.X_OB());
-  put(c.tf, "/tf", c.tf_msg, nav.stamp);
+  put("/tf", c.tf_msg, nav.stamp);
 }
 
-void McapRunLog::write_tf_map_base(Time t, const Pose3& X_WB) {
-  Channels& c = *ch_;
+void RosRunLog::write_tf_map_base(Time t, const Pose3& X_WB) {
+  Messages& c = *ch_;
   c.tf_msg.transforms.resize(1);
   c.tf_msg.transforms[0].header.frame_id = "map";
   c.tf_msg.transforms[0].child_frame_id = "base_link";
   c.tf_msg.transforms[0].header.stamp = ros_time(t);
   c.tf_msg.transforms[0].transform = to_ros_transform(body_pose_ned_to_enu(X_WB));
-  put(c.tf, "/tf", c.tf_msg, t);
+  put("/tf", c.tf_msg, t);
 }
 
-void McapRunLog::write_truth(const NavState& truth) {
+void RosRunLog::write_truth(const NavState& truth) {
   fill_odometry(truth, ch_->odom_msg);
-  put(ch_->truth, "/netpen/truth", ch_->odom_msg, truth.stamp);
+  put("/netpen/truth", ch_->odom_msg, truth.stamp);
 }
 
-void McapRunLog::write_localizer_pose(const RigPoseMeasurement& pose) {
+void RosRunLog::write_localizer_pose(const RigPoseMeasurement& pose) {
   gm::PoseWithCovarianceStamped& m = ch_->pose_msg;
   m.header.stamp = ros_time(pose.capture_stamp);
   m.pose.pose = to_ros_pose(body_pose_ned_to_enu(pose.X_WG));
   m.pose.covariance = ros_pose_covariance(pose.covariance, pose.X_WG);
-  put(ch_->pose, "/netpen/localizer/pose", m, pose.capture_stamp);
+  put("/netpen/localizer/pose", m, pose.capture_stamp);
 }
 
-void McapRunLog::write_control(Time t, const Wrench4& tau_B, const ThrusterCommands& commands) {
-  Channels& c = *ch_;
+void RosRunLog::write_control(Time t, const Wrench4& tau_B, const ThrusterCommands& commands) {
+  Messages& c = *ch_;
   c.wrench_msg.header.stamp = ros_time(t);
   c.wrench_msg.wrench = to_ros_wrench(tau_B);
-  put(c.wrench, "/netpen/wrench", c.wrench_msg, t);
+  put("/netpen/wrench", c.wrench_msg, t);
   for (int i = 0; i < kThrusterCount; ++i) c.thrusters_msg.data[static_cast<std::size_t>(i)] = commands[static_cast<std::size_t>(i)];
-  put(c.thrusters, "/netpen/thrusters", c.thrusters_msg, t);
+  put("/netpen/thrusters", c.thrusters_msg, t);
 }
 
-void McapRunLog::write_mission_state(Time t, const char* state) {
+void RosRunLog::write_mission_state(Time t, const char* state) {
   if (last_state_ == state) return;
   last_state_ = state;
   ch_->state_msg.data = state;
-  put(ch_->state, "/netpen/mission/state", ch_->state_msg, t);
+  put("/netpen/mission/state", ch_->state_msg, t);
 }
 
-void McapRunLog::write_path(Time t, const planning::OffsetPath& path, double z_down_m) {
+void RosRunLog::write_path(Time t, const planning::OffsetPath& path, double z_down_m) {
   rm::nav_msgs::Path p;
   p.header = header(t, "map");
   const std::vector<Eigen::Vector2d> pts = path.sample(0.25);
@@ -272,33 +301,33 @@ void McapRunLog::write_path(Time t, const planning::OffsetPath& path, double z_d
     const Eigen::Matrix3d R_WB = Eigen::AngleAxisd(yaw_ned, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     ps.pose = to_ros_pose(body_pose_ned_to_enu(make_pose(R_WB, Eigen::Vector3d(a.x(), a.y(), z_down_m))));
   }
-  put(ch_->path, "/netpen/path", p, t);
+  put("/netpen/path", p, t, /*latched=*/true);
 }
 
-void McapRunLog::count_detections(const DetectionFrame& frame) {
+void RosRunLog::count_detections(const DetectionFrame& frame) {
   ++frames_;
   if (!frame.tags.empty()) ++frames_with_tags_;
   tags_ += static_cast<long>(frame.tags.size());
 }
 
-void McapRunLog::write_image(const ImageFrame& image) {
+void RosRunLog::write_image(const ImageFrame& image) {
   if (image.camera_index != 0 || !image_due(image.capture_stamp)) return;
   next_image_ = image.capture_stamp + period_ns(options_.image_hz);
-  Channels& c = *ch_;
+  Messages& c = *ch_;
   const ImageU8& im = image.image;
   c.image_msg.header.stamp = ros_time(image.capture_stamp);
   c.image_msg.width = static_cast<std::uint32_t>(im.width);
   c.image_msg.height = static_cast<std::uint32_t>(im.height);
   c.image_msg.step = static_cast<std::uint32_t>(im.width);
   c.image_msg.data.assign(im.pixels.begin(), im.pixels.end());
-  put(c.image, "/camera/image_raw", c.image_msg, image.capture_stamp);
+  put("/camera/image_raw", c.image_msg, image.capture_stamp);
   if (!scene_.cameras.empty()) {
     c.info_msg.header.stamp = c.image_msg.header.stamp;
-    put(c.camera_info, "/camera/camera_info", c.info_msg, image.capture_stamp);
+    put("/camera/camera_info", c.info_msg, image.capture_stamp);
   }
 }
 
-void McapRunLog::write_diagnostics(Time t, const onboard::NavigationStack* stack) {
+void RosRunLog::write_diagnostics(Time t, const onboard::NavigationStack* stack) {
   if (options_.diagnostics_hz <= 0 || t < next_diag_) return;
   next_diag_ = t + period_ns(options_.diagnostics_hz);
   namespace dm = rm::diagnostic_msgs;
@@ -352,10 +381,10 @@ void McapRunLog::write_diagnostics(Time t, const onboard::NavigationStack* stack
     kv(st, "control_steps", ns.control_steps);
     kv(st, "controller_resets", ns.controller_resets);
   }
-  put(ch_->diagnostics, "/diagnostics", a, t);
+  put("/diagnostics", a, t);
 }
 
-void McapRunLog::write_step(const onboard::ControlStep& s, const onboard::NavigationStack& stack) {
+void RosRunLog::write_step(const onboard::ControlStep& s, const onboard::NavigationStack& stack) {
   write_estimate(s.nav);
   write_control(s.stamp, s.tau_B, s.commands);
   write_mission_state(s.stamp, planning::to_string(s.mission.state));
@@ -367,6 +396,20 @@ void McapRunLog::write_step(const onboard::ControlStep& s, const onboard::Naviga
   write_diagnostics(s.stamp, &stack);
 }
 
-void McapRunLog::close() { writer_.close(); }
+void RosRunLog::write_imu(const ImuSample& imu) {
+  rm::sensor_msgs::Imu& m = ch_->imu_msg;
+  m.header.stamp = ros_time(imu.stamp);
+  m.angular_velocity = to_ros_vector(imu.gyro_rad_s);
+  m.linear_acceleration = to_ros_vector(imu.accel_m_s2);
+  put("/imu/data", m, imu.stamp);
+}
+
+void RosRunLog::write_depth(const DepthSample& depth) {
+  constexpr double kGravity_m_s2 = 9.80665;
+  rm::sensor_msgs::FluidPressure& m = ch_->pressure_msg;
+  m.header.stamp = ros_time(depth.stamp);
+  m.fluid_pressure = options_.surface_pressure_pa + options_.water_density_kg_m3 * kGravity_m_s2 * depth.depth_m;
+  put("/pressure", m, depth.stamp);
+}
 
 }  // namespace netpen::rosbridge

@@ -1,6 +1,8 @@
 #pragma once
-// McapRunLog: a run as a ROS 2 MCAP log (OUT/run.mcap), the file Foxglove opens. `netpen run` (the
-// SIL runner's observer, mission/mcap_observer.hpp), `netpen replay` and `netpen survey` write it.
+// RosRunLog: a run as ROS 2 messages, built once from netpen's outputs and handed, CDR-encoded, to a
+// TopicSink (topic_sink.hpp). McapRunLog is RosRunLog writing OUT/run.mcap, the file Foxglove opens
+// (`netpen run`: mission/mcap_observer.hpp; `netpen replay`, `netpen survey`); `netpen run --ros2`
+// publishes the same messages over DDS (dds_sink.hpp, docs/dds.md).
 // Topics (docs/mcap.md has the table with rates):
 //   /tf_static               tf2_msgs/TFMessage     base_link -> every installation frame, once
 //   /tf                      tf2_msgs/TFMessage     map -> odom -> base_link (conversions.hpp: OdomFrame)
@@ -14,11 +16,13 @@
 //   /netpen/mission/state    std_msgs/String        the FSM state, on change
 //   /diagnostics             diagnostic_msgs/DiagnosticArray  detector, localizer, EKF, stack counters
 //   /camera/image_raw, /camera/camera_info   sensor_msgs/Image (mono8), CameraInfo, at image_hz
+//   /imu/data                sensor_msgs/Imu        the IMU's samples in frame imu (DDS only)
+//   /pressure                sensor_msgs/FluidPressure   the depth sensor as pressure, frame depth (DDS only)
 // Every stamp is the run's time in ns (t = 0 at the start); log_time = publish_time = header stamp.
-// Channels are registered on first use, so a log holds only the topics its runner produced.
+// Topics are registered on first use, so a log holds only the topics its runner produced.
 // Messages are encoded into reused buffers: no heap allocation per message once the buffers have
-// grown. The file is written to a hidden temporary and renamed into place at close(); a run that
-// dies before (SIGKILL) leaves no run.mcap (mcap/writer.hpp).
+// grown. McapRunLog's file is written to a hidden temporary and renamed into place at close(); a run
+// that dies before (SIGKILL) leaves no run.mcap (mcap/writer.hpp).
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -34,6 +38,7 @@
 #include "netpen/onboard/navigation_stack.hpp"
 #include "netpen/planning/offset_path.hpp"
 #include "netpen/rosbridge/conversions.hpp"
+#include "netpen/rosbridge/topic_sink.hpp"
 #include "netpen/vision/camera_model.hpp"
 
 namespace netpen::rosbridge {
@@ -49,6 +54,16 @@ struct McapLogOptions {
 // Throws std::invalid_argument naming the bad option (negative or non-finite rate, level out of range).
 void validate(const McapLogOptions& options);
 
+// What RosRunLog writes at which rate, and how depth becomes pressure.
+struct RunTopicOptions {
+  double image_hz = 2.0;        // camera images and camera_info; 0 = none
+  double diagnostics_hz = 1.0;  // /diagnostics; 0 = none
+  double water_density_kg_m3 = 997.0;   // /pressure = surface_pressure_pa + rho g depth
+  double surface_pressure_pa = 101325.0;
+};
+// Throws std::invalid_argument naming the bad option.
+void validate(const RunTopicOptions& options);
+
 // The static scene a log starts with.
 struct McapScene {
   std::vector<std::pair<std::string, Pose3>> frames_X_BF;  // installation frames (name, X_BF on the FRD body)
@@ -60,13 +75,13 @@ struct McapScene {
 // The installation's frames of a profile (without the root "body").
 std::vector<std::pair<std::string, Pose3>> installation_frames(const io::Installation& installation);
 
-class McapRunLog {
+class RosRunLog {
  public:
-  // Opens PATH (a temporary beside it until close()). Throws std::invalid_argument / mcap::McapError.
-  McapRunLog(const std::filesystem::path& path, McapScene scene, const McapLogOptions& options);
-  ~McapRunLog();
-  McapRunLog(const McapRunLog&) = delete;
-  McapRunLog& operator=(const McapRunLog&) = delete;
+  // Every message goes to `sink` (which must outlive this). Throws std::invalid_argument (options).
+  RosRunLog(McapScene scene, const RunTopicOptions& options, TopicSink& sink);
+  ~RosRunLog();
+  RosRunLog(const RosRunLog&) = delete;
+  RosRunLog& operator=(const RosRunLog&) = delete;
 
   // /tf_static and /netpen/markers at t (call once, first).
   void write_static(Time t);
@@ -78,6 +93,11 @@ class McapRunLog {
   void write_truth(const NavState& truth);
   void write_localizer_pose(const RigPoseMeasurement& pose);
   void write_control(Time t, const Wrench4& tau_B, const ThrusterCommands& commands);
+  // /imu/data: the sample as measured, in the installation frame imu (orientation unknown: its
+  // covariance[0] = -1, as sensor_msgs/Imu says).
+  void write_imu(const ImuSample& imu);
+  // /pressure: the depth sample as absolute pressure in Pa (frame depth).
+  void write_depth(const DepthSample& depth);
   // /netpen/mission/state when `state` differs from the last one written.
   void write_mission_state(Time t, const char* state);
   // /netpen/path: the loop sampled every 0.25 m at depth z_down_m (NED).
@@ -96,19 +116,16 @@ class McapRunLog {
   // and write_diagnostics.
   void write_step(const onboard::ControlStep& step, const onboard::NavigationStack& stack);
 
-  // Writes the summary and renames the file into place. Throws mcap::McapError.
-  void close();
-  const mcap::McapWriter& writer() const { return writer_; }
 
  private:
-  struct Channels;
+  struct Messages;
   template <class Msg>
-  void put(std::uint16_t& channel, const char* topic, const Msg& msg, Time t);
+  void put(const char* topic, const Msg& msg, Time t, bool latched = false);
 
   McapScene scene_;
-  McapLogOptions options_;
-  mcap::McapWriter writer_;
-  std::unique_ptr<Channels> ch_;
+  RunTopicOptions options_;
+  TopicSink& sink_;
+  std::unique_ptr<Messages> ch_;
   std::vector<std::uint8_t> buf_;
   OdomFrame odom_;
   Time next_image_ = 0, next_diag_ = 0;
@@ -116,6 +133,23 @@ class McapRunLog {
   bool path_written_ = false;
   planning::MissionState path_state_ = planning::MissionState::kIdle;
   long frames_ = 0, frames_with_tags_ = 0, tags_ = 0;
+};
+
+namespace detail {
+struct McapSinkHolder {  // constructed before RosRunLog, which writes into it
+  McapSinkHolder(const std::filesystem::path& path, const McapLogOptions& options);
+  McapTopicSink sink;
+};
+}  // namespace detail
+
+// RosRunLog into OUT/run.mcap.
+class McapRunLog : private detail::McapSinkHolder, public RosRunLog {
+ public:
+  // Opens PATH (a temporary beside it until close()). Throws std::invalid_argument / mcap::McapError.
+  McapRunLog(const std::filesystem::path& path, McapScene scene, const McapLogOptions& options);
+  // Writes the summary and renames the file into place. Throws mcap::McapError.
+  void close() { sink.close(); }
+  const mcap::McapWriter& writer() const { return sink.writer(); }
 };
 
 }  // namespace netpen::rosbridge

@@ -35,6 +35,10 @@ if(NETPEN_IDLC)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/wire_test.sh
             ${dds_loopback_xml} $<TARGET_FILE:cyclone_echo> $<TARGET_FILE:dds_peer>)
   set_tests_properties(dds.cyclone_subscriber_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS dds)
+  add_test(NAME dds.netpen_run_ros2_cyclone_netns
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/run_test.sh
+            ${dds_loopback_xml} $<TARGET_FILE:cyclone_echo> $<TARGET_FILE:netpen>)
+  set_tests_properties(dds.netpen_run_ros2_cyclone_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 LABELS dds)
 else()
   add_test(NAME dds.cyclone_subscriber_netns COMMAND sh -c "echo 'SKIP: idlc (cyclonedds-tools) not found'; exit 77")
   set_tests_properties(dds.cyclone_subscriber_netns PROPERTIES SKIP_RETURN_CODE 77 LABELS dds)
@@ -60,6 +64,10 @@ if(fastrtps_FOUND AND fastcdr_FOUND AND NETPEN_FASTDDSGEN)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/wire_test.sh
             ${dds_loopback_xml} $<TARGET_FILE:fastdds_echo> $<TARGET_FILE:dds_peer>)
   set_tests_properties(dds.fastdds_subscriber_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS dds)
+  add_test(NAME dds.netpen_run_ros2_fastdds_netns
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/run_test.sh
+            ${dds_loopback_xml} $<TARGET_FILE:fastdds_echo> $<TARGET_FILE:netpen>)
+  set_tests_properties(dds.netpen_run_ros2_fastdds_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 LABELS dds)
 else()
   add_test(NAME dds.fastdds_subscriber_netns
     COMMAND sh -c "echo 'SKIP: Fast DDS (libfastrtps-dev) or fastddsgen not found'; exit 77")

@@ -17,6 +17,11 @@ PACKAGES=(
   libbenchmark-dev       # benchmarks
   gnuplot-nox            # plots (pngcairo)
   libzstd-dev            # MCAP chunk compression
+  cyclonedds-dev         # ROS 2 topics over DDS (src/netpen/dds; Cyclone DDS 0.10, as rmw_cyclonedds_cpp)
+  cyclonedds-tools       # tests: idlc, the independent Cyclone subscriber's decoders (tests/dds)
+  # TEST-ONLY: eProsima Fast DDS, the default ROS 2 middleware's stack, as the independent subscriber of
+  # the DDS interop tests (tests/dds/interop; skipped when missing). netpen itself does not link it.
+  libfastrtps-dev fastddsgen fastdds-tools
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
   # The camera stream through OpenCV's GStreamer backend (libopencv-dev does not pull these in):

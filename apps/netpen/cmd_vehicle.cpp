@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "ros2_options.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/config_paths.hpp"
 #include "netpen/io/tum.hpp"
@@ -92,6 +93,7 @@ void register_vehicle(CLI::App& app) {
     std::string profile, scenario, map, link, mavlink, camera, dvl, out = "out/vehicle";
     bool arm = false, dry_run = false;
     double duration_s = 0.0;
+    Ros2Cli ros2;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -112,6 +114,7 @@ void register_vehicle(CLI::App& app) {
   sub->add_option("--duration", o->duration_s, "stop after this many seconds (0: until the mission ends or Ctrl-C)")
       ->check(kFinite)
       ->check(CLI::Range(0.0, 1e6));
+  add_ros2_options(sub, o->ros2, /*paced=*/false);
   sub->callback([o] {
     if (o->profile.empty() && o->scenario.empty()) throw CommandError("give --profile FILE or --scenario NAME", 2);
     const onboard::OnboardProfile profile = o->profile.empty() ? onboard::load_scenario_profile(io::resolve_config(o->scenario, "scenarios"))
@@ -134,6 +137,16 @@ void register_vehicle(CLI::App& app) {
     ro.dry_run = o->dry_run;
     ro.confirm_heartbeats = true;
     vehicle::VehicleRuntime runtime(config, stack, ro);
+    // --ros2 (docs/dds.md): the stack's outputs and the camera images over DDS, stamped on this clock.
+    std::optional<rosbridge::DdsRunLog> ros2;
+    if (o->ros2.enabled) {
+      const rosbridge::Ros2Options r = resolve_ros2(o->ros2);
+      ros2.emplace(r, rosbridge::McapScene{rosbridge::installation_frames(profile.installation), &profile.net, &map,
+                                           profile.cameras});
+      ros2->log().write_static(0);
+      std::printf("ros2: publishing on DDS domain %u (%s)\n", r.participant.domain_id,
+                  r.participant.config.empty() ? "CYCLONEDDS_URI" : r.participant.config.c_str());
+    }
 
     net::LinkUrl url;
     try {
@@ -176,7 +189,10 @@ void register_vehicle(CLI::App& app) {
       const std::size_t n = link.receive(buffer, 5);
       parser.push(std::span<const std::uint8_t>(buffer.data(), n), [&](const mavlink::Frame& f) { runtime.on_mavlink(f, now_ns()); });
       if (camera) {
-        if (const auto frame = camera(0)) runtime.on_image(*frame);
+        if (const auto frame = camera(0)) {
+          runtime.on_image(*frame);
+          if (ros2) ros2->log().write_image(*frame);
+        }
       }
       if (dvl) {
         for (const DvlSample& s : dvl(0)) runtime.on_dvl(s);
@@ -186,12 +202,17 @@ void register_vehicle(CLI::App& app) {
       if (const onboard::ControlStep* step = runtime.step()) {
         onboard::append_control_step_csv(onboard_csv, *step);
         if (step->nav.valid) io::append_tum_line(tum, to_seconds(step->stamp), make_pose(step->nav.q_WB, step->nav.p_WB_m));
+        if (ros2) {
+          ros2->log().write_clock(step->stamp);
+          ros2->log().write_step(*step, stack);
+        }
       }
       if (runtime.phase() == vehicle::RuntimePhase::kFailed && runtime.commands().idle()) break;
     }
     const Time t_end = now_ns();
     send_all(runtime.shutdown(t_end), t_end);
     for (int k = 0; k < 5; ++k) link.receive(buffer, 1);  // flush TCP output
+    if (ros2) ros2->finish();
     nlohmann::json summary = runtime.summary();
     summary["interrupted"] = interrupted;
     summary["duration_s"] = to_seconds(t_end);

@@ -18,7 +18,8 @@ struct Ros2Cli {
   rosbridge::Ros2Options options;
 };
 
-inline void add_ros2_options(CLI::App* sub, Ros2Cli& o) {
+// `paced`: the command runs a simulation whose pace can be set (--ros2-pace).
+inline void add_ros2_options(CLI::App* sub, Ros2Cli& o, bool paced = true) {
   sub->add_flag("--ros2", o.enabled,
                 "publish ROS 2 topics over DDS while running (Cyclone DDS, rmw_cyclonedds conventions; docs/dds.md). "
                 "Without CYCLONEDDS_URI or --dds-config, DDS stays on loopback (config/dds/cyclonedds-loopback.xml)");
@@ -29,6 +30,7 @@ inline void add_ros2_options(CLI::App* sub, Ros2Cli& o) {
   sub->add_option("--ros2-image-hz", o.options.topics.image_hz, "camera images per simulated second on DDS; 0 = none")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  if (!paced) return;
   sub->add_option("--ros2-pace", o.options.pace, "simulated seconds per wall second while publishing; 0 = as fast as possible")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -30,8 +30,6 @@ inline TopicQos ros_default_qos() { return {}; }
 // What tf2_ros's static broadcaster uses on /tf_static: reliable, transient local, keep last 1
 // (a late subscriber still gets the last sample).
 inline TopicQos ros_latched_qos() { return {true, true, 1}; }
-// rmw_qos_profile_sensor_data: best effort, volatile, keep last 5.
-inline TopicQos ros_sensor_data_qos() { return {false, false, 5}; }
 
 struct ParticipantOptions {
   std::uint32_t domain_id = 0;  // ROS_DOMAIN_ID: 0..232 (the RTPS port formula's limit for ROS 2)

@@ -5,7 +5,6 @@
 // /imu/data and /pressure and the truth /netpen/truth. It paces the loop to `pace` simulated seconds
 // per wall second. Nothing it holds flows back into the stack.
 #include <chrono>
-#include <memory>
 
 #include "netpen/mission/observers.hpp"
 #include "netpen/rosbridge/dds_sink.hpp"
@@ -17,20 +16,18 @@ class DdsRunObserver final : public RunObserver {
   // Throws std::invalid_argument (options) or dds::DdsError (Cyclone refused the participant).
   DdsRunObserver(const rosbridge::Ros2Options& options, const onboard::OnboardProfile& profile,
                  const mapping::TagMap& map, const onboard::NavigationStack& stack);
-  void on_imu(const ImuSample& imu) override { log_->write_imu(imu); }
-  void on_depth(const DepthSample& depth) override { log_->write_depth(depth); }
+  void on_imu(const ImuSample& imu) override { dds_.log().write_imu(imu); }
+  void on_depth(const DepthSample& depth) override { dds_.log().write_depth(depth); }
   void on_frame(const FrameEvent& e) override;
   void on_control(const ControlEvent& e) override;
   void on_end(Time t, bool interrupted) override;  // last diagnostics, then waits for acknowledgements
 
-  const rosbridge::DdsTopicSink::Stats& stats() const { return sink_->stats(); }
+  const rosbridge::DdsTopicSink::Stats& stats() const { return dds_.sink().stats(); }
 
  private:
-  rosbridge::Ros2Options options_;
+  double pace_;
   const onboard::NavigationStack& stack_;
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<rosbridge::DdsTopicSink> sink_;
-  std::unique_ptr<rosbridge::RosRunLog> log_;
+  rosbridge::DdsRunLog dds_;
   bool paced_ = false;
   Time t0_ = 0;
   std::chrono::steady_clock::time_point wall0_;

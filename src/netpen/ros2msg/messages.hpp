@@ -6,6 +6,7 @@
 #include "netpen/ros2msg/geometry_msgs.hpp"
 #include "netpen/ros2msg/nav_msgs.hpp"
 #include "netpen/ros2msg/rcl_interfaces.hpp"
+#include "netpen/ros2msg/rosgraph_msgs.hpp"
 #include "netpen/ros2msg/schema.hpp"
 #include "netpen/ros2msg/sensor_msgs.hpp"
 #include "netpen/ros2msg/std_msgs.hpp"
@@ -33,7 +34,7 @@ using AllMessageTypes = TypeList<
     visualization_msgs::UVCoordinate, visualization_msgs::MeshFile, visualization_msgs::Marker,
     visualization_msgs::MarkerArray,
     diagnostic_msgs::KeyValue, diagnostic_msgs::DiagnosticStatus, diagnostic_msgs::DiagnosticArray,
-    rcl_interfaces::Log>;
+    rcl_interfaces::Log, rosgraph_msgs::Clock>;
 
 // Calls f.template operator()<T>() for each type T in the list, in order.
 template <class F, class... T>

@@ -46,3 +46,16 @@ bool DdsTopicSink::wait_for_acks(std::chrono::milliseconds timeout) {
 }
 
 }  // namespace netpen::rosbridge
+
+namespace netpen::rosbridge {
+
+DdsRunLog::DdsRunLog(const Ros2Options& options, McapScene scene) : linger_s_(options.linger_s) {
+  validate(options);
+  participant_ = std::make_unique<dds::Participant>(options.participant);
+  sink_ = std::make_unique<DdsTopicSink>(*participant_);
+  log_ = std::make_unique<RosRunLog>(std::move(scene), options.topics, *sink_);
+}
+
+void DdsRunLog::finish() { sink_->wait_for_acks(std::chrono::milliseconds(static_cast<long long>(linger_s_ * 1000.0))); }
+
+}  // namespace netpen::rosbridge

@@ -51,4 +51,22 @@ class DdsTopicSink final : public TopicSink {
   Stats stats_;
 };
 
+// A RosRunLog that publishes over DDS: the participant, the sink and the log, made together from the
+// options (`netpen run --ros2` through mission::DdsRunObserver, `netpen vehicle --ros2`).
+class DdsRunLog {
+ public:
+  // Throws std::invalid_argument (options) or dds::DdsError (Cyclone refused the participant).
+  DdsRunLog(const Ros2Options& options, McapScene scene);
+  RosRunLog& log() { return *log_; }
+  const DdsTopicSink& sink() const { return *sink_; }
+  // Waits up to the options' linger_s for reliable subscribers to acknowledge what was sent.
+  void finish();
+
+ private:
+  double linger_s_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<DdsTopicSink> sink_;
+  std::unique_ptr<RosRunLog> log_;
+};
+
 }  // namespace netpen::rosbridge

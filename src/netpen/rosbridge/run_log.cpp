@@ -4,6 +4,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "netpen/ros2msg/rosgraph_msgs.hpp"
 #include "netpen/ros2msg/schema.hpp"
 
 namespace netpen::rosbridge {
@@ -402,6 +403,12 @@ void RosRunLog::write_imu(const ImuSample& imu) {
   m.angular_velocity = to_ros_vector(imu.gyro_rad_s);
   m.linear_acceleration = to_ros_vector(imu.accel_m_s2);
   put("/imu/data", m, imu.stamp);
+}
+
+void RosRunLog::write_clock(Time t) {
+  rm::rosgraph_msgs::Clock c;
+  c.clock = ros_time(t);
+  put("/clock", c, t);
 }
 
 void RosRunLog::write_depth(const DepthSample& depth) {

@@ -18,6 +18,7 @@
 //   /camera/image_raw, /camera/camera_info   sensor_msgs/Image (mono8), CameraInfo, at image_hz
 //   /imu/data                sensor_msgs/Imu        the IMU's samples in frame imu (DDS only)
 //   /pressure                sensor_msgs/FluidPressure   the depth sensor as pressure, frame depth (DDS only)
+//   /clock                   rosgraph_msgs/Clock    the run's time at each control step (DDS only)
 // Every stamp is the run's time in ns (t = 0 at the start); log_time = publish_time = header stamp.
 // Topics are registered on first use, so a log holds only the topics its runner produced.
 // Messages are encoded into reused buffers: no heap allocation per message once the buffers have
@@ -98,6 +99,8 @@ class RosRunLog {
   void write_imu(const ImuSample& imu);
   // /pressure: the depth sample as absolute pressure in Pa (frame depth).
   void write_depth(const DepthSample& depth);
+  // /clock (rosgraph_msgs/Clock): the run's time, for ROS 2 nodes with use_sim_time (DDS only).
+  void write_clock(Time t);
   // /netpen/mission/state when `state` differs from the last one written.
   void write_mission_state(Time t, const char* state);
   // /netpen/path: the loop sampled every 0.25 m at depth z_down_m (NED).

@@ -68,6 +68,13 @@ if(fastrtps_FOUND AND fastcdr_FOUND AND NETPEN_FASTDDSGEN)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/run_test.sh
             ${dds_loopback_xml} $<TARGET_FILE:fastdds_echo> $<TARGET_FILE:netpen>)
   set_tests_properties(dds.netpen_run_ros2_fastdds_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 LABELS dds)
+  # netpen vehicle --ros2 against netpen sim-vehicle, on the integration tests' survey map (fixture).
+  add_test(NAME dds.netpen_vehicle_ros2_fastdds_netns
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/vehicle_test.sh
+            ${dds_loopback_xml} $<TARGET_FILE:fastdds_echo> $<TARGET_FILE:netpen>
+            ${CMAKE_BINARY_DIR}/tests/integration/tank-line-survey-map.yaml)
+  set_tests_properties(dds.netpen_vehicle_ros2_fastdds_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 LABELS dds
+    FIXTURES_REQUIRED tank_line_map)
 else()
   add_test(NAME dds.fastdds_subscriber_netns
     COMMAND sh -c "echo 'SKIP: Fast DDS (libfastrtps-dev) or fastddsgen not found'; exit 77")

@@ -65,7 +65,7 @@ TEST(Cdr, EveryTypeRoundTripsAndRejectsEveryTruncation) {
       }
     }
   });
-  EXPECT_EQ(types, 53);
+  EXPECT_EQ(types, 54);  // ros2msg/messages.hpp: AllMessageTypes
 }
 
 TEST(Cdr, MalformedBytesGiveErrorsNotCrashes) {

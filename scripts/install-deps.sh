@@ -21,6 +21,11 @@ PACKAGES=(
   # TEST-ONLY, never linked: the independent ROS 1 bag reader/writer the bag tests compare netpen with
   # (tests/bag/compare_rosbag.py, run by /usr/bin/python3). They pull ROS 1's Python and C++ runtime in.
   python3-rosbag python3-roslz4 python3-sensor-msgs
+  cyclonedds-dev         # ROS 2 topics over DDS (src/netpen/dds; Cyclone DDS 0.10, as rmw_cyclonedds_cpp)
+  cyclonedds-tools       # tests: idlc, the independent Cyclone subscriber's decoders (tests/dds)
+  # TEST-ONLY: eProsima Fast DDS, the default ROS 2 middleware's stack, as the independent subscriber of
+  # the DDS interop tests (tests/dds/interop; skipped when missing). netpen itself does not link it.
+  libfastrtps-dev fastddsgen fastdds-tools
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
   clang libclang-rt-14-dev  # the libFuzzer targets (make fuzz-smoke; libFuzzer itself is in libclang-rt)

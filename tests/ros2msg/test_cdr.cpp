@@ -65,7 +65,7 @@ TEST(Cdr, EveryTypeRoundTripsAndRejectsEveryTruncation) {
       }
     }
   });
-  EXPECT_EQ(types, 56);
+  EXPECT_EQ(types, 57);  // ros2msg/messages.hpp: AllMessageTypes
 }
 
 TEST(Cdr, MalformedBytesGiveErrorsNotCrashes) {

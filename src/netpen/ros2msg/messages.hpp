@@ -7,6 +7,7 @@
 #include "netpen/ros2msg/geometry_msgs.hpp"
 #include "netpen/ros2msg/nav_msgs.hpp"
 #include "netpen/ros2msg/rcl_interfaces.hpp"
+#include "netpen/ros2msg/rosgraph_msgs.hpp"
 #include "netpen/ros2msg/schema.hpp"
 #include "netpen/ros2msg/sensor_msgs.hpp"
 #include "netpen/ros2msg/std_msgs.hpp"
@@ -35,7 +36,8 @@ using AllMessageTypes = TypeList<
     visualization_msgs::MarkerArray,
     diagnostic_msgs::KeyValue, diagnostic_msgs::DiagnosticStatus, diagnostic_msgs::DiagnosticArray,
     rcl_interfaces::Log,
-    apriltag_msgs::Point, apriltag_msgs::AprilTagDetection, apriltag_msgs::AprilTagDetectionArray>;
+    apriltag_msgs::Point, apriltag_msgs::AprilTagDetection, apriltag_msgs::AprilTagDetectionArray,
+    rosgraph_msgs::Clock>;
 
 // Calls f.template operator()<T>() for each type T in the list, in order.
 template <class F, class... T>

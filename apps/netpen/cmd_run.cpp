@@ -27,6 +27,8 @@ void register_run(CLI::App& app) {
     bool truth_state = false;
     bool true_map = false;
     bool record_sensors = false;
+    std::vector<std::string> faults;
+    std::vector<int> failed_thrusters;
     rosbridge::McapLogOptions mcap;
   };
   auto o = std::make_shared<Opts>();
@@ -49,9 +51,22 @@ void register_run(CLI::App& app) {
       ->excludes(sub->get_option("--map"));
   sub->add_flag("--record-sensors", o->record_sensors,
                 "also record the onboard stack's inputs to OUT/sensors/ for `netpen replay` (it reproduces OUT/onboard.csv)");
+  sub->add_option("--fault", o->faults,
+                  "inject a fault into the simulated world, NAME@START_S[+DURATION_S][,KEY=VALUE]... (repeatable; "
+                  "e.g. no_tags@20+10, thruster_dead@30,thruster=2; docs/faults.md lists them)")
+      ->allow_extra_args(false);
+  sub->add_option("--thruster-failed", o->failed_thrusters,
+                  "the operator declares thruster N (1..6, M1..M6) failed: the onboard allocator works without it "
+                  "from the start (repeatable; for ESCs without telemetry)")
+      ->check(CLI::Range(1, 6))
+      ->allow_extra_args(false);
   add_mcap_options(sub, o->mcap);
   sub->callback([o] {
+    // Fault specs first: a typo must not cost the survey.
+    std::vector<sim::FaultSpec> faults;
+    for (const std::string& f : o->faults) faults.push_back(sim::parse_fault_spec(f));
     const mission::Scenario sc = mission::load_scenario(o->scenario);
+    sim::FaultSchedule(faults).validate(sc.sim.world);
     const std::filesystem::path out =
         o->out.empty() ? std::filesystem::path("results") / ("run-" + sc.name) : std::filesystem::path(o->out);
     std::filesystem::create_directories(out);
@@ -69,6 +84,8 @@ void register_run(CLI::App& app) {
     ro.map_path = map_path;
     ro.record_sensors = o->record_sensors;
     ro.mcap = o->mcap;
+    ro.faults = faults;
+    ro.failed_thrusters = o->failed_thrusters;
     ro.stop_requested = install_interrupt_handler();
     const mission::RunResult r = mission::run_mission(sc, map, ro);
     print_run_summary(r.summary);

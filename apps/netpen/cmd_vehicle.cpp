@@ -92,6 +92,7 @@ void register_vehicle(CLI::App& app) {
     std::string profile, scenario, map, link, mavlink, camera, dvl, out = "out/vehicle";
     bool arm = false, dry_run = false;
     double duration_s = 0.0;
+    std::vector<int> failed_thrusters;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -112,6 +113,11 @@ void register_vehicle(CLI::App& app) {
   sub->add_option("--duration", o->duration_s, "stop after this many seconds (0: until the mission ends or Ctrl-C)")
       ->check(kFinite)
       ->check(CLI::Range(0.0, 1e6));
+  sub->add_option("--thruster-failed", o->failed_thrusters,
+                  "thruster N (1..6, M1..M6) is out of service: the allocator works without it (repeatable). The "
+                  "BlueROV2 Basic ESCs send no telemetry, so the stack cannot find a dead thruster by itself")
+      ->check(CLI::Range(1, 6))
+      ->allow_extra_args(false);
   sub->callback([o] {
     if (o->profile.empty() && o->scenario.empty()) throw CommandError("give --profile FILE or --scenario NAME", 2);
     const onboard::OnboardProfile profile = o->profile.empty() ? onboard::load_scenario_profile(io::resolve_config(o->scenario, "scenarios"))
@@ -129,6 +135,14 @@ void register_vehicle(CLI::App& app) {
     }
     const mapping::TagMap map = mapping::load_tag_map(map_path);
     onboard::NavigationStack stack(profile, map, onboard::make_controller(profile));
+    for (const int n : o->failed_thrusters) {
+      try {
+        stack.navigator().mark_thruster_failed(n - 1, 0, "declared by the operator");
+      } catch (const std::invalid_argument& e) {
+        throw CommandError(std::string("--thruster-failed: ") + e.what(), 2);
+      }
+      std::fprintf(stderr, "thruster M%d out of service: allocating without it\n", n);
+    }
     vehicle::RuntimeOptions ro;
     ro.arm = o->arm;
     ro.dry_run = o->dry_run;

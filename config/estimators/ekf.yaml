@@ -155,5 +155,5 @@ rig_pose:
 
 # Constant-velocity model: used without an IMU, before its first sample and across IMU gaps.
 kinematic_model:
-  accel_noise_density_m_s2_sqrt_hz: 0.05
-  angular_accel_noise_density_rad_s2_sqrt_hz: 0.05
+  accel_noise_density_m_s2_sqrt_hz: 1.0
+  angular_accel_noise_density_rad_s2_sqrt_hz: 1.0

@@ -59,6 +59,9 @@ sensors:
     accel_bias_initial_m_s2: [0.02, -0.01, 0.03]
   depth: {rate_hz: 50, noise_m: 0.002, resolution_m: 0.0002}
   dvl: {enabled: false, rate_hz: 8, noise_m_s: 0.005, max_range_m: 50.0}
+  # ESC telemetry (BLHeli_32/AM32 with DShot telemetry; the BlueROV2 Basic ESCs have none): each
+  # thruster's shaft speed, from its actual thrust (thrust ~ rpm^2), for the stack's thruster health monitor.
+  esc: {enabled: true, rate_hz: 10, noise_rpm: 20, rpm_at_max_thrust: 3500}
 
 # The camera renderer: frame rate, capture-to-delivery latency (transport + processing), the water
 # (type and backscatter), lighting (ambient, the vehicle's lamps), blur and the image sensor's noise.

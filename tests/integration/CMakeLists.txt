@@ -21,3 +21,6 @@ add_test(NAME integration.two_process_netns
           $<TARGET_FILE:netpen> ${NETPEN_INTEGRATION_MAP} ${CMAKE_CURRENT_BINARY_DIR}/two-process)
 set_tests_properties(integration.two_process_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration
   FIXTURES_REQUIRED tank_line_map RUN_SERIAL TRUE)
+# Injected faults on short seeded tank-line runs (docs/faults.md).
+netpen_add_test(test_integration_faults SOURCES test_faults.cpp DEPS netpen::mission LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -227,6 +227,20 @@ std::vector<Case> cases() {
     v.push_back(c);
   }
   {
+    // The stack's IMU watchdog: sensors_ok false holds with its reason, and the plan resumes after.
+    Case c = make_case("navigation sensors silent: hold, resume", {{S::kFollowNet, S::kHold}, {S::kHold, S::kFollowNet}});
+    c.script = [](const Ctx& x, MissionInput& in) {
+      if (x.t_s > 20 && x.t_s < 22) {
+        in.sensors_ok = false;
+        in.sensors_problem = "IMU silent for 0.3 s";
+      }
+      if (x.t_s > 21.5 && x.t_s < 22) {
+        EXPECT_EQ(x.state, S::kHold);
+      }
+    };
+    v.push_back(c);
+  }
+  {
     Case c = make_case("NaN estimate is rejected and holds", {{S::kFollowNet, S::kHold}, {S::kHold, S::kFollowNet}});
     c.script = [](const Ctx& x, MissionInput& in) {
       if (x.t_s > 20 && x.t_s < 21) in.nav.p_WB_m.x() = std::nan("");

@@ -30,6 +30,8 @@ void McapRunObserver::on_frame(const FrameEvent& e) {
   if (e.pose) log_.write_localizer_pose(*e.pose);
 }
 
+void McapRunObserver::on_event(Time t, const std::string& text) { log_.write_event(t, text); }
+
 void McapRunObserver::on_control(const ControlEvent& e) {
   NavState truth = truth_nav_state(e.truth);
   truth.stamp = e.step.stamp;

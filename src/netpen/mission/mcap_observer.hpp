@@ -17,6 +17,7 @@ class McapRunObserver final : public RunObserver {
                   const rosbridge::McapLogOptions& options);
   void on_frame(const FrameEvent& e) override;
   void on_control(const ControlEvent& e) override;
+  void on_event(Time t, const std::string& text) override;
   void on_end(Time t, bool interrupted) override;  // closes the file (renamed into place)
 
  private:

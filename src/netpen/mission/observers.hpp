@@ -80,6 +80,9 @@ class RunObserver {
   virtual void on_dvl(const DvlSample&) {}
   virtual void on_frame(const FrameEvent&) {}
   virtual void on_control(const ControlEvent&) {}
+  // A run event at sim time t: an injected fault's start or end, a finding of the stack's fault
+  // detection ("onboard: ...").
+  virtual void on_event(Time /*t*/, const std::string& /*text*/) {}
   // The run ended at sim time t (interrupted or not); write files, fill the summary.
   virtual void on_end(Time /*t*/, bool /*interrupted*/) {}
 };

@@ -75,6 +75,10 @@ Scenario load_scenario(const std::string& name_or_path) {
   s.initial = parse_initial(root.at("initial_state"));
   if (const auto n = root.find("evaluation")) s.evaluation = parse_evaluation(*n);
   if (const auto n = root.find("survey")) s.survey = parse_survey(*n);
+  if (const auto n = root.find("faults")) {
+    s.faults = sim::parse_fault_list(*n);
+    sim::FaultSchedule(s.faults).validate(s.sim.world);
+  }
   root.mark_used("name");
   root.expect_done();
 

@@ -10,6 +10,7 @@
 //   initial_state:         the TRUE start pose (this module)
 //   evaluation:            detection dropouts, metric options (this module)
 //   survey:                the scripted mapping pass (this module)
+//   faults:                optional list of injected faults (sim::parse_fault_list, docs/faults.md)
 // The two halves are loaded from different files and never share an object: the simulator builds
 // its plant, sensors and renderer from `sim`, the onboard stack only from `onboard`.
 //
@@ -24,6 +25,7 @@
 #include "netpen/io/config_paths.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/onboard/profile.hpp"
+#include "netpen/sim/faults.hpp"
 #include "netpen/sim/sim_world.hpp"
 
 namespace netpen::mission {
@@ -82,6 +84,7 @@ struct Scenario {
   InitialState initial;
   EvaluationOptions evaluation;
   SurveyParams survey;
+  std::vector<sim::FaultSpec> faults;  // injected into the simulated world (docs/faults.md)
 };
 
 // Loads and validates a whole scenario (every section, unknown top-level keys rejected).

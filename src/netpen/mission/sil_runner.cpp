@@ -5,11 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <array>
 #include <random>
 #include <stdexcept>
 
 #include "netpen/io/atomic_file.hpp"
+#include "netpen/mission/fault_report.hpp"
 #include "netpen/mission/mcap_observer.hpp"
 #include "netpen/mission/report.hpp"
 #include "netpen/mission/sim_environment.hpp"
@@ -179,18 +181,32 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
 
   // ---------------- the simulated world (truth) ----------------
   SimEnvironment env(sc, seed);
+  std::vector<sim::FaultSpec> fault_specs = sc.faults;
+  fault_specs.insert(fault_specs.end(), opt.faults.begin(), opt.faults.end());
+  const sim::FaultSchedule faults(std::move(fault_specs));
+  faults.validate(sc.sim.world);
+  const bool may_freeze = std::any_of(faults.faults().begin(), faults.faults().end(),
+                                      [](const sim::FaultSpec& f) { return f.kind == sim::FaultKind::kCameraFreeze; });
   std::mt19937_64 truth_noise_rng(derive_seed(seed, SeedStream::kTruthNoise));
 
   // ---------------- the onboard stack (belief: the profile and the map only) ----------------
   onboard::NavigationStack stack(sc.onboard, map, onboard::make_controller(sc.onboard, controller_path));
   ComponentTimer timer;
   stack.set_stage_observer(&timer);
+  for (const int n : opt.failed_thrusters) {
+    if (n < 1 || n > kThrusterCount) {
+      throw std::invalid_argument("--thruster-failed " + std::to_string(n) + ": thrusters are numbered 1.." +
+                                  std::to_string(kThrusterCount));
+    }
+    stack.navigator().mark_thruster_failed(n - 1, 0, "declared by the operator");
+  }
 
   // ---------------- observers ----------------
   const double control_dt_s = 1.0 / sc.onboard.stack.control_hz;
   const bool write = !opt.out_dir.empty();
   RunMetrics metrics(sc, control_dt_s);
   metrics.feedback_is_truth = opt.truth_state_feedback;
+  FaultReport fault_report(faults, sc.sim.world);
   SampleRecorder samples;
   std::vector<std::unique_ptr<RunObserver>> writers;
   if (write) {
@@ -212,7 +228,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     writers.push_back(std::make_unique<McapRunObserver>(opt.out_dir / "run.mcap", sc.onboard, map, stack, opt.mcap));
   }
   if (opt.show_progress) writers.push_back(std::make_unique<ProgressObserver>("netpen run " + sc.name, duration_s));
-  std::vector<RunObserver*> observers{&metrics, &samples};
+  std::vector<RunObserver*> observers{&metrics, &samples, &fault_report};
   for (auto& w : writers) observers.push_back(w.get());
 
   RunResult result;
@@ -221,6 +237,16 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   const Time dt_plant = from_seconds(env.plant.dt_s());
   const Time t_end = from_seconds(duration_s);
   ThrusterCommands commands{};  // held between control steps (zero until the first)
+  std::vector<std::size_t> world_faults;  // active faults that change what the camera sees
+  ImageU8 last_image;                     // for camera_freeze
+  bool have_last_image = false;
+  double last_depth_m = 0.0, stuck_depth_m = 0.0;  // for depth_stuck
+  bool have_last_depth = false, depth_is_stuck = false;
+  std::size_t health_events_seen = 0;
+  const auto emit = [&](Time at, const std::string& text) {
+    if (opt.print_events) std::printf("[%9.3f s] event: %s\n", to_seconds(at), text.c_str());
+    for (auto* o : observers) o->on_event(at, text);
+  };
   timer.add(Component::kSetup, std::chrono::duration<double>(Clock::now() - wall_start).count(),
             process_cpu_s() - cpu_start_s);
 
@@ -231,6 +257,21 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       break;
     }
     const sim::TruthState& truth = env.plant.state();
+    const double ts = to_seconds(t);
+
+    // --- injected faults: the world and the sensor streams (the stack is not told) ---
+    if (!faults.empty()) {
+      // [t, t + dt) in the same seconds the next step starts from: each event fires once.
+      for (const sim::FaultEvent& ev : faults.events_between(ts, to_seconds(t + dt_plant))) {
+        emit(t, sim::fault_event_text(faults, ev));
+      }
+      env.plant.set_thrust_scale(faults.thrust_scale(ts));
+      std::vector<std::size_t> wf = faults.world_faults_active(ts);
+      if (wf != world_faults) {
+        env.set_camera_world(faults.world_at(sc.sim.world, ts));
+        world_faults = std::move(wf);
+      }
+    }
 
     // --- navigation sensors -> stack ---
     std::optional<ImuSample> imu;
@@ -242,6 +283,23 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       depth = env.depth.poll(truth);
       if (sc.sim.sensors.dvl.enabled) dvl = env.dvl.poll(truth);
     }
+    if (!faults.empty()) {
+      if (imu && faults.active(sim::FaultKind::kImuDropout, ts)) imu.reset();
+      if (dvl && faults.active(sim::FaultKind::kDvlLoss, ts)) dvl.reset();
+      if (depth) {
+        if (faults.active(sim::FaultKind::kDepthStuck, ts)) {
+          // The last value before the fault, repeated with new stamps.
+          if (!depth_is_stuck) stuck_depth_m = have_last_depth ? last_depth_m : depth->depth_m;
+          depth_is_stuck = true;
+          depth->depth_m = stuck_depth_m;
+        } else {
+          depth_is_stuck = false;
+          last_depth_m = depth->depth_m;
+          have_last_depth = true;
+        }
+      }
+    }
+    if (auto esc = env.esc.poll(t, env.plant.thrust_N(), env.plant.t200())) stack.add_esc(*esc);
     if (imu) {
       stack.add_imu(*imu);
       for (auto* o : observers) o->on_imu(*imu);
@@ -256,14 +314,21 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     }
 
     // --- camera: rendered at capture; the front end detects and localizes, the pose waits ---
-    if (env.camera_gate.due(t)) {
+    if (env.camera_gate.due(t) && !faults.active(sim::FaultKind::kCameraLoss, ts)) {
       ImageFrame image;
-      {
+      if (have_last_image && faults.active(sim::FaultKind::kCameraFreeze, ts)) {
+        image.image = last_image;  // the frozen pipeline re-sends its last image
+        ++frame_index;
+      } else {
         ComponentTimer::Scope s(timer, Component::kRender);
         image.image = env.render(static_cast<std::uint64_t>(frame_index++));
+        if (may_freeze) {
+          last_image = image.image;
+          have_last_image = true;
+        }
       }
       image.capture_stamp = t;
-      image.delivery_stamp = t + env.camera_params.delivery_delay();
+      image.delivery_stamp = t + env.camera_params.delivery_delay() + from_seconds(faults.extra_camera_latency_s(ts));
       DetectionFrame frame = stack.detect(image);
       // Injected fault (scenario `evaluation:`): every detection of the frame is lost.
       const bool dropped = in_dropout(sc.evaluation, t);
@@ -282,6 +347,11 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       step = stack.tick(t, &truth_nav);
     } else {
       step = stack.tick(t);
+    }
+    if (const auto& he = stack.navigator().health_events(); he.size() > health_events_seen) {
+      for (; health_events_seen < he.size(); ++health_events_seen) {
+        emit(he[health_events_seen].stamp, "onboard: " + he[health_events_seen].what);
+      }
     }
     if (step) {
       commands = step->commands;
@@ -303,7 +373,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     // --- plant ---
     {
       ComponentTimer::Scope s(timer, Component::kPlant);
-      env.step(commands, opt.extra_current_W_m_s.value_or(Eigen::Vector3d::Zero()));
+      env.step(commands, opt.extra_current_W_m_s.value_or(Eigen::Vector3d::Zero()) + faults.current_W_m_s(ts));
     }
   }
   for (auto* o : observers) o->on_end(t, result.interrupted);
@@ -326,6 +396,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   s["effort"]["controller_saturated_time_s"] = nav.controller().stats().saturated_time_s;
   s["sim_time_s"] = sim_time_s;
   onboard::add_stack_counters(stack, s);
+  s["outcome"] = s["fsm_final_state"];
+  fault_report.summarize(s);
   s["timing"] = {{"wall_time_s", wall_s},
                  {"realtime_factor", wall_s > 0 ? sim_time_s / wall_s : 0.0},
                  {"cpu_time_s", cpu_s},

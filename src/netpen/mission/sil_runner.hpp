@@ -8,7 +8,9 @@
 //   IMU / depth / DVL    sim.sensors.* rates (200 / 50 / 10 Hz) -> stack.add_imu/depth/dvl
 //   camera               sim.camera_sim.rate_hz (20 Hz): rendered at capture, detected by the
 //                        stack's front end, delivered at capture + latency + processing delay
+//   ESC telemetry        sim.sensors.esc.rate_hz when enabled -> stack.add_esc
 //   stack.tick(t)        every plant step: due poses -> EKF; mission + control at stack.control_hz
+// Injected faults (sim/faults.hpp) act on the world and the streams above only, never on the stack.
 // Truth reaches only the simulator and the observers. Wall-clock timing is measured for the report
 // only; a run with the same scenario, seed and map is byte-identical apart from the `timing` object.
 #include <atomic>
@@ -54,6 +56,13 @@ struct RunOptions {
   // OUT/run.mcap (rosbridge/run_log.hpp): on by default when out_dir is set.
   rosbridge::McapLogOptions mcap;
   const std::atomic<bool>* stop_requested = nullptr;  // Ctrl-C: finish early, marked interrupted
+  // Injected faults (netpen run --fault SPEC), after the scenario's `faults:` (docs/faults.md).
+  std::vector<sim::FaultSpec> faults;
+  // The operator's declaration (netpen run --thruster-failed N, 1-based): the onboard stack starts
+  // with these thrusters out of service. Onboard input, unlike `faults`: the plant is untouched.
+  std::vector<int> failed_thrusters;
+  // Each event (fault start/end, the stack's findings) as a stdout line "[t s] event: TEXT".
+  bool print_events = true;
 };
 
 struct RunResult {

@@ -33,6 +33,7 @@ SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed)
       imu(sc.sim.sensors.imu, derive_seed(seed, SeedStream::kImu)),
       depth(sc.sim.sensors.depth, derive_seed(seed, SeedStream::kDepth)),
       dvl(sc.sim.sensors.dvl, sc.sim.world, derive_seed(seed, SeedStream::kDvl)),
+      esc(sc.sim.sensors.esc, derive_seed(seed, SeedStream::kEsc)),
       renderer(sc.sim.world, camera, camera_params),
       camera_gate(camera_params.rate_hz) {}
 
@@ -42,6 +43,10 @@ ImageU8 SimEnvironment::render(std::uint64_t frame_index) const {
   const Eigen::Matrix3d R_CB = X_BC.linear().transpose();
   const Eigen::Vector3d v_C = R_CB * (t.v_B_m_s + t.w_B_rad_s.cross(X_BC.translation()));
   return renderer.render(t.X_WB() * X_BC, v_C, R_CB * t.w_B_rad_s, camera_params.frame_seed(frame_index));
+}
+
+void SimEnvironment::set_camera_world(const sim::WorldSpec& world) {
+  renderer = sim::CameraRenderer(world, camera, camera_params);
 }
 
 void SimEnvironment::step(const ThrusterCommands& commands, const Eigen::Vector3d& extra_current_W_m_s) {

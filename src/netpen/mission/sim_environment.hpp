@@ -15,7 +15,7 @@
 namespace netpen::mission {
 
 // Seed streams of the simulated components (see derive_seed).
-enum class SeedStream : std::uint64_t { kCurrent = 1, kDisturbances, kImu, kDepth, kDvl, kCamera, kTruthNoise };
+enum class SeedStream : std::uint64_t { kCurrent = 1, kDisturbances, kImu, kDepth, kDvl, kCamera, kTruthNoise, kEsc };
 
 class SimEnvironment {
  public:
@@ -26,6 +26,9 @@ class SimEnvironment {
   ImageU8 render(std::uint64_t frame_index) const;
   // Advances disturbances, current and plant by one plant step with the held commands.
   void step(const ThrusterCommands& commands, const Eigen::Vector3d& extra_current_W_m_s);
+  // The camera draws `world` from now on (injected faults: hidden, moved or spoofed tags); the
+  // plant, the DVL and the evaluation keep the true world. Rebuilds the renderer's scene.
+  void set_camera_world(const sim::WorldSpec& world);
 
   const vision::CameraModel& camera;
   sim::CameraSimParams camera_params;
@@ -35,6 +38,7 @@ class SimEnvironment {
   sim::ImuSim imu;
   sim::DepthSim depth;
   sim::DvlSim dvl;
+  sim::EscSim esc;
   sim::CameraRenderer renderer;
   sim::RateGate camera_gate;
 };

@@ -96,11 +96,14 @@ ThrustAllocator::ThrustAllocator(const ThrusterGeometry& geometry, const T200Par
   for (int i = 0; i < kThrusterCount; ++i) {
     const double w = params_.weights[static_cast<std::size_t>(i)];
     if (!(w > 0.0) || !std::isfinite(w)) throw std::invalid_argument("ThrustAllocator: weights must be finite and > 0");
-    w_inv[i] = 1.0 / w;
+    w_inv[i] = params_.failed[static_cast<std::size_t>(i)] ? 0.0 : 1.0 / w;
   }
   const Matrix4d BWBt = B_ * w_inv.asDiagonal() * B_.transpose();
   Eigen::FullPivLU<Matrix4d> lu(BWBt);
-  if (lu.rank() < 4) throw std::invalid_argument("ThrustAllocator: the thruster geometry cannot produce X, Y, Z and N");
+  if (lu.rank() < 4) {
+    throw std::invalid_argument(std::string("ThrustAllocator: the thruster geometry cannot produce X, Y, Z and N") +
+                                (w_inv.minCoeff() == 0.0 ? " without the failed thrusters" : ""));
+  }
   B_pinv_ = w_inv.asDiagonal() * B_.transpose() * lu.inverse();
   f_min_N_ = t200_.max_reverse_thrust_N();
   f_max_N_ = t200_.max_forward_thrust_N();

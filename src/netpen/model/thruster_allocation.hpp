@@ -61,6 +61,12 @@ enum class SaturationPolicy { kPreserveDirection, kPrioritiseDepthYaw };
 struct AllocatorParams {
   SaturationPolicy policy = SaturationPolicy::kPrioritiseDepthYaw;
   ThrustVector weights{1, 1, 1, 1, 1, 1};  // > 0; a larger weight makes a thruster work less
+  // Thrusters out of service (a health monitor's finding or the operator's declaration; not read
+  // from the vehicle file): their column is removed from the pseudo-inverse (inverse weight 0), so
+  // they are commanded 0 and the others make the whole wrench. The BlueROV2's six thrusters keep
+  // rank 4 (X, Y, Z, N) with any one of them out: three vectored horizontals still span X, Y, N;
+  // one vertical still gives Z (with a roll moment the 4-DoF allocation leaves to passive stability).
+  std::array<bool, kThrusterCount> failed{};
 };
 
 // `allocation:` map (optional keys): saturation_policy: preserve_direction|prioritise_depth_yaw, weights: [6].
@@ -75,7 +81,8 @@ struct Allocation {
 
 class ThrustAllocator {
  public:
-  // Throws std::invalid_argument if the geometry cannot produce X, Y, Z and N (rank < 4).
+  // Throws std::invalid_argument if the geometry cannot produce X, Y, Z and N (rank < 4), with the
+  // failed thrusters removed.
   ThrustAllocator(const ThrusterGeometry& geometry, const T200Params& t200, const AllocatorParams& params = {});
 
   ThrusterCommands allocate(const Wrench4& tau_B) const { return allocate_detailed(tau_B).commands; }
@@ -95,6 +102,7 @@ class ThrustAllocator {
   const AllocationMatrix4& matrix() const { return B_; }
   const Eigen::Matrix<double, kThrusterCount, 4>& pseudo_inverse() const { return B_pinv_; }
   const T200& thruster() const { return t200_; }
+  const AllocatorParams& params() const { return params_; }
 
  private:
   // Largest s in [0, 1] with lo <= base + s * dir <= hi for every thruster.

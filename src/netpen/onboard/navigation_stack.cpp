@@ -45,7 +45,10 @@ void validate(const StackParams& p) {
 // ---- VisionFrontEnd ----------------------------------------------------------------------------
 
 VisionFrontEnd::VisionFrontEnd(const OnboardProfile& profile, const mapping::TagMap& map)
-    : cameras_(profile.cameras), detector_(profile.detector), localizer_(map, profile.cameras, profile.localizer) {
+    : cameras_(profile.cameras),
+      detector_(profile.detector),
+      localizer_(map, profile.cameras, profile.localizer),
+      reject_frozen_(profile.health.reject_frozen_frames) {
   if (cameras_.empty()) throw std::invalid_argument("onboard profile has no camera");
 }
 
@@ -57,6 +60,12 @@ DetectionFrame VisionFrontEnd::detect(const ImageFrame& image) {
   if (image.camera_index < 0 || static_cast<std::size_t>(image.camera_index) >= cameras_.size()) return f;
   const vision::CameraModel& cam = cameras_[static_cast<std::size_t>(image.camera_index)];
   if (image.image.width != cam.intrinsics().width_px || image.image.height != cam.intrinsics().height_px) return f;
+  // A camera that re-sends its last image (a frozen pipeline) says nothing new: no tags, so no
+  // pose, so the FSM's pose-age guard sees the camera as lost. Real images differ in their noise.
+  if (reject_frozen_ && freeze_.frozen(image.image)) {
+    ++frames_frozen_;
+    return f;
+  }
   f.tags = detector_.track(image.image, &cam);
   return f;
 }
@@ -71,20 +80,26 @@ std::optional<RigPoseMeasurement> VisionFrontEnd::localize(const DetectionFrame&
 
 Navigator::Navigator(const OnboardProfile& profile, std::unique_ptr<control::Controller> controller)
     : params_(profile.stack),
+      health_(profile.health),
+      vehicle_(profile.vehicle),
       ekf_(profile.ekf),
       mission_(planning::NetBoundary::from_net_spec(profile.net), profile.mission, profile.tank),
       allocator_(profile.vehicle.geometry, profile.vehicle.t200, profile.vehicle.allocation),
       controller_(std::move(controller)),
       control_period_(0),
       control_dt_s_(0.0),
-      gravity_hint_(0.0, 0.0, -profile.ekf.gravity_m_s2) {
+      gravity_hint_(0.0, 0.0, -profile.ekf.gravity_m_s2),
+      thruster_health_(profile.health.thrusters, profile.vehicle.t200),
+      depth_stuck_(profile.health.depth_stuck_samples, profile.health.depth_stuck_min_vertical_speed_m_s) {
   validate(params_);
+  validate(health_);
   if (!controller_) throw std::invalid_argument("Navigator needs a controller");
   control_period_ = period_from_hz(params_.control_hz);
   control_dt_s_ = 1.0 / params_.control_hz;
 }
 
 void Navigator::add_imu(const ImuSample& m) {
+  if (m.stamp > last_imu_stamp_) last_imu_stamp_ = m.stamp;
   {
     StageScope s(observer_, Stage::kEkf);
     ekf_.add_imu(m);
@@ -107,8 +122,65 @@ void Navigator::add_imu(const ImuSample& m) {
 }
 
 void Navigator::add_depth(const DepthSample& m) {
+  // A pressure sensor that repeats its raw value bit for bit, sample after sample, has stopped
+  // measuring (its noise alone would change the last digits): not fused until it changes.
+  double vz = std::nan("");
+  if (ekf_.initialized()) {
+    const NavState x = ekf_.state();
+    vz = (x.q_WB * x.v_B_m_s).z();
+  }
+  const bool stuck = depth_stuck_.stuck(m, vz);
+  if (stuck != depth_was_stuck_) {
+    note(m.stamp, stuck ? "depth sensor stuck: the same raw value for " + std::to_string(health_.depth_stuck_samples) +
+                              " samples; depth not fused"
+                        : "depth sensor changing again; depth fused");
+    depth_was_stuck_ = stuck;
+  }
+  if (stuck) {
+    ++stats_.depth_rejected_stuck;
+    return;
+  }
   StageScope s(observer_, Stage::kEkf);
   ekf_.add_depth(m);
+}
+
+void Navigator::add_esc(const EscTelemetry& m) {
+  ++stats_.esc_samples;
+  const std::vector<int> newly = thruster_health_.add_telemetry(m);
+  if (!newly.empty()) take_out_of_service(newly, m.stamp, "ESC telemetry: shaft speed far below the command");
+}
+
+void Navigator::mark_thruster_failed(int index, Time stamp, const std::string& why) {
+  thruster_health_.mark_failed(index);
+  take_out_of_service({index}, stamp, why);
+}
+
+void Navigator::take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why) {
+  for (int i : thrusters) {
+    ++stats_.thrusters_failed;
+    note(stamp, "thruster M" + std::to_string(i + 1) + " marked failed (" + why + ")");
+  }
+  if (!health_.thrusters.reallocate) {
+    note(stamp, "reallocation off (health.thrusters.reallocate: false): the allocator keeps every thruster");
+    return;
+  }
+  model::AllocatorParams ap = vehicle_.allocation;
+  ap.failed = thruster_health_.failed();
+  try {
+    allocator_ = model::ThrustAllocator(vehicle_.geometry, vehicle_.t200, ap);
+  } catch (const std::invalid_argument& e) {
+    note(stamp, std::string("cannot reallocate: ") + e.what() + "; the allocator keeps every thruster");
+    throw;
+  }
+  std::string out;
+  for (int i = 0; i < kThrusterCount; ++i) {
+    if (ap.failed[static_cast<std::size_t>(i)]) out += (out.empty() ? "M" : ", M") + std::to_string(i + 1);
+  }
+  note(stamp, "allocator reallocated without " + out);
+}
+
+void Navigator::note(Time stamp, std::string what) {
+  if (health_events_.size() < kMaxHealthEvents) health_events_.push_back({stamp, std::move(what)});
 }
 
 void Navigator::add_dvl(const DvlSample& m) {
@@ -159,6 +231,19 @@ const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
   in.nav = step.nav;
   in.last_pose_stamp = step.last_pose_stamp;
   in.thruster_saturation_fraction = saturation_ema_;
+  // IMU watchdog: without it the EKF coasts on a constant-velocity model, so the FSM holds.
+  const bool silent = health_.imu_timeout_s > 0.0 && last_imu_stamp_ >= 0 && !state_override &&
+                      to_seconds(now - last_imu_stamp_) > health_.imu_timeout_s;
+  if (silent != imu_silent_) {
+    if (silent) ++stats_.imu_timeouts;
+    note(now, silent ? "IMU silent for more than " + std::to_string(health_.imu_timeout_s) + " s" : "IMU back");
+    imu_silent_ = silent;
+  }
+  if (silent) {
+    in.sensors_ok = false;
+    in.sensors_problem = "IMU silent for " + std::to_string(to_seconds(now - last_imu_stamp_)) + " s (> imu_timeout_s " +
+                         std::to_string(health_.imu_timeout_s) + ")";
+  }
   {
     StageScope s(observer_, Stage::kMission);
     step.mission = mission_.step(in);
@@ -174,6 +259,7 @@ const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
     }
     step.commands = allocator_.allocate(step.tau_B);
   }
+  thruster_health_.set_commands(now, step.commands);
   for (double c : step.commands) step.saturated = step.saturated || std::abs(c) >= params_.saturation_level;
   // Euler step of the moving average (memory saturation_time_constant_s), as the FSM's guard reads it.
   const double alpha = std::min(1.0, control_dt_s_ / params_.saturation_time_constant_s);

@@ -35,6 +35,8 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "netpen/control/controller.hpp"
 #include "netpen/core/msgs.hpp"
@@ -43,6 +45,7 @@
 #include "netpen/mapping/tag_map.hpp"
 #include "netpen/model/thruster_allocation.hpp"
 #include "netpen/onboard/profile.hpp"
+#include "netpen/onboard/sensor_health.hpp"
 #include "netpen/planning/mission.hpp"
 #include "netpen/vision/tag_detector.hpp"
 
@@ -75,12 +78,17 @@ class VisionFrontEnd {
 
   const vision::TagDetector& detector() const { return detector_; }
   const mapping::Localizer& localizer() const { return localizer_; }
+  // Images identical to the previous one (health.reject_frozen_frames): given no tags, not detected.
+  std::int64_t frames_frozen() const { return frames_frozen_; }
   const vision::CameraModel& camera(int index) const { return cameras_.at(static_cast<std::size_t>(index)); }
 
  private:
   std::vector<vision::CameraModel> cameras_;
   vision::TagDetector detector_;
   mapping::Localizer localizer_;
+  bool reject_frozen_;
+  FrameFreezeDetector freeze_;
+  std::int64_t frames_frozen_ = 0;
 };
 
 // ---- the navigator --------------------------------------------------------------------------
@@ -105,6 +113,17 @@ struct NavigatorStats {
   std::int64_t poses_out_of_order = 0;  // delivery stamp older than the previous one: delivered at once
   std::int64_t control_steps = 0;
   std::int64_t controller_resets = 0;
+  // The stack's fault detection (sensor_health.hpp).
+  std::int64_t depth_rejected_stuck = 0;  // depth samples not fused: the sensor repeats itself
+  std::int64_t imu_timeouts = 0;          // times the IMU went silent longer than health.imu_timeout_s
+  std::int64_t esc_samples = 0;
+  std::int64_t thrusters_failed = 0;      // marked failed (monitor or operator)
+};
+
+// A finding of the stack's fault detection, for the run's event log.
+struct HealthEvent {
+  Time stamp = 0;
+  std::string what;
 };
 
 class Navigator {
@@ -116,8 +135,15 @@ class Navigator {
   void add_imu(const ImuSample& m);
   void add_depth(const DepthSample& m);
   void add_dvl(const DvlSample& m);
+  // ESC telemetry: the thruster health monitor; a thruster it marks failed is removed from the
+  // allocation (health.thrusters.reallocate).
+  void add_esc(const EscTelemetry& m);
   // Queued until its delivery stamp (tick). Poses should arrive in delivery order.
   void add_pose(const RigPoseMeasurement& pose);
+  // The operator's declaration (netpen run/vehicle --thruster-failed N, index 0-based): the
+  // thruster is out of service from now on and the allocator works without it. Throws
+  // std::out_of_range for a bad index, std::invalid_argument if the rest cannot make X, Y, Z, N.
+  void mark_thruster_failed(int index, Time stamp, const std::string& why);
 
   // Fuses due poses; runs a control step when one is due and returns it (else nullptr; the
   // pointer is valid until the next tick). Evaluation only: `state_override` replaces the EKF's
@@ -139,6 +165,10 @@ class Navigator {
   const model::ThrustAllocator& allocator() const { return allocator_; }
   const NavigatorStats& stats() const { return stats_; }
   const StackParams& params() const { return params_; }
+  const ThrusterHealthMonitor& thruster_health() const { return thruster_health_; }
+  // Every finding so far (at most kMaxHealthEvents, the oldest kept).
+  const std::vector<HealthEvent>& health_events() const { return health_events_; }
+  static constexpr std::size_t kMaxHealthEvents = 256;
   void set_stage_observer(StageObserver* observer) { observer_ = observer; }
 
  private:
@@ -147,8 +177,12 @@ class Navigator {
     RigPoseMeasurement pose;
   };
   void fuse_due_poses(Time now);
+  void note(Time stamp, std::string what);
+  void take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why);
 
   StackParams params_;
+  HealthParams health_;
+  model::VehicleParams vehicle_;  // the nominal vehicle (to rebuild the allocator without a thruster)
   estimation::Ekf ekf_;
   planning::Mission mission_;
   model::ThrustAllocator allocator_;
@@ -165,6 +199,12 @@ class Navigator {
   std::optional<ControlStep> last_;
   NavigatorStats stats_;
   StageObserver* observer_ = nullptr;
+  ThrusterHealthMonitor thruster_health_;
+  DepthStuckDetector depth_stuck_;
+  bool depth_was_stuck_ = false;
+  Time last_imu_stamp_ = -1;
+  bool imu_silent_ = false;
+  std::vector<HealthEvent> health_events_;
 };
 
 // ---- the whole stack on one thread -----------------------------------------------------------
@@ -177,6 +217,7 @@ class NavigationStack {
   void add_imu(const ImuSample& m) { navigator_.add_imu(m); }
   void add_depth(const DepthSample& m) { navigator_.add_depth(m); }
   void add_dvl(const DvlSample& m) { navigator_.add_dvl(m); }
+  void add_esc(const EscTelemetry& m) { navigator_.add_esc(m); }
   DetectionFrame detect(const ImageFrame& image);
   // Localizes the frame now and queues its pose (if any) for delivery; returns the pose.
   std::optional<RigPoseMeasurement> add_detections(const DetectionFrame& frame);

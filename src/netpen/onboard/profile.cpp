@@ -156,6 +156,7 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
   }();
   o.mission = planning::parse_mission_params(root.at("mission"), net);
   if (const auto n = root.find("stack")) o.stack = parse_stack_params(*n);
+  if (const auto n = root.find("health")) o.health = parse_health_params(*n);
   root.expect_done();
   return o;
 }

@@ -28,6 +28,7 @@
 //   tank: map              optional io::parse_tank_spec: walls the geofence keeps clear of (absent at sea)
 //   mission: map           planning::parse_mission_params
 //   stack: map             optional onboard::parse_stack_params (the stack's own glue)
+//   health: map            optional onboard::parse_health_params (watchdogs, thruster health monitor)
 // Throws io::ConfigError "file:line: key: message" on any invalid, missing or unknown key.
 #include <filesystem>
 #include <optional>
@@ -41,6 +42,7 @@
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/model/vehicle_params.hpp"
+#include "netpen/onboard/sensor_health.hpp"
 #include "netpen/planning/mission_params.hpp"
 #include "netpen/vision/camera_model.hpp"
 #include "netpen/vision/tag_detector.hpp"
@@ -105,6 +107,7 @@ struct OnboardProfile {
   std::optional<TankSpec> tank;              // the geofence's walls; absent at sea
   planning::MissionParams mission;
   StackParams stack;
+  HealthParams health;                       // `health:` the stack's fault detection (sensor_health.hpp)
 };
 
 StackParams parse_stack_params(const io::YamlNode& node);

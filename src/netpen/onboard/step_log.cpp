@@ -87,6 +87,15 @@ void add_stack_counters(const NavigationStack& stack, nlohmann::json& s) {
                 {"poses_out_of_order", ns.poses_out_of_order},
                 {"control_steps", ns.control_steps},
                 {"controller_resets", ns.controller_resets}};
+  nlohmann::json failed = nlohmann::json::array();
+  for (int i = 0; i < kThrusterCount; ++i) {
+    if (nav.thruster_health().failed()[static_cast<std::size_t>(i)]) failed.push_back(i + 1);
+  }
+  s["health"] = {{"frames_frozen", stack.front_end().frames_frozen()},
+                 {"depth_rejected_stuck", ns.depth_rejected_stuck},
+                 {"imu_timeouts", ns.imu_timeouts},
+                 {"esc_samples", ns.esc_samples},
+                 {"thrusters_failed", failed}};
   s["fsm_final_state"] = planning::to_string(nav.mission().state());
 }
 

@@ -107,8 +107,8 @@ Mission::Health Mission::assess(const MissionInput& in) {
   }
   const double age = in.last_pose_stamp < 0 ? std::numeric_limits<double>::infinity()
                                             : to_seconds(in.now - in.last_pose_stamp);
-  h.loc_bad = !h.nav_usable || age > L.max_pose_age_s || cov > L.max_position_cov_trace_m2;
-  h.loc_good = h.nav_usable && age <= L.max_pose_age_s && cov <= L.resume_position_cov_trace_m2;
+  h.loc_bad = !h.nav_usable || !in.sensors_ok || age > L.max_pose_age_s || cov > L.max_position_cov_trace_m2;
+  h.loc_good = h.nav_usable && in.sensors_ok && age <= L.max_pose_age_s && cov <= L.resume_position_cov_trace_m2;
   if (h.loc_bad) {
     if (!loc_lost_since_) loc_lost_since_ = in.now;
   } else {
@@ -122,6 +122,8 @@ Mission::Health Mission::assess(const MissionInput& in) {
   std::ostringstream why;
   if (!h.nav_usable) {
     why << "navigation estimate invalid";
+  } else if (!in.sensors_ok) {
+    why << (in.sensors_problem.empty() ? std::string("navigation sensors silent") : in.sensors_problem);
   } else if (age > L.max_pose_age_s) {
     why << "no localizer pose for " << (std::isfinite(age) ? fmt(age) + " s" : std::string("ever")) << " (> max_pose_age_s "
         << L.max_pose_age_s << ")";

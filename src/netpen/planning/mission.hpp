@@ -55,6 +55,10 @@ struct MissionInput {
   double position_cov_trace_m2 = std::numeric_limits<double>::quiet_NaN();
   double thruster_saturation_fraction = 0.0;  // recent fraction of saturated thruster commands, [0, 1]
   bool start_requested = false;    // leaves Idle when MissionParams::auto_start is false
+  // The navigation sensors the estimate needs are reporting (the stack's watchdogs: IMU silent
+  // longer than health.imu_timeout_s makes this false); false counts as localization lost.
+  bool sensors_ok = true;
+  std::string sensors_problem;     // why sensors_ok is false (for the transition's reason)
 };
 
 struct Transition {

@@ -31,7 +31,7 @@ std::vector<std::pair<std::string, Pose3>> installation_frames(const io::Install
 struct McapRunLog::Channels {
   std::map<std::string, std::uint16_t, std::less<>> schemas;
   std::uint16_t tf_static = 0, tf = 0, estimate = 0, truth = 0, pose = 0, path = 0, markers = 0, wrench = 0,
-                thrusters = 0, state = 0, diagnostics = 0, image = 0, camera_info = 0;
+                thrusters = 0, state = 0, diagnostics = 0, image = 0, camera_info = 0, events = 0;
   rm::tf2_msgs::TFMessage tf_msg;
   rm::nav_msgs::Odometry odom_msg;
   gm::PoseWithCovarianceStamped pose_msg;
@@ -257,6 +257,12 @@ void McapRunLog::write_mission_state(Time t, const char* state) {
   last_state_ = state;
   ch_->state_msg.data = state;
   put(ch_->state, "/netpen/mission/state", ch_->state_msg, t);
+}
+
+void McapRunLog::write_event(Time t, const std::string& text) {
+  rm::std_msgs::String msg;
+  msg.data = text;
+  put(ch_->events, "/netpen/events", msg, t);
 }
 
 void McapRunLog::write_path(Time t, const planning::OffsetPath& path, double z_down_m) {

@@ -12,6 +12,7 @@
 //   /netpen/wrench           geometry_msgs/WrenchStamped      tau_B in base_link (FLU)
 //   /netpen/thrusters        std_msgs/Float64MultiArray       M1..M6 normalised commands
 //   /netpen/mission/state    std_msgs/String        the FSM state, on change
+//   /netpen/events           std_msgs/String        run events: injected faults, the stack's findings
 //   /diagnostics             diagnostic_msgs/DiagnosticArray  detector, localizer, EKF, stack counters
 //   /camera/image_raw, /camera/camera_info   sensor_msgs/Image (mono8), CameraInfo, at image_hz
 // Every stamp is the run's time in ns (t = 0 at the start); log_time = publish_time = header stamp.
@@ -80,6 +81,9 @@ class McapRunLog {
   void write_control(Time t, const Wrench4& tau_B, const ThrusterCommands& commands);
   // /netpen/mission/state when `state` differs from the last one written.
   void write_mission_state(Time t, const char* state);
+  // /netpen/events: one event of the run (an injected fault's start or end, a finding of the
+  // stack's fault detection), as text.
+  void write_event(Time t, const std::string& text);
   // /netpen/path: the loop sampled every 0.25 m at depth z_down_m (NED).
   void write_path(Time t, const planning::OffsetPath& path, double z_down_m);
   // Counts for the detector's diagnostics.

@@ -1,6 +1,6 @@
 # sim: truth plant, current, world, sensors. Never a dependency of an onboard module.
 set(NETPEN_SIM_SOURCES
-  plant.cpp ocean_current.cpp disturbances.cpp world.cpp sim_world.cpp sensors/nav_sensors.cpp
+  plant.cpp faults.cpp ocean_current.cpp disturbances.cpp world.cpp sim_world.cpp sensors/nav_sensors.cpp
 )
 # The camera renderer's sources are listed in sensors/camera_sources.cmake, which sets
 # NETPEN_SIM_CAMERA_SOURCES (paths relative to this folder).

@@ -109,7 +109,7 @@ void Plant::step(const ThrusterCommands& commands, const Eigen::Vector3d& v_curr
       ++rejected_commands_;
       c = 0.0;
     }
-    target[i] = t200_.thrust_from_command_N(c);
+    target[i] = thrust_scale_[static_cast<std::size_t>(i)] * t200_.thrust_from_command_N(c);
   }
   const Eigen::Vector3d v_c = v_current_W_m_s.allFinite() ? v_current_W_m_s : Eigen::Vector3d::Zero();
   const Vector6d ext = external_wrench_B.allFinite() ? external_wrench_B : Vector6d::Zero();
@@ -134,6 +134,13 @@ void Plant::step(const ThrusterCommands& commands, const Eigen::Vector3d& v_curr
   const Eigen::Matrix3d R = state_.q_WB.toRotationMatrix();
   state_.a_W_m_s2 = R * (dx.segment<3>(7) + state_.w_B_rad_s.cross(state_.v_B_m_s));
   state_.alpha_B_rad_s2 = dx.segment<3>(10);
+}
+
+void Plant::set_thrust_scale(const std::array<double, kThrusterCount>& scale) {
+  for (double v : scale) {
+    if (!(v >= 0.0 && v <= 1.0)) throw std::invalid_argument("Plant::set_thrust_scale: each scale must be in [0, 1]");
+  }
+  thrust_scale_ = scale;
 }
 
 Vector6d Plant::thruster_wrench_B() const {

@@ -6,6 +6,7 @@
 // thruster commands, the current (constant in W, so nu_r = nu - [R^T v_c; 0]) and the external wrench
 // are held constant (zero-order hold). Non-finite commands are treated as 0 and counted; a step never
 // allocates. This is TRUTH: only the simulator and the evaluation see it.
+#include <array>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -67,6 +68,11 @@ class Plant {
   const TruthState& state() const { return state_; }
   void reset(const TruthState& state);
   const model::ThrustVector& thrust_N() const { return thrust_N_; }  // actual (lagged) thrust per thruster
+  // Injected faults (sim/faults.hpp): each thruster's thrust target is multiplied by its scale
+  // (0 = dead, 0.5 = weak, all 0.7 = brownout); the actual thrust follows it through the spin-up lag.
+  // Each scale must be finite and in [0, 1]; throws std::invalid_argument otherwise.
+  void set_thrust_scale(const std::array<double, kThrusterCount>& scale);
+  const std::array<double, kThrusterCount>& thrust_scale() const { return thrust_scale_; }
   Vector6d thruster_wrench_B() const;
   double electrical_power_W() const;  // sum over thrusters, T200 power model
   double dt_s() const { return dt_s_; }
@@ -91,6 +97,7 @@ class Plant {
   double dt_s_;
   TruthState state_;
   model::ThrustVector thrust_N_{};
+  std::array<double, kThrusterCount> thrust_scale_{1, 1, 1, 1, 1, 1};
   std::int64_t rejected_commands_ = 0;
 };
 

@@ -81,6 +81,14 @@ SensorParams parse_sensor_params(const io::YamlNode& node) {
     if (const auto t = n->find("T_body_dvl")) q.X_BD = parse_mount_pose(*t);
     n->expect_done();
   }
+  if (const auto n = node.find("esc")) {
+    auto& q = p.esc;
+    q.enabled = n->get_bool("enabled");
+    q.rate_hz = n->get_double("rate_hz", kRate);
+    q.noise_rpm = n->get_double("noise_rpm", q.noise_rpm, io::Range::closed(0.0, 1e4));
+    q.rpm_at_max_thrust = n->get_double("rpm_at_max_thrust", q.rpm_at_max_thrust, io::Range{0.0, 1e5, true, false});
+    n->expect_done();
+  }
   node.expect_done();
   return p;
 }
@@ -205,6 +213,27 @@ std::optional<DvlSample> DvlSim::measure(const TruthState& truth) {
     s.velocity_m_s = params_.X_BD.linear().transpose() * v_point_B + params_.noise_m_s * n;
   }
   return s;
+}
+
+EscSim::EscSim(const EscParams& params, std::uint64_t seed)
+    : params_(params), gate_(params.rate_hz), rng_(seed) {}
+
+std::optional<EscTelemetry> EscSim::poll(Time stamp, const model::ThrustVector& thrust_N, const model::T200& t200) {
+  if (!params_.enabled || !gate_.due(stamp)) return std::nullopt;
+  return measure(stamp, thrust_N, t200);
+}
+
+EscTelemetry EscSim::measure(Time stamp, const model::ThrustVector& thrust_N, const model::T200& t200) {
+  EscTelemetry m;
+  m.stamp = stamp;
+  const double f_fwd = t200.max_forward_thrust_N(), f_rev = -t200.max_reverse_thrust_N();
+  for (std::size_t i = 0; i < m.rpm.size(); ++i) {
+    const double f = std::isfinite(thrust_N[i]) ? thrust_N[i] : 0.0;
+    const double f_max = f >= 0.0 ? f_fwd : f_rev;
+    const double rpm = f_max > 0.0 ? std::copysign(params_.rpm_at_max_thrust * std::sqrt(std::abs(f) / f_max), f) : 0.0;
+    m.rpm[i] = rpm + params_.noise_rpm * normal_(rng_);
+  }
+  return m;
 }
 
 }  // namespace netpen::sim

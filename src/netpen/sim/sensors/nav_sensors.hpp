@@ -21,7 +21,9 @@
 #include <Eigen/Core>
 
 #include "netpen/core/msgs.hpp"
+#include "netpen/core/esc_telemetry.hpp"
 #include "netpen/core/pose.hpp"
+#include "netpen/model/thruster_allocation.hpp"
 #include "netpen/sim/plant.hpp"
 #include "netpen/sim/world.hpp"
 
@@ -60,13 +62,24 @@ struct DvlParams {
   Pose3 X_BD = Pose3::Identity();
 };
 
+// ESC telemetry (rpm per thruster). The shaft speed follows the thruster's ACTUAL thrust through
+// thrust ~ rpm^2: rpm = sign(f) rpm_at_max_thrust sqrt(|f| / f_max), f_max the T200's largest
+// thrust on f's side; + N(0, noise_rpm). A dead thruster reads 0 rpm (plus noise).
+struct EscParams {
+  bool enabled = false;
+  double rate_hz = 10.0;
+  double noise_rpm = 20.0;
+  double rpm_at_max_thrust = 3500.0;
+};
+
 struct SensorParams {
   ImuParams imu;
   DepthParams depth;
   DvlParams dvl;
+  EscParams esc;
 };
 
-// `sensors:` map with optional sub-maps `imu`, `depth`, `dvl` (keys as the struct fields; poses as
+// `sensors:` map with optional sub-maps `imu`, `depth`, `dvl`, `esc` (keys as the struct fields; poses as
 // `T_body_imu: {position_m: [x,y,z], rpy_deg: [r,p,y]}`, `T_body_dvl` likewise, the depth sensor as
 // `position_m`, initial biases as `gyro_bias_initial_rad_s` / `accel_bias_initial_m_s2`). A missing
 // sub-map keeps the defaults; inside a given sub-map `rate_hz` is required.
@@ -139,6 +152,21 @@ class DvlSim {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::int64_t rejected_ = 0;
+};
+
+class EscSim {
+ public:
+  EscSim(const EscParams& params, std::uint64_t seed);
+  // Nothing when disabled; otherwise a sample at the rate from the plant's actual thrusts.
+  std::optional<EscTelemetry> poll(Time stamp, const model::ThrustVector& thrust_N, const model::T200& t200);
+  EscTelemetry measure(Time stamp, const model::ThrustVector& thrust_N, const model::T200& t200);
+  const EscParams& params() const { return params_; }
+
+ private:
+  EscParams params_;
+  RateGate gate_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
 }  // namespace netpen::sim

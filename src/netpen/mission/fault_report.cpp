@@ -114,7 +114,8 @@ void FaultReport::summarize(nlohmann::json& out) const {
     r["fsm_reaction"] = reaction;
     const double ref = f.permanent() ? f.start_s : f.end_s();
     const double rec = recovery_time_s(samples_, ref, threshold, kHoldS);
-    const double peak_end = rec >= 0.0 ? ref + rec : std::numeric_limits<double>::infinity();
+    // A permanent fault goes on acting after the error first settles: its peak is over the rest of the run.
+    const double peak_end = rec >= 0.0 && !f.permanent() ? ref + rec : std::numeric_limits<double>::infinity();
     double peak_pos = std::nan(""), peak_net = std::nan("");
     bool contact = false;
     for (const Sample& s : samples_) {

@@ -9,7 +9,8 @@
 //                              2 s; null if never. Threshold: 2 x the 99th percentile of the error
 //                              before the first fault starts, at least 0.02 m (0.02 m when no fault-free
 //                              stretch precedes)
-//   peak_position_error_m      max |p_est - p_true| from start_s until recovered (or the run's end)
+//   peak_position_error_m      max |p_est - p_true| from start_s until recovered (or the run's end;
+//                              always the run's end for a permanent fault, which goes on acting)
 //   peak_net_distance_error_m  max |d_net(p_est) - d_net(p_true)| over the same span
 //   survived                   no net contact after start_s, and the run did not end in an Abort
 //                              caused by a non-finite estimate

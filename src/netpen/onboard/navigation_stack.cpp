@@ -151,32 +151,44 @@ void Navigator::add_esc(const EscTelemetry& m) {
 }
 
 void Navigator::mark_thruster_failed(int index, Time stamp, const std::string& why) {
+  if (index < 0 || index >= kThrusterCount) {
+    throw std::out_of_range("no thruster " + std::to_string(index + 1) + " (1.." + std::to_string(kThrusterCount) + ")");
+  }
   thruster_health_.mark_failed(index);
-  take_out_of_service({index}, stamp, why);
+  if (!take_out_of_service({index}, stamp, why)) {
+    std::string out;
+    for (int i = 0; i < kThrusterCount; ++i) {
+      if (thruster_health_.failed()[static_cast<std::size_t>(i)]) out += " M" + std::to_string(i + 1);
+    }
+    throw std::invalid_argument("the thrusters left without" + out + " cannot produce X, Y, Z and N");
+  }
 }
 
-void Navigator::take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why) {
+bool Navigator::take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why) {
   for (int i : thrusters) {
     ++stats_.thrusters_failed;
     note(stamp, "thruster M" + std::to_string(i + 1) + " marked failed (" + why + ")");
   }
   if (!health_.thrusters.reallocate) {
     note(stamp, "reallocation off (health.thrusters.reallocate: false): the allocator keeps every thruster");
-    return;
+    return true;
   }
   model::AllocatorParams ap = vehicle_.allocation;
   ap.failed = thruster_health_.failed();
   try {
     allocator_ = model::ThrustAllocator(vehicle_.geometry, vehicle_.t200, ap);
   } catch (const std::invalid_argument& e) {
-    note(stamp, std::string("cannot reallocate: ") + e.what() + "; the allocator keeps every thruster");
-    throw;
+    // The rest cannot make X, Y, Z and N: keep the allocator that still can (a monitor's finding
+    // must not stop the stack; the operator's declaration is refused by mark_thruster_failed).
+    note(stamp, std::string("cannot reallocate: ") + e.what() + "; the allocator keeps its previous thrusters");
+    return false;
   }
   std::string out;
   for (int i = 0; i < kThrusterCount; ++i) {
     if (ap.failed[static_cast<std::size_t>(i)]) out += (out.empty() ? "M" : ", M") + std::to_string(i + 1);
   }
   note(stamp, "allocator reallocated without " + out);
+  return true;
 }
 
 void Navigator::note(Time stamp, std::string what) {

@@ -178,7 +178,8 @@ class Navigator {
   };
   void fuse_due_poses(Time now);
   void note(Time stamp, std::string what);
-  void take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why);
+  // False when the remaining thrusters cannot make X, Y, Z, N (the previous allocator is kept).
+  bool take_out_of_service(const std::vector<int>& thrusters, Time stamp, const std::string& why);
 
   StackParams params_;
   HealthParams health_;

@@ -73,7 +73,7 @@ TEST_F(Faults, CameraLossHoldsThenResumes) {
 TEST_F(Faults, NoTagsForTenSecondsRecovers) {
   // Known weakness (docs/faults.md): 10 s on the IMU alone drifts the estimate by metres and Hold
   // station-keeps on it, so `survived` is not asserted here; the recovery once tags are back is.
-  const RunResult r = run({"no_tags@18+10"}, 50.0);
+  const RunResult r = run({"no_tags@20+10"}, 60.0);
   const auto& f = r.summary["faults"][0];
   EXPECT_TRUE(has_transition(f["fsm_reaction"], "FollowNet", "Hold", "no localizer pose")) << f.dump(2);
   ASSERT_FALSE(f["recovered_s"].is_null()) << f.dump(2);

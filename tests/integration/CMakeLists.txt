@@ -24,3 +24,6 @@ set_tests_properties(integration.two_process_netns PROPERTIES SKIP_RETURN_CODE 7
 # netpen campaign through the real binary on the fixture's map: run, resume, refuse, emit, failures.
 netpen_add_test(test_integration_campaign SOURCES test_campaign.cpp DEPS netpen::io nlohmann_json::nlohmann_json
   LABELS integration DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)
+# Injected faults on short seeded tank-line runs (docs/faults.md).
+netpen_add_test(test_integration_faults SOURCES test_faults.cpp DEPS netpen::mission LABELS integration
+  DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)

@@ -76,6 +76,10 @@ Scenario parse_document(const ScenarioDocument& doc) {
   s.initial = parse_initial(root.at("initial_state"));
   if (const auto n = root.find("evaluation")) s.evaluation = parse_evaluation(*n);
   if (const auto n = root.find("survey")) s.survey = parse_survey(*n);
+  if (const auto n = root.find("faults")) {
+    s.faults = sim::parse_fault_list(*n);
+    sim::FaultSchedule(s.faults).validate(s.sim.world);
+  }
   root.mark_used("name");
   root.expect_done();
 

@@ -290,6 +290,12 @@ void RosRunLog::write_mission_state(Time t, const char* state) {
   put("/netpen/mission/state", ch_->state_msg, t);
 }
 
+void RosRunLog::write_event(Time t, const std::string& text) {
+  rm::std_msgs::String msg;
+  msg.data = text;
+  put("/netpen/events", msg, t);
+}
+
 void RosRunLog::write_path(Time t, const planning::OffsetPath& path, double z_down_m) {
   rm::nav_msgs::Path p;
   p.header = header(t, "map");

@@ -2,7 +2,7 @@
 // DdsRunObserver: `netpen run --ros2` publishes the run over DDS while it runs (docs/dds.md): what
 // run.mcap holds (rosbridge/run_log.hpp: estimate, tf, localizer poses, path, markers, diagnostics,
 // wrench, thrusters, FSM state, camera images at their own rate) plus the simulated sensors' streams
-// /imu/data and /pressure and the truth /netpen/truth. It paces the loop to `pace` simulated seconds
+// /imu/data and /pressure, the truth /netpen/truth and the run's events /netpen/events. It paces the loop to `pace` simulated seconds
 // per wall second. Nothing it holds flows back into the stack.
 #include <chrono>
 
@@ -20,6 +20,7 @@ class DdsRunObserver final : public RunObserver {
   void on_depth(const DepthSample& depth) override { dds_.log().write_depth(depth); }
   void on_frame(const FrameEvent& e) override;
   void on_control(const ControlEvent& e) override;
+  void on_event(Time t, const std::string& text) override { dds_.log().write_event(t, text); }  // /netpen/events
   void on_end(Time t, bool interrupted) override;  // last diagnostics, then waits for acknowledgements
 
   const rosbridge::DdsTopicSink::Stats& stats() const { return dds_.sink().stats(); }

@@ -71,7 +71,7 @@ TEST(McapInterop, FoxgloveLibrariesReadEveryNetpenTypeWithTheRightValues) {
   for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kNone}) {
     const auto path = dir / (compression == mcap::Compression::kZstd ? "all_types_zstd.mcap" : "all_types_none.mcap");
     const std::size_t n = write_all_types(path, compression);
-    EXPECT_EQ(n, 56u * 3);
+    EXPECT_EQ(n, 57u * 3);  // 57 types (ros2msg/messages.hpp: AllMessageTypes)
     std::string output;
     const int rc = run("node " + (kInterop / "mcap_check.mjs").string() + " " + path.string() + " " + path.string() + ".json", output);
     std::cout << output;

@@ -155,13 +155,19 @@ TEST(McapRunLog, ImageRateZeroWritesNoImages) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(McapRunLog, UnclosedLogLeavesNoFileAtTheFinalPath) {
+// run.mcap is written in place (a killed run keeps what it flushed): an unclosed log is a file without
+// summary or footer, refused by the strict reader and read by the lenient one.
+TEST(McapRunLog, UnclosedLogIsReadLenientlyAndRefusedStrictly) {
   const auto dir = fresh_dir("unclosed");
   {
     McapRunLog log(dir / "run.mcap", McapScene{}, McapLogOptions{});
     log.write_estimate(nav_at(0));
   }
-  EXPECT_FALSE(std::filesystem::exists(dir / "run.mcap"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "run.mcap"));
+  EXPECT_THROW(mcap::McapReader::open(dir / "run.mcap"), mcap::McapError);
+  mcap::ReadOptions lenient;
+  lenient.strict = false;
+  EXPECT_NO_THROW(mcap::McapReader::open(dir / "run.mcap", lenient));
   std::filesystem::remove_all(dir);
 }
 

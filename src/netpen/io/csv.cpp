@@ -21,6 +21,12 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::s
   std::setvbuf(file_, nullptr, _IOLBF, std::size_t{1} << 12);
   for (std::size_t i = 0; i < header.size(); ++i) std::fprintf(file_, "%s%s", i ? "," : "", header[i].c_str());
   std::fputc('\n', file_);
+  if (std::ferror(file_)) {
+    const int err = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error(path.string() + ": write failed: " + std::strerror(err));
+  }
 }
 
 CsvWriter::~CsvWriter() {
@@ -42,7 +48,9 @@ void CsvWriter::write_row(const std::vector<double>& values) {
     row_.append(buf, r.ptr);
   }
   row_.push_back('\n');
-  if (std::fwrite(row_.data(), 1, row_.size(), file_) != row_.size()) {
+  // Line-buffered, fwrite hands the row to the OS at once; a failed write may still report the full
+  // count (the bytes stayed in the buffer), so the stream's error flag decides.
+  if (std::fwrite(row_.data(), 1, row_.size(), file_) != row_.size() || std::ferror(file_)) {
     throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
   }
 }

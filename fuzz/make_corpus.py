@@ -55,7 +55,7 @@ def tag_maps():
         tags = "".join(tag(i) for i in range(n))
         out("tag_map", f"netpen-{n}.yaml", header + body + tags + f"# end of netpen tag map: {n} tags\n")
     # TagSLAM's own form: no netpen header, so no end line; a default size and a body pose.
-    out("tag_map", "tagslam.yaml",
+    out("tag_map", "tagslam-schema-example.yaml",
         "bodies:\n  - rig:\n      is_static: true\n      default_tag_size: 0.2\n"
         "      pose:\n        position: {x: 1, y: 0, z: 0}\n        rotation: {x: 0, y: 0, z: 1.5707963}\n"
         "      tags:\n        - id: 7\n          pose:\n            position: {x: 0, y: 0, z: 0}\n"
@@ -203,7 +203,7 @@ def dicts():
     yaml_dict("ekf_params", ["config/estimators/ekf.yaml"])
     yaml_dict("scenario", ["config/scenarios/tank-line.yaml", "config/scenarios/sea-cage.yaml",
                            "config/scenarios/tank-loop.yaml"], ["../onboard/tank.yaml", "../worlds/tank.yaml"])
-    yaml_dict("tag_map", ["fuzz/corpus/tag_map/netpen-3.yaml", "fuzz/corpus/tag_map/tagslam.yaml"], ["# end of netpen tag map: "])
+    yaml_dict("tag_map", ["fuzz/corpus/tag_map/netpen-3.yaml", "fuzz/corpus/tag_map/tagslam-schema-example.yaml"], ["# end of netpen tag map: "])
     yaml_dict("recording", ["fuzz/corpus/recording/full.txt"],
               ["%%\n", "netpen-survey-recording", "cameras/cam0.yaml", ",", "\n0,"])
     (ROOT / "fuzz" / "mavlink.dict").write_text(

@@ -231,6 +231,7 @@ void register_campaign(CLI::App& app) {
     bool no_plots = false;
     bool mcap = false;
     double run_timeout_s = 3600.0;
+    std::optional<double> draw_current;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -261,6 +262,10 @@ void register_campaign(CLI::App& app) {
   sub->add_flag("--aggregate-only", o->aggregate_only,
                 "run nothing: aggregate the runs in DIR (after GNU parallel or Slurm ran jobs.txt)");
   sub->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
+  sub->add_option("--draw-current", o->draw_current,
+                  "per seed, replace the world's mean current by one drawn uniformly: speed in [0, MAX_M_S], direction "
+                  "in [0, 360) deg (the same for a seed in every set; passed as `netpen run --current-mean`)")
+      ->check(kFinite)->check(CLI::Range(0.0, 5.0));
   sub->add_flag("--mcap", o->mcap, "keep each run's run.mcap (default: runs get --no-mcap)");
   sub->callback([o] {
     const fs::path out = fs::absolute(o->out).lexically_normal();
@@ -296,6 +301,7 @@ void register_campaign(CLI::App& app) {
         cfg.map = fs::absolute(o->map).lexically_normal().string();
       }
       cfg.mcap = o->mcap;
+      cfg.draw_current_max_m_s = o->draw_current;
       cfg.controller = o->controller.empty() ? std::string() : absolute_if_file(o->controller).string();
       if (recorded) {
         const auto diff = campaign::config_differences(*recorded, cfg);

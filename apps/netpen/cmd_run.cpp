@@ -1,5 +1,7 @@
 // netpen run: one closed-loop mission in the SIL simulator.
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "commands.hpp"
 #include "netpen/control/load.hpp"
@@ -15,6 +17,31 @@
 #include "signals.hpp"
 
 namespace netpen::app {
+namespace {
+
+// "SPEED_M_S@DIRECTION_DEG", both finite, speed in [0, 5], direction any (wrapped to [0, 360)).
+Eigen::Vector2d parse_current_mean(const std::string& text) {
+  const auto at = text.find('@');
+  auto fail = [&](const std::string& why) -> Eigen::Vector2d {
+    throw CommandError("--current-mean '" + text + "': " + why + " (expected SPEED_M_S@DIRECTION_DEG, e.g. 0.3@45)", 2);
+  };
+  if (at == std::string::npos) return fail("no '@'");
+  double v[2];
+  const std::string parts[2] = {text.substr(0, at), text.substr(at + 1)};
+  for (int i = 0; i < 2; ++i) {
+    std::size_t used = 0;
+    try {
+      v[i] = std::stod(parts[i], &used);
+    } catch (const std::exception&) {
+      return fail("'" + parts[i] + "' is not a number");
+    }
+    if (used != parts[i].size() || !std::isfinite(v[i])) return fail("'" + parts[i] + "' is not a finite number");
+  }
+  if (v[0] < 0.0 || v[0] > 5.0) return fail("the speed must be in [0, 5] m/s");
+  return {v[0], std::fmod(std::fmod(v[1], 360.0) + 360.0, 360.0)};
+}
+
+}  // namespace
 
 void register_run(CLI::App& app) {
   struct Opts {
@@ -30,6 +57,7 @@ void register_run(CLI::App& app) {
     bool record_sensors = false;
     std::vector<std::string> faults;
     std::vector<int> failed_thrusters;
+    std::string current_mean;
     rosbridge::McapLogOptions mcap;
     Ros2Cli ros2;
   };
@@ -62,9 +90,14 @@ void register_run(CLI::App& app) {
                   "from the start (repeatable; for ESCs without telemetry)")
       ->check(CLI::Range(1, 6))
       ->allow_extra_args(false);
+  sub->add_option("--current-mean", o->current_mean,
+                  "simulated world: replace the world's mean current by SPEED_M_S@DIRECTION_DEG (toward; 0 = north, "
+                  "90 = east), keeping its variability; e.g. 0.3@45 (netpen campaign --draw-current uses it)");
   add_mcap_options(sub, o->mcap);
   add_ros2_options(sub, o->ros2);
   sub->callback([o] {
+    std::optional<Eigen::Vector2d> current_mean;
+    if (!o->current_mean.empty()) current_mean = parse_current_mean(o->current_mean);
     // Fault specs first: a typo must not cost the survey.
     std::vector<sim::FaultSpec> faults;
     for (const std::string& f : o->faults) faults.push_back(sim::parse_fault_spec(f));
@@ -89,6 +122,7 @@ void register_run(CLI::App& app) {
     ro.mcap = o->mcap;
     ro.faults = faults;
     ro.failed_thrusters = o->failed_thrusters;
+    ro.current_mean = current_mean;
     ro.ros2 = resolve_ros2(o->ros2);
     if (ro.ros2.enabled) {
       std::printf("ros2: publishing on DDS domain %u (%s)\n", ro.ros2.participant.domain_id,

@@ -84,7 +84,10 @@ mission:
   # Tags are 3.1 m apart, so at a layer change (a 3 m descent at a panel's end) no tag is in view
   # for ~30 s; the DVL and IMU carry the estimate meanwhile, and the EKF's position covariance
   # (max_position_cov_trace_m2, default 0.05 m^2) is the guard that matters, not the pose age.
-  localization: {max_pose_age_s: 90.0, abort_after_lost_s: 120.0}
+  # Blind hold (no horizontal force) only when the dead reckoning is truly lost: at sea the DVL keeps
+  # the velocity within mm/s, so holding position on the estimate beats drifting with a current of
+  # up to 0.3 m/s; 0.25 m^2 is about 0.35 m per horizontal axis, a third of the stand-off.
+  localization: {max_pose_age_s: 90.0, abort_after_lost_s: 120.0, blind_hold_position_cov_trace_m2: 0.25}
   geofence: {min_net_distance_m: 0.5}
 
 # The stack's own glue (onboard::StackParams).

@@ -125,6 +125,18 @@ TEST(RedTeam, NonFiniteNumbersOnTheCommandLineAreRejected) {
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
 
+// --current-mean SPEED@DIR: anything else is refused (exit 2) before the run, naming the value.
+TEST(RedTeam, RunRejectsABadCurrentMean) {
+  const fs::path dir = make_temp_dir("cli_current");
+  for (const std::string v : {"0.3", "x@10", "0.3@", "nan@0", "0.3@inf", "-0.1@0", "6@0", "0.3@10deg"}) {
+    const CliRun r = run_netpen("run --scenario tank-line --true-map --no-plots --duration 1 --current-mean '" + v +
+                                "' --out " + q(dir / "o"));
+    EXPECT_EQ(r.status, 2) << v << "\n" << r.out;
+    EXPECT_NE(r.out.find("--current-mean '" + v + "'"), std::string::npos) << v << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o" / "summary.json"));
+}
+
 // linear_damping[3]: 1e6 made `plant` write an all-NaN state.csv and exit 0.
 TEST(RedTeam, PlantRejectsAVehicleTooStiffForItsStep) {
   const fs::path dir = make_temp_dir("plant_stiff");

@@ -1,5 +1,8 @@
 // The job list (sets x seeds), the `netpen run` arguments, the shell lines for GNU parallel / Slurm
 // (run through a real /bin/sh), campaign.yaml, and the resume plan on fake run folders.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -76,6 +79,58 @@ TEST(Jobs, RunArgumentsPassEverySettingThrough) {
   bare.mcap = true;
   EXPECT_EQ(run_arguments(bare, make_jobs(bare)[0], "d"),
             (std::vector<std::string>{"run", "--scenario", "tank-loop", "--seed", "1", "--out", "d", "--no-plots"}));
+}
+
+// --draw-current: a deterministic function of the seed alone, uniform over [0, max] x [0, 360): the
+// same seed flies the same current in every set, and the draws cover the range.
+TEST(Jobs, DrawnCurrentIsPerSeedInRangeAndPassedAsCurrentMean) {
+  const double max = 0.3;
+  double lo = 1e9, hi = -1e9, sum = 0, dir_lo = 1e9, dir_hi = -1e9;
+  const int n = 2000;
+  for (int seed = 1; seed <= n; ++seed) {
+    const DrawnCurrent d = drawn_current(static_cast<std::uint64_t>(seed), max);
+    const DrawnCurrent again = drawn_current(static_cast<std::uint64_t>(seed), max);
+    EXPECT_EQ(d.speed_m_s, again.speed_m_s);
+    EXPECT_EQ(d.direction_deg, again.direction_deg);
+    ASSERT_GE(d.speed_m_s, 0.0);
+    ASSERT_LE(d.speed_m_s, max);
+    ASSERT_GE(d.direction_deg, 0.0);
+    ASSERT_LT(d.direction_deg, 360.0);
+    lo = std::min(lo, d.speed_m_s);
+    hi = std::max(hi, d.speed_m_s);
+    dir_lo = std::min(dir_lo, d.direction_deg);
+    dir_hi = std::max(dir_hi, d.direction_deg);
+    sum += d.speed_m_s;
+  }
+  // Uniform: the mean is max/2 within 4 standard errors (sigma = max/sqrt(12)/sqrt(n)); the extremes
+  // come within 1 % of the ends.
+  EXPECT_NEAR(sum / n, max / 2, 4 * max / std::sqrt(12.0) / std::sqrt(static_cast<double>(n)));
+  EXPECT_LT(lo, 0.01 * max);
+  EXPECT_GT(hi, 0.99 * max);
+  EXPECT_LT(dir_lo, 3.6);
+  EXPECT_GT(dir_hi, 356.4);
+  CampaignConfig c = two_fault_config();
+  c.draw_current_max_m_s = max;
+  const auto jobs = make_jobs(c);
+  const auto a = run_arguments(c, jobs[0], "d");
+  const auto b = run_arguments(c, jobs[3], "d");  // the same seed in the fault set
+  ASSERT_GE(a.size(), 2u);
+  EXPECT_EQ(a[a.size() - 2], "--current-mean");
+  const DrawnCurrent d = drawn_current(jobs[0].seed, max);
+  char want[96];
+  std::snprintf(want, sizeof want, "%.6f@%.3f", d.speed_m_s, d.direction_deg);
+  EXPECT_EQ(a.back(), want);
+  EXPECT_EQ(jobs[0].seed, jobs[3].seed);
+  EXPECT_EQ(b.back(), want);
+  // Recorded in campaign.yaml, and a different draw is a different campaign.
+  const CampaignConfig back = parse_config(io::YamlNode::parse_string(config_to_yaml(c, "", ""), "campaign.yaml"));
+  ASSERT_TRUE(back.draw_current_max_m_s);
+  EXPECT_DOUBLE_EQ(*back.draw_current_max_m_s, max);
+  CampaignConfig other = c;
+  other.draw_current_max_m_s.reset();
+  const auto diff = config_differences(c, other);
+  ASSERT_EQ(diff.size(), 1u);
+  EXPECT_EQ(diff[0], "draw_current_max_m_s: 0.29999999999999999 in the folder, (none) requested");
 }
 
 TEST(ShellQuote, BareWhenSafeSingleQuotedOtherwise) {

@@ -70,14 +70,21 @@ TEST_F(Faults, CameraLossHoldsThenResumes) {
   EXPECT_EQ(fault_events, 2) << s["events"].dump(2);
 }
 
-TEST_F(Faults, NoTagsForTenSecondsRecovers) {
-  // Known weakness (docs/faults.md): 10 s on the IMU alone drifts the estimate by metres and Hold
-  // station-keeps on it, so `survived` is not asserted here; the recovery once tags are back is.
+TEST_F(Faults, NoTagsForTenSecondsIsSurvivedInABlindHold) {
+  // Ten seconds on the IMU alone: the FSM holds, the covariance grows past the blind-hold level and
+  // the stack stops pushing horizontally (docs/mission-fsm.md). Before the blind hold, Hold
+  // station-kept on the drifting estimate and drove the vehicle 2.5 m through the net (Abort).
   const RunResult r = run({"no_tags@20+10"}, 60.0);
-  const auto& f = r.summary["faults"][0];
+  const auto& s = r.summary;
+  const auto& f = s["faults"][0];
   EXPECT_TRUE(has_transition(f["fsm_reaction"], "FollowNet", "Hold", "no localizer pose")) << f.dump(2);
+  EXPECT_TRUE(has_transition(f["fsm_reaction"], "Hold", "FollowNet")) << f.dump(2);
+  EXPECT_TRUE(f["survived"].get<bool>()) << f.dump(2);
   ASSERT_FALSE(f["recovered_s"].is_null()) << f.dump(2);
-  EXPECT_GT(f["peak_position_error_m"].get<double>(), 0.05) << f.dump(2);
+  EXPECT_GE(s["health"]["blind_holds"].get<int>(), 1) << s["health"].dump();
+  EXPECT_GT(s["health"]["blind_hold_s"].get<double>(), 1.0) << s["health"].dump();
+  EXPECT_EQ(s["contacts"]["by_surface"].value("net", 0), 0) << s["contacts"].dump();
+  EXPECT_GT(s["min_net_distance_m"].get<double>(), 0.3);
 }
 
 TEST_F(Faults, ImuDropoutOfTwoSecondsIsSurvived) {

@@ -25,8 +25,13 @@ class FixedWrench final : public control::Controller {
     return o;
   }
   void reset() override { ++resets; }
+  void reset_axes(const std::array<bool, 4>& axes) override {
+    ++axis_resets;
+    last_axes = axes;
+  }
   std::string name() const override { return "fixed"; }
-  int calls = 0, resets = 0;
+  int calls = 0, resets = 0, axis_resets = 0;
+  std::array<bool, 4> last_axes{};
 
  private:
   Wrench4 tau_;
@@ -111,6 +116,72 @@ TEST(Navigator, WithoutLocalizationTheControllerIsResetAndTheWrenchIsZero) {
   EXPECT_EQ(raw->calls, 0);
   EXPECT_EQ(raw->resets, 10);
   EXPECT_EQ(nav.stats().controller_resets, 10);
+}
+
+// The mission's blind hold (docs/mission-fsm.md): poses stop, the FSM holds, the dead-reckoned
+// covariance grows past blind_hold_position_cov_trace_m2 and the stack commands no horizontal
+// force while depth and heading keep the controller's output; when poses return the horizontal axes'
+// controller state is cleared once and the full wrench comes back.
+TEST(Navigator, BlindHoldZeroesTheHorizontalWrenchAndResetsThoseAxesOnReturn) {
+  OnboardProfile p = tank_profile();
+  const Wrench4 demand(20, 10, 5, 1);
+  auto c = fixed(p, demand);
+  FixedWrench* raw = c.get();
+  Navigator nav(p, std::move(c));
+  const Pose3 X_WB = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ())),
+                               Eigen::Vector3d(1.30, 0.85, 0.10));
+  const Pose3 X_WG = X_WB * p.ekf.rig_pose.X_BG;
+  auto pose_at = [&](Time t) {
+    RigPoseMeasurement m;
+    m.capture_stamp = m.delivery_stamp = t;
+    m.covariance = Matrix6d::Identity() * 1e-6;
+    m.X_WG = X_WG;
+    return m;
+  };
+  int full = 0, blind = 0, blind_before_hold = 0;
+  bool saw_hold = false;
+  for (Time t = 0; t <= from_seconds(30.0); t += from_seconds(0.05)) {
+    const double ts = to_seconds(t);
+    const bool poses = ts < 8.0 || ts >= 22.0;  // 14 s without a pose in between
+    if (poses && (t % from_seconds(0.1)) == 0) nav.add_pose(pose_at(t));
+    const ControlStep* s = nav.tick(t);
+    if (!s || !s->mission.reference_valid) continue;
+    saw_hold = saw_hold || s->mission.state == planning::MissionState::kHold;
+    if (s->mission.horizontal_control) {
+      ++full;
+      EXPECT_EQ(s->tau_B, demand) << ts;
+    } else {
+      ++blind;
+      if (!saw_hold) ++blind_before_hold;
+      EXPECT_EQ(s->tau_B, Wrench4(0, 0, demand[2], demand[3])) << ts;
+    }
+  }
+  EXPECT_TRUE(saw_hold);
+  EXPECT_GT(blind, 20);
+  EXPECT_GT(full, 20);
+  EXPECT_EQ(blind_before_hold, 0);
+  // One spell while the poses are gone; without an IMU the first interval between returning poses
+  // may grow the trace past the threshold once more (one more short spell), never more.
+  EXPECT_GE(nav.stats().blind_holds, 1);
+  EXPECT_LE(nav.stats().blind_holds, 2);
+  EXPECT_EQ(nav.stats().blind_hold_steps, blind);
+  EXPECT_EQ(raw->axis_resets, nav.stats().blind_holds);
+  EXPECT_EQ(raw->last_axes, (std::array<bool, 4>{true, true, false, false}));
+  int notes = 0;
+  for (const auto& e : nav.health_events()) notes += e.what.rfind("blind hold", 0) == 0;
+  EXPECT_EQ(notes, 2 * nav.stats().blind_holds);
+  // Turned off: the same run never goes blind.
+  OnboardProfile q = p;
+  q.mission.localization.blind_hold_position_cov_trace_m2 = 0.0;
+  Navigator off(q, fixed(q, demand));
+  for (Time t = 0; t <= from_seconds(30.0); t += from_seconds(0.05)) {
+    const double ts = to_seconds(t);
+    if ((ts < 8.0 || ts >= 22.0) && (t % from_seconds(0.1)) == 0) off.add_pose(pose_at(t));
+    if (const ControlStep* s = off.tick(t)) {
+      EXPECT_TRUE(s->mission.horizontal_control);
+    }
+  }
+  EXPECT_EQ(off.stats().blind_holds, 0);
 }
 
 TEST(Navigator, PosesWaitForTheirDeliveryStampAndSetThePoseAge) {

@@ -366,6 +366,44 @@ TEST(Mission, HoldStationKeepsAtTheBrakedReference) {
   EXPECT_EQ(r.final_state, S::kDone);
 }
 
+// Blind hold: in Hold, once the position covariance grows past blind_hold_position_cov_trace_m2,
+// the output tells the stack to command no horizontal force; it never does so outside Hold/Abort,
+// and a threshold of 0 turns it off.
+TEST(Mission, BlindHoldOnlyInHoldAndOnlyAboveTheCovarianceThreshold) {
+  auto run_blind = [](double blind_threshold) {
+    Case c;
+    c.name = "blind";
+    c.tweak_params = [=](MissionParams& p) { p.localization.blind_hold_position_cov_trace_m2 = blind_threshold; };
+    auto lose = lose_pose_in(S::kFollowNet, 2.0, 4.0);
+    c.script = [=](const Ctx& ctx, MissionInput& in) {
+      lose(ctx, in);
+      // Dead reckoning without a pose: the covariance grows with the time since the pose was lost.
+      const double age = to_seconds(in.now - in.last_pose_stamp);
+      in.position_cov_trace_m2 = age > 0.6 ? 0.001 * age * age : 3e-4;
+      // In FollowNet the covariance is high but below the Hold threshold: no blind hold there.
+      if (ctx.state == S::kFollowNet && ctx.in_state_s > 0.5 && ctx.in_state_s < 1.5) in.position_cov_trace_m2 = 0.01;
+    };
+    return run_case(c);
+  };
+  const RunResult r = run_blind(0.003);
+  int blind_steps = 0, blind_outside_hold = 0, seeing_above_threshold_in_hold = 0;
+  for (const MissionOutput& o : r.outputs) {
+    if (!o.horizontal_control) {
+      ++blind_steps;
+      if (o.state != S::kHold && o.state != S::kAbort) ++blind_outside_hold;
+      EXPECT_GE(o.position_cov_trace_m2, 0.5 * 0.003);  // left below half the threshold (hysteresis)
+    } else if (o.state == S::kHold && o.position_cov_trace_m2 > 0.003) {
+      ++seeing_above_threshold_in_hold;
+    }
+  }
+  EXPECT_GT(blind_steps, 20) << describe(r.transitions);
+  EXPECT_EQ(blind_outside_hold, 0);
+  EXPECT_EQ(seeing_above_threshold_in_hold, 0);
+  EXPECT_EQ(r.final_state, S::kDone) << describe(r.transitions);
+  const RunResult off = run_blind(0.0);
+  for (const MissionOutput& o : off.outputs) EXPECT_TRUE(o.horizontal_control);
+}
+
 TEST(Mission, TankWallGeofence) {
   MissionParams p = fast_params();
   const TankSpec tank{6.2, 6.2, 5.0};

@@ -32,7 +32,24 @@ std::string slurm_time(double seconds) {
   return buf;
 }
 
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double unit_uniform(std::uint64_t& state) { return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53; }
+
 }  // namespace
+
+DrawnCurrent drawn_current(std::uint64_t seed, double max_speed_m_s) {
+  std::uint64_t state = seed ^ 0x43555252454E54ull;  // "CURRENT": a stream apart from the run's own
+  DrawnCurrent d;
+  d.speed_m_s = max_speed_m_s * unit_uniform(state);
+  d.direction_deg = 360.0 * unit_uniform(state);
+  return d;
+}
 
 std::vector<std::string> parse_fault_list(const std::string& text) {
   std::vector<std::string> out;
@@ -99,6 +116,12 @@ std::vector<std::string> run_arguments(const CampaignConfig& config, const Job& 
   if (!config.controller.empty()) a.insert(a.end(), {"--controller", config.controller});
   if (!config.mcap) a.push_back("--no-mcap");
   if (job.fault_spec) a.insert(a.end(), {"--fault", *job.fault_spec});
+  if (config.draw_current_max_m_s) {
+    const DrawnCurrent d = drawn_current(job.seed, *config.draw_current_max_m_s);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.6f@%.3f", d.speed_m_s, d.direction_deg);
+    a.insert(a.end(), {"--current-mean", buf});
+  }
   return a;
 }
 
@@ -167,6 +190,9 @@ std::string config_to_yaml(const CampaignConfig& config, const std::string& netp
   e << YAML::Key << "map" << YAML::Value << YAML::DoubleQuoted << config.map;
   e << YAML::Key << "controller" << YAML::Value << YAML::DoubleQuoted << config.controller;
   e << YAML::Key << "mcap" << YAML::Value << config.mcap;
+  e << YAML::Key << "draw_current_max_m_s" << YAML::Value;
+  if (config.draw_current_max_m_s) e << number_text(*config.draw_current_max_m_s);
+  else e << YAML::Null;
   e << YAML::Key << "netpen_version" << YAML::Value << YAML::DoubleQuoted << netpen_version;
   e << YAML::Key << "git_describe_at_configure" << YAML::Value << YAML::DoubleQuoted << git_describe;
   e << YAML::EndMap;
@@ -190,6 +216,9 @@ CampaignConfig parse_config(const io::YamlNode& node) {
   c.map = node.get_string("map", "");
   c.controller = node.get_string("controller", "");
   c.mcap = node.get_bool("mcap", false);
+  if (const auto draw = node.find("draw_current_max_m_s"); draw && !draw->raw().IsNull()) {
+    c.draw_current_max_m_s = draw->as_double(io::Range::closed(0.0, 5.0));
+  }
   node.mark_used("netpen_version");
   node.mark_used("git_describe_at_configure");
   node.expect_done();
@@ -210,6 +239,8 @@ std::vector<std::string> config_differences(const CampaignConfig& recorded, cons
          requested.duration_s ? number_text(*requested.duration_s) : "");
   differ("map", recorded.map, requested.map);
   differ("controller", recorded.controller, requested.controller);
+  differ("draw_current_max_m_s", recorded.draw_current_max_m_s ? number_text(*recorded.draw_current_max_m_s) : "",
+         requested.draw_current_max_m_s ? number_text(*requested.draw_current_max_m_s) : "");
   return d;
 }
 

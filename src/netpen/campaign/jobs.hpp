@@ -22,7 +22,18 @@ struct CampaignConfig {
   std::string map;                  // absolute tag-map path, or empty (the scenario's map, else each run surveys)
   std::string controller;           // `netpen run --controller`; empty = the scenario's
   bool mcap = false;                // keep each run's run.mcap (else `--no-mcap`: ~35 MB a tank-line run)
+  // Per seed, the world's mean current is drawn: speed uniform in [0, max], direction uniform in
+  // [0, 360) (drawn_current); none = the world's own current.
+  std::optional<double> draw_current_max_m_s;
 };
+
+// The current drawn for a seed: {speed m/s, direction deg toward}, a deterministic function of the
+// seed alone (splitmix64), so every set of a campaign and every resume flies the same currents.
+struct DrawnCurrent {
+  double speed_m_s = 0.0;
+  double direction_deg = 0.0;
+};
+DrawnCurrent drawn_current(std::uint64_t seed, double max_speed_m_s);
 
 struct RunSet {
   std::string name;                       // "baseline", or "fault-K_SPEC" (K from 1; SPEC made file-name safe)
@@ -51,7 +62,7 @@ std::vector<RunSet> make_sets(const CampaignConfig& config);
 std::vector<Job> make_jobs(const CampaignConfig& config);
 
 // The arguments after the binary: run --scenario S --seed K --out RUN_DIR --no-plots [--map M]
-// [--duration D] [--controller C] [--no-mcap] [--fault SPEC].
+// [--duration D] [--controller C] [--no-mcap] [--fault SPEC] [--current-mean S@D].
 std::vector<std::string> run_arguments(const CampaignConfig& config, const Job& job,
                                        const std::filesystem::path& run_dir);
 

@@ -9,6 +9,7 @@
 // A non-finite or invalid state or reference, or a bad dt, is rejected: the output is a zero wrench
 // with rejected_input = true, the internal state is left untouched and the event is counted.
 // Controllers hold no clocks, do no I/O and see no ground truth.
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -45,6 +46,11 @@ class Controller {
   virtual ControlOutput compute(const NavState& state, const Reference& ref, double dt_s) = 0;
   // Clears integrators, filters, observers and statistics (a new run or a mode switch).
   virtual void reset() = 0;
+  // Clears the internal state (integrators, observers) of the selected axes [X, Y, Z, N] only,
+  // keeping the others and the statistics: after a spell in which the stack overrode those axes'
+  // output (the mission's blind hold), so that no stale integral acts when they come back.
+  // A stateless law does nothing.
+  virtual void reset_axes(const std::array<bool, 4>& axes) = 0;
   virtual std::string name() const = 0;
 
   const ControlStats& stats() const { return stats_; }

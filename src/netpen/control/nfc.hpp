@@ -51,6 +51,7 @@ class Nfc final : public Controller {
 
   ControlOutput compute(const NavState& state, const Reference& ref, double dt_s) override;
   void reset() override { reset_stats(); }
+  void reset_axes(const std::array<bool, 4>&) override {}  // the law has no state
   std::string name() const override { return "nfc"; }
 
   const NfcParams& params() const { return params_; }

@@ -31,6 +31,17 @@ void NfcDob::reset() {
   reset_stats();
 }
 
+void NfcDob::reset_axes(const std::array<bool, 4>& axes) {
+  const Vector4d& m = params_.nfc.nominal.mass_diag;
+  for (int j = 0; j < 4; ++j) {
+    if (!axes[static_cast<std::size_t>(j)]) continue;
+    // Restart that axis's momentum observer from the last momentum: zero estimate, no history.
+    p0_[j] = m[j] * last_nu_[j];
+    integral_[j] = 0.0;
+    tau_d_hat_[j] = 0.0;
+  }
+}
+
 ControlOutput NfcDob::compute(const NavState& state, const Reference& ref, double dt_s) {
   ControlOutput out;
   if (!accept_inputs(state, ref, dt_s, out)) return out;

@@ -31,6 +31,7 @@ class NfcDob final : public Controller {
 
   ControlOutput compute(const NavState& state, const Reference& ref, double dt_s) override;
   void reset() override;
+  void reset_axes(const std::array<bool, 4>& axes) override;
   std::string name() const override { return "nfc_dob"; }
 
   const NfcDobParams& params() const { return params_; }

@@ -39,6 +39,14 @@ void Pid::reset() {
   reset_stats();
 }
 
+void Pid::reset_axes(const std::array<bool, 4>& axes) {
+  for (int j = 0; j < 4; ++j) {
+    if (!axes[static_cast<std::size_t>(j)]) continue;
+    integral_[j] = 0.0;
+    derivative_[j] = 0.0;
+  }
+}
+
 ControlOutput Pid::compute(const NavState& state, const Reference& ref, double dt_s) {
   ControlOutput out;
   if (!accept_inputs(state, ref, dt_s, out)) return out;

@@ -46,6 +46,7 @@ class Pid final : public Controller {
 
   ControlOutput compute(const NavState& state, const Reference& ref, double dt_s) override;
   void reset() override;
+  void reset_axes(const std::array<bool, 4>& axes) override;
   std::string name() const override { return "pid"; }
 
   const PidParams& params() const { return params_; }

@@ -29,6 +29,12 @@ void Stsmc::reset() {
   reset_stats();
 }
 
+void Stsmc::reset_axes(const std::array<bool, 4>& axes) {
+  for (int j = 0; j < 4; ++j) {
+    if (axes[static_cast<std::size_t>(j)]) w_[j] = 0.0;
+  }
+}
+
 ControlOutput Stsmc::compute(const NavState& state, const Reference& ref, double dt_s) {
   ControlOutput out;
   if (!accept_inputs(state, ref, dt_s, out)) return out;

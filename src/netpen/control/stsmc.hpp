@@ -33,6 +33,7 @@ class Stsmc final : public Controller {
 
   ControlOutput compute(const NavState& state, const Reference& ref, double dt_s) override;
   void reset() override;
+  void reset_axes(const std::array<bool, 4>& axes) override;
   std::string name() const override { return "stsmc"; }
 
   const StsmcParams& params() const { return params_; }

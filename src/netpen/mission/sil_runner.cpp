@@ -181,7 +181,12 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   const double cpu_start_s = process_cpu_s();
 
   // ---------------- the simulated world (truth) ----------------
-  SimEnvironment env(sc, seed);
+  sim::OceanCurrentParams current = sc.sim.current;
+  if (opt.current_mean) {
+    current.mean_speed_m_s = (*opt.current_mean)[0];
+    current.mean_direction_deg = (*opt.current_mean)[1];
+  }
+  SimEnvironment env(sc, seed, &current);
   std::vector<sim::FaultSpec> fault_specs = sc.faults;
   fault_specs.insert(fault_specs.end(), opt.faults.begin(), opt.faults.end());
   const sim::FaultSchedule faults(std::move(fault_specs));
@@ -393,6 +398,9 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   s["controller"] = nav.controller().name();
   s["controller_file"] = controller_path.filename().string();
   s["seed"] = seed;
+  s["current_mean"] = {{"speed_m_s", current.mean_speed_m_s},
+                       {"direction_deg", current.mean_direction_deg},
+                       {"source", opt.current_mean ? "override" : "world"}};
   s["state_source"] = opt.truth_state_feedback ? "truth" : "estimate";
   s["map_source"] = opt.map_is_truth ? "truth" : "built";
   s["interrupted"] = result.interrupted;

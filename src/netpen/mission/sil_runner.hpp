@@ -49,6 +49,9 @@ struct RunOptions {
   bool map_is_truth = false;
   // Evaluation only: override the steady current (m/s, in W) on top of the scenario's model.
   std::optional<Eigen::Vector3d> extra_current_W_m_s;
+  // Truth: the world's mean current replaced by {speed m/s, direction deg (0 toward north, 90 toward
+  // east)}, its Gauss-Markov variability kept (netpen run --current-mean; a campaign's drawn current).
+  std::optional<Eigen::Vector2d> current_mean;
   // The map's file (for the sensor log's copy; empty: the map is saved from memory).
   std::filesystem::path map_path;
   // Also record the stack's inputs to out_dir/sensors/ for `netpen replay` (and write

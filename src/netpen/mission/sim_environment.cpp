@@ -24,11 +24,11 @@ std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
-SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed)
+SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed, const sim::OceanCurrentParams* current_override)
     : camera(sc.sim.cameras.front()),
       camera_params(seeded(sc.sim.camera_sim, seed)),
       plant(sc.sim.vehicle, sc.sim.plant, initial_truth(sc)),
-      current(sc.sim.current, derive_seed(seed, SeedStream::kCurrent)),
+      current(current_override ? *current_override : sc.sim.current, derive_seed(seed, SeedStream::kCurrent)),
       disturbances(sc.sim.disturbances, derive_seed(seed, SeedStream::kDisturbances)),
       imu(sc.sim.sensors.imu, derive_seed(seed, SeedStream::kImu)),
       depth(sc.sim.sensors.depth, derive_seed(seed, SeedStream::kDepth)),

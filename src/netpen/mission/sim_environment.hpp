@@ -19,7 +19,9 @@ enum class SeedStream : std::uint64_t { kCurrent = 1, kDisturbances, kImu, kDept
 
 class SimEnvironment {
  public:
-  SimEnvironment(const Scenario& scenario, std::uint64_t seed);
+  // current_override replaces the world's `current:` (a campaign's drawn current); null = the world's.
+  SimEnvironment(const Scenario& scenario, std::uint64_t seed,
+                 const sim::OceanCurrentParams* current_override = nullptr);
 
   const sim::TruthState& truth() const { return plant.state(); }
   // Renders the camera image at the current truth, with motion blur from the true camera velocity.

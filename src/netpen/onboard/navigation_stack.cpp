@@ -1,6 +1,7 @@
 #include "netpen/onboard/navigation_stack.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "netpen/control/load.hpp"
@@ -234,6 +235,13 @@ const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
   {
     StageScope s(observer_, Stage::kEkf);
     step.nav = state();
+    // With no sample for longer than a control period (IMU and depth silent, no camera), the newest
+    // fused state is stale: control on the estimate propagated to now, whose covariance has grown
+    // with the time since, so that the FSM's covariance guards see it.
+    if (step.nav.valid && now - step.nav.stamp > control_period_) {
+      const NavState predicted = ekf_.predict_to(now);
+      if (predicted.valid) step.nav = predicted;
+    }
   }
   if (state_override) step.nav = *state_override;
   step.last_pose_stamp = state_override ? now : last_pose_stamp_;
@@ -263,8 +271,36 @@ const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
   {
     StageScope s(observer_, Stage::kControl);
     if (step.mission.reference_valid && step.nav.valid) {
+      const bool blind = !step.mission.horizontal_control;
+      if (blind != blind_) {
+        std::ostringstream what;
+        if (blind) {
+          ++stats_.blind_holds;
+          const double level = mission_.params().localization.blind_hold_position_cov_trace_m2;
+          what << "blind hold: ";
+          if (!in.sensors_ok) {
+            what << in.sensors_problem;
+          } else {
+            what << "position covariance trace " << step.mission.position_cov_trace_m2
+                 << " m^2 > blind_hold_position_cov_trace_m2 " << level;
+          }
+          what << "; no horizontal force, depth and heading held";
+        } else {
+          // The horizontal axes' integrators and observers saw outputs that were not applied.
+          controller_->reset_axes({true, true, false, false});
+          what << "blind hold over: position covariance trace " << step.mission.position_cov_trace_m2
+               << " m^2; horizontal control back";
+        }
+        note(now, what.str());
+        blind_ = blind;
+      }
       step.control = controller_->compute(step.nav, step.mission.reference, control_dt_s_);
       step.tau_B = step.control.tau_B;
+      if (blind) {
+        step.tau_B[0] = 0.0;
+        step.tau_B[1] = 0.0;
+        ++stats_.blind_hold_steps;
+      }
     } else {
       controller_->reset();
       ++stats_.controller_resets;

@@ -118,6 +118,9 @@ struct NavigatorStats {
   std::int64_t imu_timeouts = 0;          // times the IMU went silent longer than health.imu_timeout_s
   std::int64_t esc_samples = 0;
   std::int64_t thrusters_failed = 0;      // marked failed (monitor or operator)
+  // Blind hold (docs/mission-fsm.md): spells and control steps with no horizontal force commanded.
+  std::int64_t blind_holds = 0;
+  std::int64_t blind_hold_steps = 0;
 };
 
 // A finding of the stack's fault detection, for the run's event log.
@@ -188,6 +191,7 @@ class Navigator {
   planning::Mission mission_;
   model::ThrustAllocator allocator_;
   std::unique_ptr<control::Controller> controller_;
+  bool blind_ = false;  // the last step was a blind hold (no horizontal force)
   Time control_period_;
   Time next_control_ = 0;
   double control_dt_s_;

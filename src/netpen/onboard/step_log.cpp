@@ -95,7 +95,9 @@ void add_stack_counters(const NavigationStack& stack, nlohmann::json& s) {
                  {"depth_rejected_stuck", ns.depth_rejected_stuck},
                  {"imu_timeouts", ns.imu_timeouts},
                  {"esc_samples", ns.esc_samples},
-                 {"thrusters_failed", failed}};
+                 {"thrusters_failed", failed},
+                 {"blind_holds", ns.blind_holds},
+                 {"blind_hold_s", static_cast<double>(ns.blind_hold_steps) / nav.params().control_hz}};
   s["fsm_final_state"] = planning::to_string(nav.mission().state());
 }
 

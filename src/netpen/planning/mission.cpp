@@ -105,6 +105,8 @@ Mission::Health Mission::assess(const MissionInput& in) {
     ++rejected_inputs_;
     cov = std::numeric_limits<double>::infinity();
   }
+  cov_ = cov;
+  sensors_ok_ = in.sensors_ok;
   const double age = in.last_pose_stamp < 0 ? std::numeric_limits<double>::infinity()
                                             : to_seconds(in.now - in.last_pose_stamp);
   h.loc_bad = !h.nav_usable || !in.sensors_ok || age > L.max_pose_age_s || cov > L.max_position_cov_trace_m2;
@@ -164,6 +166,21 @@ MissionOutput Mission::output(Time now, const std::optional<Transition>& tr) {
     o.reference_valid = false;
   }
   o.reference.stamp = now;
+  o.position_cov_trace_m2 = cov_;
+  // Blind hold, with hysteresis: entered above the threshold or while the navigation sensors are
+  // silent (no IMU: no rate, no acceleration, the velocity is a guess), left below half of it with
+  // the sensors back (or outside Hold / Abort), so that a covariance hovering at the level does not
+  // toggle the horizontal axes.
+  const double blind = params_.localization.blind_hold_position_cov_trace_m2;
+  const bool holding = state_ == MissionState::kHold || state_ == MissionState::kAbort;
+  if (!(blind > 0.0) || !holding) {
+    blind_ = false;
+  } else if (cov_ > blind || !sensors_ok_) {
+    blind_ = true;
+  } else if (cov_ < 0.5 * blind) {
+    blind_ = false;
+  }
+  o.horizontal_control = !blind_;
   return o;
 }
 

@@ -74,6 +74,12 @@ struct MissionOutput {
   MissionState state = MissionState::kIdle;
   std::optional<Transition> transition;  // set on the step a transition happened
   SegmentInfo segment;                   // what the reference is doing (net normal for metrics)
+  // false = blind hold (Hold or Abort with the position covariance trace above
+  // localization.blind_hold_position_cov_trace_m2, or with the navigation sensors silent,
+  // MissionInput::sensors_ok false): the stack must command no horizontal force
+  // (X = Y = 0) and keep only depth and heading under control.
+  bool horizontal_control = true;
+  double position_cov_trace_m2 = 0.0;  // the covariance trace the guards used this step
 };
 
 class Mission {
@@ -101,6 +107,9 @@ class Mission {
     bool loc_bad = true;      // localization counts as lost now
     bool loc_good = false;    // good enough to resume (hysteresis)
   };
+  double cov_ = 0.0;    // position covariance trace of the last step (infinity if unusable)
+  bool blind_ = false;  // in blind hold (MissionOutput::horizontal_control = false)
+  bool sensors_ok_ = true;
   Health assess(const MissionInput& in);
   void transition(MissionState to, const std::string& reason, Time now, std::optional<Transition>& out);
   void set_rate_target(double target, Time now);

@@ -99,6 +99,8 @@ MissionParams parse_mission_params(const io::YamlNode& node) {
     }
     l.resume_after_s = loc->get_double("resume_after_s", l.resume_after_s, Range::non_negative());
     l.abort_after_lost_s = loc->get_double("abort_after_lost_s", l.abort_after_lost_s, Range::positive());
+    l.blind_hold_position_cov_trace_m2 = loc->get_double(
+        "blind_hold_position_cov_trace_m2", l.blind_hold_position_cov_trace_m2, Range::non_negative());
     l.wait_timeout_s = loc->get_double("wait_timeout_s", l.wait_timeout_s, Range::positive());
     loc->expect_done();
   }

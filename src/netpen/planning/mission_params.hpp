@@ -29,6 +29,13 @@ struct LocalizationGuardParams {
   double resume_position_cov_trace_m2 = 0.02;   // must fall to this (<= max) to count as back
   double resume_after_s = 1.0;                  // and stay good this long before resuming
   double abort_after_lost_s = 30.0;             // lost for longer than this -> Abort
+  // Blind hold: in Hold or Abort, a position covariance trace above this (or the navigation
+  // sensors silent, MissionInput::sensors_ok false) means the estimate's
+  // horizontal position no longer deserves station-keeping (holding a drifting dead-reckoned
+  // estimate drives the vehicle along the drift): the stack holds depth and heading only and
+  // commands no horizontal force, until the trace falls below half of this. 0 = never (keep
+  // holding position on the estimate).
+  double blind_hold_position_cov_trace_m2 = 0.003;
   double wait_timeout_s = 120.0;                // never localized at start within this -> Abort
 };
 

@@ -2,6 +2,7 @@ add_executable(netpen
   main.cpp cmd_plant.cpp cmd_render.cpp cmd_detect.cpp cmd_survey.cpp cmd_map.cpp cmd_plan.cpp cmd_run.cpp
   cmd_experiment.cpp cmd_ekf_study.cpp cmd_replay.cpp cmd_mavlink.cpp cmd_score_flight.cpp cmd_vehicle.cpp cmd_dvl.cpp
   cmd_sim_vehicle.cpp cmd_campaign.cpp signals.cpp run_support.cpp)
+target_sources(netpen PRIVATE cmd_ros2_localize.cpp)
 target_sources(netpen PRIVATE cmd_camera.cpp)
 target_sources(netpen PRIVATE cmd_bag_info.cpp)
 target_link_libraries(netpen PRIVATE netpen::simvehicle netpen::mission netpen::replay netpen::mavlink netpen::net

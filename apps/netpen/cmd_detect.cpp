@@ -17,6 +17,7 @@
 
 #include "bag_listing.hpp"
 #include "commands.hpp"
+#include "netpen/bag/image_convert.hpp"
 #include "netpen/bag/typed_decode.hpp"
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
@@ -261,68 +262,19 @@ vision::CameraModel camera_from_bag(bag::BagSource& b, const std::string& topic)
     if (bag::decode_camera_info(m, c, error)) info = c;
   });
   if (!info) throw CommandError(b.path() + ": " + (error.empty() ? "topic " + topic + " has no messages" : error));
-  vision::CameraIntrinsics in;
-  in.width_px = static_cast<int>(info->width);
-  in.height_px = static_cast<int>(info->height);
-  in.fx = info->k[0], in.fy = info->k[4], in.cx = info->k[2], in.cy = info->k[5];
-  const std::string& dm = info->distortion_model;
-  const bool all_zero = std::all_of(info->d.begin(), info->d.end(), [](double d) { return d == 0.0; });
-  if (dm.empty() || dm == "none" || (all_zero && dm != "equidistant")) {
-    in.model = vision::DistortionModel::kNone;
-  } else if (dm == "plumb_bob" || dm == "rational_polynomial") {
-    in.model = vision::DistortionModel::kPlumbBob;
-    in.distortion = info->d;
-  } else if (dm == "equidistant") {
-    in.model = vision::DistortionModel::kEquidistant;
-    in.distortion = info->d;
-  } else {
-    throw CommandError(b.path() + ": topic " + topic + ": distortion model '" + dm +
-                       "' is not one netpen reads (plumb_bob, rational_polynomial, equidistant, none)");
-  }
   try {
-    return vision::CameraModel(in);
+    return bag::camera_from_info(*info);
   } catch (const std::invalid_argument& e) {
     throw CommandError(b.path() + ": topic " + topic + ": " + e.what());
   }
 }
 
-// One bag image as 8-bit grey; empty Mat if it cannot be read (then `why` says why).
+// One bag image as 8-bit grey; empty Mat if it cannot be read (then `why` says why). An encoding netpen
+// does not read stops the command.
 cv::Mat bag_image_grey(const bag::BagImage& im, std::string& why) {
-  if (im.compressed) {
-    cv::Mat g;
-    try {
-      g = cv::imdecode(im.data, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      why = std::string("cv::imdecode: ") + e.what();
-    }
-    if (g.empty() && why.empty()) why = "compressed image (format '" + im.format + "') does not decode";
-    return g;
-  }
-  struct Enc {
-    const char* name;
-    int type, code;  // code -1: already grey
-  };
-  static constexpr Enc kEnc[] = {{"mono8", CV_8UC1, -1},
-                                 {"8UC1", CV_8UC1, -1},
-                                 {"bgr8", CV_8UC3, cv::COLOR_BGR2GRAY},
-                                 {"rgb8", CV_8UC3, cv::COLOR_RGB2GRAY},
-                                 {"bgra8", CV_8UC4, cv::COLOR_BGRA2GRAY},
-                                 {"rgba8", CV_8UC4, cv::COLOR_RGBA2GRAY}};
-  for (const Enc& e : kEnc) {
-    if (im.encoding != e.name) continue;
-    const cv::Mat view(static_cast<int>(im.height), static_cast<int>(im.width), e.type, const_cast<std::uint8_t*>(im.data.data()),
-                       im.step);
-    if (im.step < im.width * static_cast<std::uint32_t>(CV_ELEM_SIZE(e.type))) {
-      why = "row step " + std::to_string(im.step) + " is shorter than a row of " + std::to_string(im.width) + " " + e.name + " pixels";
-      return {};
-    }
-    cv::Mat g;
-    if (e.code < 0) g = view.clone();
-    else cv::cvtColor(view, g, e.code);
-    return g;
-  }
-  throw CommandError("image encoding '" + im.encoding +
-                     "' is not read (netpen detect reads mono8, 8UC1, bgr8, rgb8, bgra8, rgba8, and CompressedImage)");
+  cv::Mat g;
+  if (bag::to_grey(im, g, why) == bag::GreyStatus::kUnsupportedEncoding) throw CommandError(why);
+  return g;
 }
 
 void run_bag(const DetectOpts& o, const vision::TagDetectorParams& dp, const vision::TagPoseParams& pp,

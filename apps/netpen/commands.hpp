@@ -52,5 +52,6 @@ void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Lin
 void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
 void register_campaign(CLI::App& app);         // many runs (sets x seeds), resumable, aggregated
 void register_bag_info(CLI::App& app);         // topics, types, counts of a ROS 1 or ROS 2 MCAP bag
+void register_ros2_localize(CLI::App& app);     // the vision front end + localizer + EKF as a ROS 2 node over DDS
 
 }  // namespace netpen::app

@@ -67,15 +67,35 @@ void apply_map_setup(const MapSetup& s, mapping::MapBuilderParams* p) {
   }
 }
 
+// The sensors each profile needs mounted in its installation.
+std::vector<std::string> required_frames(const OnboardProfile& o) {
+  std::vector<std::string> required{"imu", "depth"};
+  for (std::size_t i = 0; i < o.cameras.size(); ++i) required.push_back("camera" + std::to_string(i));
+  if (o.ekf.dvl.enabled) required.emplace_back("dvl");
+  return required;
+}
+
+// Mounts the cameras and the EKF's sensors where o->installation puts them. Returns the index of a
+// camera whose file contradicts its installation frame, or -1.
+int mount_sensors(OnboardProfile* o) {
+  const io::Installation& inst = o->installation;
+  for (std::size_t i = 0; i < o->cameras.size(); ++i) {
+    const auto mounted = vision::mount_on_body(o->cameras[i], inst.X_B("camera" + std::to_string(i)));
+    if (!mounted) return static_cast<int>(i);
+    o->cameras[i] = *mounted;
+  }
+  o->ekf.imu.X_BI = inst.X_B("imu");
+  o->ekf.depth.p_BP_m = inst.X_B("depth").translation();
+  if (inst.has("dvl")) o->ekf.dvl.X_BD = inst.X_B("dvl");
+  o->ekf.rig_pose.X_BG = Pose3::Identity();  // the localizer's rig is the body
+  return -1;
+}
+
 // The installation is the one place for mounts: the camera file may repeat camera0's mount but not
 // contradict it, and the estimator file must not state any.
 void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
   o->installation_path = io::existing_file(root, "installation");
-  std::vector<std::string> required{"imu", "depth"};
-  for (std::size_t i = 0; i < o->cameras.size(); ++i) required.push_back("camera" + std::to_string(i));
-  if (o->ekf.dvl.enabled) required.emplace_back("dvl");
-  o->installation = io::Installation::load(o->installation_path, required);
-  const io::Installation& inst = o->installation;
+  o->installation = io::Installation::load(o->installation_path, required_frames(*o));
   const auto identity = [](const Pose3& X) { return X.matrix() == Pose3::Identity().matrix(); };
   const estimation::EkfParams& e = o->ekf;
   if (!identity(e.imu.X_BI) || !identity(e.dvl.X_BD) || !identity(e.rig_pose.X_BG) ||
@@ -85,19 +105,12 @@ void apply_installation(const io::YamlNode& root, OnboardProfile* o) {
                                "rig_pose.T_body_rig): mounts belong to the installation file " +
                                o->installation_path.string() + "; remove them from the estimator file");
   }
-  for (std::size_t i = 0; i < o->cameras.size(); ++i) {
-    const std::string name = "camera" + std::to_string(i);
-    const auto mounted = vision::mount_on_body(o->cameras[i], inst.X_B(name));
-    if (!mounted) {
-      root.fail("camera", o->camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's " + name +
-                              " (" + o->installation_path.string() + "); remove it from the camera file or make them agree");
-    }
-    o->cameras[i] = *mounted;
+  const int bad = mount_sensors(o);
+  if (bad >= 0) {
+    const std::string name = "camera" + std::to_string(bad);
+    root.fail("camera", o->camera_path.string() + ": its netpen_T_rig_camera contradicts the installation's " + name +
+                            " (" + o->installation_path.string() + "); remove it from the camera file or make them agree");
   }
-  o->ekf.imu.X_BI = inst.X_B("imu");
-  o->ekf.depth.p_BP_m = inst.X_B("depth").translation();
-  if (inst.has("dvl")) o->ekf.dvl.X_BD = inst.X_B("dvl");
-  o->ekf.rig_pose.X_BG = Pose3::Identity();  // the localizer's rig is the body
 }
 
 }  // namespace
@@ -164,6 +177,28 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
 OnboardProfile load_onboard_profile(const std::string& name_or_path) {
   const std::filesystem::path path = io::resolve_config(name_or_path, "onboard");
   return parse_onboard_profile(io::YamlNode::load_file(path), path);
+}
+
+void replace_installation(OnboardProfile& profile, const std::filesystem::path& file) {
+  OnboardProfile p = profile;
+  p.installation_path = file;
+  p.installation = io::Installation::load(file, required_frames(p));
+  // The cameras as calibrated (unmounted): the new tree mounts them.
+  for (auto& c : p.cameras) c = vision::CameraModel(c.intrinsics());
+  mount_sensors(&p);  // unmounted cameras cannot contradict
+  profile = std::move(p);
+}
+
+void replace_camera(OnboardProfile& profile, const vision::CameraModel& calibration, int index) {
+  if (index < 0 || static_cast<std::size_t>(index) >= profile.cameras.size())
+    throw std::out_of_range("replace_camera: camera " + std::to_string(index) + " is not in the profile");
+  const std::string frame = "camera" + std::to_string(index);
+  const auto mounted = vision::mount_on_body(calibration, profile.installation.X_B(frame));
+  if (!mounted) {
+    throw std::invalid_argument("the calibration's netpen_T_rig_camera contradicts the installation's " + frame + " (" +
+                                profile.installation_path.string() + ")");
+  }
+  profile.cameras[static_cast<std::size_t>(index)] = *mounted;
 }
 
 }  // namespace netpen::onboard

@@ -117,4 +117,14 @@ OnboardProfile load_onboard_profile(const std::string& name_or_path);
 // From an already-open YAML map (a profile file's root).
 OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesystem::path& path);
 
+// The profile with another installation file (`--installation`): the cameras and the EKF's IMU, depth
+// and DVL are re-mounted where FILE puts them (a mount stated in a camera file is replaced). Throws
+// io::ConfigError "file:line: key: what" for an unusable file or a frame the profile needs missing.
+void replace_installation(OnboardProfile& profile, const std::filesystem::path& file);
+
+// Camera `index`'s calibration replaced by `calibration` (e.g. from a CameraInfo message), mounted at
+// the installation's camera<index>. Throws std::invalid_argument when `calibration` states a mount that
+// contradicts the installation, std::out_of_range for a camera the profile does not have.
+void replace_camera(OnboardProfile& profile, const vision::CameraModel& calibration, int index = 0);
+
 }  // namespace netpen::onboard

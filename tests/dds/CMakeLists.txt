@@ -80,3 +80,12 @@ else()
     COMMAND sh -c "echo 'SKIP: Fast DDS (libfastrtps-dev) or fastddsgen not found'; exit 77")
   set_tests_properties(dds.fastdds_subscriber_netns PROPERTIES SKIP_RETURN_CODE 77 LABELS dds)
 endif()
+
+# netpen ros2-localize as a node: ros2loc_feed (TEST ONLY: renders with the simulator) publishes a known
+# trajectory's camera, IMU and pressure, and checks the node's estimate against it (docs/dds.md).
+add_executable(ros2loc_feed interop/ros2loc_feed.cpp)
+target_link_libraries(ros2loc_feed PRIVATE netpen::dds netpen::mission netpen_options)
+add_test(NAME dds.ros2_localize_netns
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh sh ${CMAKE_CURRENT_SOURCE_DIR}/interop/ros2loc_test.sh
+          ${dds_loopback_xml} $<TARGET_FILE:netpen> $<TARGET_FILE:ros2loc_feed>)
+set_tests_properties(dds.ros2_localize_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS dds)

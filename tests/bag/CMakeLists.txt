@@ -10,3 +10,8 @@ add_test(NAME bag.compare_rosbag
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_rosbag.py $<TARGET_FILE:bag_dump>
           ${NETPEN_SOURCE_DIR}/../shared/testdata/tagslam ${CMAKE_CURRENT_BINARY_DIR}/compare_rosbag)
 set_tests_properties(bag.compare_rosbag PROPERTIES SKIP_RETURN_CODE 77)
+# netpen replay --bag on a rendered trajectory (tests/common/rendered_stream.hpp renders with the
+# simulator, so this test links mission; the ROS 1 copy needs python3-rosbag, else that case skips).
+netpen_add_test(test_replay_bag SOURCES test_replay_bag.cpp DEPS netpen::bag netpen::mission netpen::mcap BZip2::BZip2
+  DEFINITIONS NETPEN_TO_ROS1_BAG="${CMAKE_CURRENT_SOURCE_DIR}/to_ros1_bag.py")
+add_dependencies(test_replay_bag netpen)

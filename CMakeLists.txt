@@ -59,6 +59,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 # ROS 2 on the wire (src/netpen/dds): Debian's cyclonedds-dev 0.10, the line ROS 2 Humble and Jazzy pin.
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Threads REQUIRED)

@@ -2,7 +2,7 @@
 //   node mcap_check.mjs FILE.mcap EXPECTED.json   (the writer test: values compared with EXPECTED)
 //   node mcap_check.mjs FILE.mcap                 (any file, e.g. a run.mcap: every message decoded)
 // - @mcap/core McapIndexedReader (summary, chunk and message indexes) and McapStreamReader (every
-//   record in order, CRCs validated; fzstd for zstd chunks) must both read the file;
+//   record in order, CRCs validated; fzstd for zstd chunks, lz4js for lz4 chunks) must both read the file;
 // - the Statistics record and every ChunkIndex must agree with the chunks and messages actually present;
 // - each message is decoded with @foxglove/rosmsg2-serialization from the file's own ros2msg schema text
 //   and must equal the value netpen wrote into EXPECTED.json (field by field, exactly); without
@@ -11,6 +11,7 @@
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { decompress } from "fzstd";
+import lz4 from "lz4js";
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
@@ -21,7 +22,16 @@ if (!mcapPath) {
 }
 const buf = fs.readFileSync(mcapPath);
 const expected = jsonPath ? JSON.parse(fs.readFileSync(jsonPath, "utf8")) : null;
-const decompressHandlers = { zstd: (data, size) => decompress(data, new Uint8Array(Number(size))) };
+// lz4: the LZ4 frame format (lz4js, an independent pure-JavaScript implementation); the result must be
+// exactly the chunk's uncompressed size.
+const decompressHandlers = {
+  zstd: (data, size) => decompress(data, new Uint8Array(Number(size))),
+  lz4: (data, size) => {
+    const out = lz4.decompress(data, Number(size));
+    if (out.length !== Number(size)) throw new Error(`lz4 chunk expands to ${out.length} bytes, not ${size}`);
+    return out;
+  },
+};
 const failures = [];
 const fail = (m) => { if (failures.length < 50) failures.push(m); };
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "netpen/mcap/crc32.hpp"
+#include "netpen/mcap/lz4.hpp"
 #include "netpen/mcap/reader.hpp"
 #include "netpen/mcap/writer.hpp"
 #include "netpen/mcap/zstd.hpp"
@@ -71,6 +72,48 @@ TEST(Zstd, RoundTripAndBadInput) {
   EXPECT_TRUE(out.empty());
 }
 
+TEST(Lz4, RoundTripAndBadInput) {
+  std::vector<std::uint8_t> in(200000);
+  std::mt19937 rng(3);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = static_cast<std::uint8_t>(i % 251 < 200 ? i % 7 : rng());
+  Lz4Compressor z;
+  const auto c = z.compress(in);
+  std::vector<std::uint8_t> comp(c.begin(), c.end());
+  EXPECT_LT(comp.size(), in.size());
+  // The LZ4 frame magic (lz4 frame format, section 2: 0x184D2204 little-endian).
+  ASSERT_GE(comp.size(), 4u);
+  EXPECT_EQ(comp[0], 0x04);
+  EXPECT_EQ(comp[1], 0x22);
+  EXPECT_EQ(comp[2], 0x4D);
+  EXPECT_EQ(comp[3], 0x18);
+  std::vector<std::uint8_t> out;
+  EXPECT_EQ(lz4_decompress(comp, in.size(), out), "");
+  EXPECT_EQ(out, in);
+  // The compressor is reused: a second, different input comes out right too.
+  std::vector<std::uint8_t> in2(5000, 0x33);
+  const auto c2 = z.compress(in2);
+  std::vector<std::uint8_t> comp2(c2.begin(), c2.end());
+  EXPECT_EQ(lz4_decompress(comp2, in2.size(), out), "");
+  EXPECT_EQ(out, in2);
+  EXPECT_NE(lz4_decompress(comp, in.size() - 1, out), "");  // recorded size too small
+  EXPECT_NE(lz4_decompress(comp, in.size() + 1, out), "");  // too large
+  std::vector<std::uint8_t> cut(comp.begin(), comp.begin() + static_cast<std::ptrdiff_t>(comp.size() / 2));
+  EXPECT_NE(lz4_decompress(cut, in.size(), out), "");
+  std::vector<std::uint8_t> flipped = comp;
+  flipped[flipped.size() / 2] ^= 0x10;  // caught by the block decoder or the frame's content checksum
+  EXPECT_NE(lz4_decompress(flipped, in.size(), out), "");
+  std::vector<std::uint8_t> garbage(100, 0x5A);
+  EXPECT_NE(lz4_decompress(garbage, 1000, out), "");
+  // A stated size LZ4 cannot reach from this much data is refused before anything is allocated.
+  const std::string lie = lz4_decompress(garbage, std::uint64_t{1} << 40, out);
+  EXPECT_NE(lie.find("cannot expand to the stated"), std::string::npos) << lie;
+  // An empty input compresses to a frame that decompresses to nothing.
+  const auto e = z.compress({});
+  std::vector<std::uint8_t> ecomp(e.begin(), e.end());
+  EXPECT_EQ(lz4_decompress(ecomp, 0, out), "");
+  EXPECT_TRUE(out.empty());
+}
+
 struct Written {
   std::uint16_t channel;
   std::uint64_t log_time, publish_time;
@@ -105,7 +148,7 @@ std::vector<Written> write_sample(const std::filesystem::path& path, const Write
 class RoundTrip : public ::testing::TestWithParam<Compression> {};
 
 TEST_P(RoundTrip, WriterToReaderFileOrderTimeOrderAndSummary) {
-  const auto dir = temp_dir(GetParam() == Compression::kZstd ? "rt_zstd" : "rt_none");
+  const auto dir = temp_dir(std::string("rt_") + to_string(GetParam()));
   const auto path = dir / "a.mcap";
   WriterOptions opt;
   opt.compression = GetParam();
@@ -157,7 +200,7 @@ TEST_P(RoundTrip, WriterToReaderFileOrderTimeOrderAndSummary) {
   EXPECT_TRUE(r.problems().empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip, ::testing::Values(Compression::kNone, Compression::kZstd));
+INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip, ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4));
 
 TEST(McapWriter, DestroyedWithoutCloseLeavesNoFileAndEmptyFileIsValid) {
   const auto dir = temp_dir("atomic");

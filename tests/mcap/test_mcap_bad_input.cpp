@@ -20,7 +20,7 @@ namespace {
 std::vector<std::uint8_t> sample_file(Compression compression, int messages = 60) {
   const auto dir = std::filesystem::temp_directory_path() / "netpen_test_mcap_bad";
   std::filesystem::create_directories(dir);
-  const auto path = dir / (compression == Compression::kZstd ? "z.mcap" : "n.mcap");
+  const auto path = dir / (std::string(to_string(compression)) + ".mcap");
   {
     WriterOptions opt;
     opt.compression = compression;
@@ -73,7 +73,7 @@ Outcome read_all(const std::vector<std::uint8_t>& bytes, bool strict) {
 bool well_formed(const std::string& msg) { return msg.rfind("bad.mcap: offset ", 0) == 0; }
 
 TEST(McapBadInput, TruncatedAtEveryOffset) {
-  for (const Compression comp : {Compression::kNone, Compression::kZstd}) {
+  for (const Compression comp : {Compression::kNone, Compression::kZstd, Compression::kLz4}) {
     const auto full = sample_file(comp);
     ASSERT_FALSE(read_all(full, true).threw);
     std::size_t best_lenient = 0;
@@ -148,6 +148,20 @@ TEST(McapBadInput, FlippedBytesAreCaughtByTheCrcs) {
     EXPECT_TRUE(well_formed(e.what())) << e.what();
   }
   EXPECT_TRUE(caught);
+
+  // lz4 likewise: the lz4 decoder, the frame's content checksum or the chunk CRC catches it.
+  const auto l = sample_file(Compression::kLz4);
+  auto badl = l;
+  badl[8 + 9 + 16 + 9 + 60 + 40] ^= 0xFF;
+  bool caught_lz4 = false;
+  try {
+    McapReader rl = McapReader::from_bytes(badl, "bad.mcap", strict_crcs);
+    rl.read_messages([](const MessageView&) {});
+  } catch (const McapError& e) {
+    caught_lz4 = true;
+    EXPECT_TRUE(well_formed(e.what())) << e.what();
+  }
+  EXPECT_TRUE(caught_lz4);
 }
 
 // A hand-built file: magic, Header, Channel, one record with `opcode`, Message, DataEnd, Footer, magic.
@@ -213,12 +227,16 @@ TEST(McapBadInput, UnknownOpcodesAndCompressions) {
   EXPECT_FALSE(unknown_lenient.threw);
   EXPECT_EQ(unknown_lenient.messages, 1u) << "the rest of the file is still read";
 
+  // A chunk that says lz4 but holds plain records: the lz4 decoder's error, with the chunk's offset.
   const Outcome lz4 = read_all(tiny_file(0x80, "lz4"), true);
   ASSERT_TRUE(lz4.threw);
-  EXPECT_NE(lz4.error.find("compression 'lz4' is not supported"), std::string::npos) << lz4.error;
+  EXPECT_TRUE(well_formed(lz4.error));
+  EXPECT_NE(lz4.error.find("Chunk: "), std::string::npos) << lz4.error;
+  EXPECT_NE(lz4.error.find("lz4"), std::string::npos) << lz4.error;
   const Outcome odd = read_all(tiny_file(0x80, "brotli"), false);
   ASSERT_FALSE(odd.problems.empty());
-  EXPECT_NE(odd.problems.back().find("compression 'brotli'"), std::string::npos);
+  EXPECT_NE(odd.problems.back().find("compression 'brotli' is not supported (netpen reads '', 'zstd' and 'lz4')"), std::string::npos)
+      << odd.problems.back();
 
   std::vector<std::uint8_t> not_mcap = {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'};
   const Outcome g = read_all(not_mcap, false);
@@ -231,7 +249,7 @@ TEST(McapBadInput, UnknownOpcodesAndCompressions) {
 TEST(McapBadInput, SeededMutationsNeverCrash) {
   std::mt19937 rng(20261217);
   const std::vector<std::vector<std::uint8_t>> seeds = {sample_file(Compression::kNone, 30), sample_file(Compression::kZstd, 30),
-                                                        tiny_file(0x80)};
+                                                        tiny_file(0x80), sample_file(Compression::kLz4, 30)};
   int detected = 0, total = 0;
   for (int iter = 0; iter < 3000; ++iter) {
     auto b = seeds[static_cast<std::size_t>(iter) % seeds.size()];

@@ -68,8 +68,8 @@ TEST(McapInterop, FoxgloveLibrariesReadEveryNetpenTypeWithTheRightValues) {
     GTEST_SKIP() << "no " << (kInterop / "node_modules") << ": run scripts/install-deps.sh (npm ci in tests/interop)";
   const auto dir = std::filesystem::temp_directory_path() / "netpen_test_mcap_interop";
   std::filesystem::create_directories(dir);
-  for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kNone}) {
-    const auto path = dir / (compression == mcap::Compression::kZstd ? "all_types_zstd.mcap" : "all_types_none.mcap");
+  for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kLz4, mcap::Compression::kNone}) {
+    const auto path = dir / (std::string("all_types_") + mcap::to_string(compression) + ".mcap");
     const std::size_t n = write_all_types(path, compression);
     EXPECT_EQ(n, 57u * 3);  // 57 types (ros2msg/messages.hpp: AllMessageTypes)
     std::string output;
@@ -78,6 +78,8 @@ TEST(McapInterop, FoxgloveLibrariesReadEveryNetpenTypeWithTheRightValues) {
     EXPECT_EQ(rc, 0) << output;
     EXPECT_NE(output.find("mcap_check: OK"), std::string::npos);
     EXPECT_NE(output.find(std::to_string(n) + " messages"), std::string::npos);
+    // Every chunk in the compression asked for ("none" = stored).
+    EXPECT_NE(output.find(std::string(" chunks (") + mcap::to_string(compression) + "), "), std::string::npos) << output;
   }
 }
 

@@ -3,7 +3,6 @@
 # (image_convert.hpp). Onboard-side: depends on core, mcap, ros2msg, vision (OpenCV), libbz2 and liblz4;
 # never on sim.
 find_package(BZip2 REQUIRED)
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 netpen_add_library(bag
   SOURCES md5.cpp decompress.cpp ros1_bag_reader.cpp bag_source.cpp typed_decode.cpp image_convert.cpp
   DEPS netpen::core netpen::mcap netpen::ros2msg netpen::vision opencv_imgcodecs opencv_imgproc BZip2::BZip2 PkgConfig::LZ4)

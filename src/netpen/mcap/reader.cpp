@@ -7,6 +7,7 @@
 #include <list>
 
 #include "netpen/mcap/crc32.hpp"
+#include "netpen/mcap/lz4.hpp"
 #include "netpen/mcap/zstd.hpp"
 
 namespace netpen::mcap {
@@ -414,8 +415,14 @@ const std::vector<std::uint8_t>* McapReader::chunk_records(std::size_t item, std
       problem(it.offset, "Chunk: " + err);
       return nullptr;
     }
+  } else if (it.compression == "lz4") {
+    const std::string err = lz4_decompress({src, static_cast<std::size_t>(it.records_size)}, it.uncompressed_size, buffer);
+    if (!err.empty()) {
+      problem(it.offset, "Chunk: " + err);
+      return nullptr;
+    }
   } else {
-    problem(it.offset, "Chunk compression '" + it.compression + "' is not supported (netpen reads '' and 'zstd')");
+    problem(it.offset, "Chunk compression '" + it.compression + "' is not supported (netpen reads '', 'zstd' and 'lz4')");
     return nullptr;
   }
   if (options_.verify_crcs && it.uncompressed_crc != 0) {

@@ -7,6 +7,7 @@
 #include "netpen/io/atomic_stream.hpp"
 #include "netpen/mcap/bytes.hpp"
 #include "netpen/mcap/crc32.hpp"
+#include "netpen/mcap/lz4.hpp"
 #include "netpen/mcap/zstd.hpp"
 
 namespace netpen::mcap {
@@ -56,6 +57,7 @@ McapWriter::McapWriter(std::filesystem::path path, WriterOptions options)
     throw McapError(e.what());
   }
   if (options_.compression == Compression::kZstd) zstd_ = std::make_unique<ZstdCompressor>(options_.zstd_level);
+  if (options_.compression == Compression::kLz4) lz4_ = std::make_unique<Lz4Compressor>();
   chunk_.reserve(options_.chunk_size_bytes + (std::size_t{1} << 16));
   out(kMagic.data(), kMagic.size());
   scratch_.clear();
@@ -149,8 +151,10 @@ void McapWriter::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std:
 void McapWriter::flush_chunk() {
   if (chunk_.empty()) return;
   const std::uint32_t uncompressed_crc = crc32(0, chunk_.data(), chunk_.size());
-  const std::span<const std::uint8_t> payload = zstd_ ? zstd_->compress(chunk_) : std::span<const std::uint8_t>(chunk_);
-  const char* compression = zstd_ ? "zstd" : "";
+  const std::span<const std::uint8_t> payload = zstd_  ? zstd_->compress(chunk_)
+                                                : lz4_ ? lz4_->compress(chunk_)
+                                                       : std::span<const std::uint8_t>(chunk_);
+  const char* compression = zstd_ ? "zstd" : lz4_ ? "lz4" : "";
 
   ChunkIndex ci;
   ci.message_start_time = chunk_has_messages_ ? chunk_start_time_ : 0;
@@ -292,6 +296,22 @@ void McapWriter::close() {
     throw McapError(e.what());
   }
   closed_ = true;
+}
+
+const char* to_string(Compression c) {
+  switch (c) {
+    case Compression::kNone: return "none";
+    case Compression::kZstd: return "zstd";
+    case Compression::kLz4: return "lz4";
+  }
+  return "?";
+}
+
+Compression parse_compression(std::string_view name) {
+  if (name == "none") return Compression::kNone;
+  if (name == "zstd") return Compression::kZstd;
+  if (name == "lz4") return Compression::kLz4;
+  throw std::invalid_argument("MCAP compression '" + std::string(name) + "' is not one of zstd, lz4, none");
 }
 
 }  // namespace netpen::mcap

@@ -29,8 +29,12 @@ class AtomicOutputFile;
 namespace netpen::mcap {
 
 class ZstdCompressor;
+class Lz4Compressor;
 
-enum class Compression { kNone, kZstd };
+enum class Compression { kNone, kZstd, kLz4 };
+// "none", "zstd", "lz4"; parse_compression throws std::invalid_argument for another name.
+const char* to_string(Compression c);
+Compression parse_compression(std::string_view name);
 
 struct WriterOptions {
   std::string profile = "ros2";     // the Header's profile ("ros2": ROS 2 message conventions)
@@ -82,6 +86,7 @@ class McapWriter {
   WriterOptions options_;
   std::unique_ptr<io::AtomicOutputFile> file_;
   std::unique_ptr<ZstdCompressor> zstd_;
+  std::unique_ptr<Lz4Compressor> lz4_;
   std::uint64_t offset_ = 0;
   std::uint32_t data_crc_ = 0;
   bool closed_ = false;

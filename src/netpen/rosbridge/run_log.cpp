@@ -74,7 +74,7 @@ RunTopicOptions topic_options(const McapLogOptions& o) {
 mcap::WriterOptions writer_options(const McapLogOptions& o) {
   validate(o);
   mcap::WriterOptions w;
-  w.compression = o.zstd_level > 0 ? mcap::Compression::kZstd : mcap::Compression::kNone;
+  w.compression = o.compression == mcap::Compression::kZstd && o.zstd_level == 0 ? mcap::Compression::kNone : o.compression;
   w.zstd_level = o.zstd_level > 0 ? o.zstd_level : 1;
   w.in_place = true;  // a run killed mid-way leaves run.mcap readable up to its last complete chunk
   return w;

@@ -47,12 +47,14 @@
 
 namespace netpen::rosbridge {
 
-// The command-line options (`--no-mcap`, `--mcap-image-hz`, `--mcap-diagnostics-hz`, `--mcap-zstd-level`).
+// The command-line options (`--no-mcap`, `--mcap-image-hz`, `--mcap-diagnostics-hz`, `--mcap-compression`,
+// `--mcap-zstd-level`).
 struct McapLogOptions {
   bool enabled = true;
   double image_hz = 2.0;        // camera images and camera_info; 0 = none
   double diagnostics_hz = 1.0;  // /diagnostics; 0 = none
-  int zstd_level = 1;           // 1..19; 0 = chunks stored uncompressed
+  mcap::Compression compression = mcap::Compression::kZstd;  // of the chunks
+  int zstd_level = 1;           // 1..19; 0 = chunks stored uncompressed (with zstd compression)
 };
 
 // Throws std::invalid_argument naming the bad option (negative or non-finite rate, level out of range).

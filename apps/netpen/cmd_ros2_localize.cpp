@@ -229,7 +229,7 @@ void run(const Opts& o) {
     j["ekf_valid"] = nav.valid;
   }
   std::printf("ros2-localize: %s after %.1f s: %lld images, %lld frames, %lld with tags, %lld tags, %lld poses, %lld rejected; "
-              "%lld IMU, %lld pressure; %lld bad encoding, %lld bad images, %lld wrong size, %lld late; %lld estimates published\n",
+              "%lld IMU, %lld pressure; %lld bad encoding, %lld bad images, %lld wrong size, %lld late; %lld control steps\n",
               end.c_str(), j["wall_s"].get<double>(), s.images, s.frames, s.frames_with_tags, s.tags, s.poses, s.rejected,
               s.imu, s.depth, s.bad_encoding, s.bad_images, s.wrong_size, s.late, s.control_steps);
   for (const auto& [topic, v] : inputs.items()) {

@@ -54,7 +54,7 @@ struct Msg {
 };
 
 // The stream's messages (images rendered once), with CameraInfo sent just before each image.
-class Fixture : public ::testing::Test {
+class RosLocalizerStream : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     testing_stream::StreamSpec spec;
@@ -99,8 +99,8 @@ class Fixture : public ::testing::Test {
   static RenderedStream* stream_;
   static std::vector<Msg>* msgs_;
 };
-RenderedStream* Fixture::stream_ = nullptr;
-std::vector<Msg>* Fixture::msgs_ = nullptr;
+RenderedStream* RosLocalizerStream::stream_ = nullptr;
+std::vector<Msg>* RosLocalizerStream::msgs_ = nullptr;
 
 // The tolerance: at 0.5 m from 8 cm tags the true camera's 400 px focal length puts 1 px at 1.25 mm
 // across and a tag at 64 px, so the localizer's sub-pixel corners on a perfect map give about a
@@ -108,7 +108,7 @@ std::vector<Msg>* Fixture::msgs_ = nullptr;
 // 0.1 s off its stamp would cost at 5 cm/s. A wrong frame, mount or unit costs centimetres to metres.
 constexpr double kTolerance_m = 0.005;
 
-TEST_F(Fixture, EstimatesTheRenderedTrajectory) {
+TEST_F(RosLocalizerStream, EstimatesTheRenderedTrajectory) {
   Recorder rec;
   RosLocalizer loc = make(rec, /*camera_file=*/false, options());
   for (const Msg& m : *msgs_) feed(loc, m, true);
@@ -142,7 +142,7 @@ TEST_F(Fixture, EstimatesTheRenderedTrajectory) {
 
 // Messages that arrive out of order by less than the window, and a calibration from a file instead of
 // CameraInfo, change nothing: the same control steps, bit for bit.
-TEST_F(Fixture, ArrivalOrderWithinTheWindowAndTheCalibrationsSourceChangeNothing) {
+TEST_F(RosLocalizerStream, ArrivalOrderWithinTheWindowAndTheCalibrationsSourceChangeNothing) {
   Recorder in_order, shuffled, from_file;
   {
     RosLocalizer loc = make(in_order, false, options());
@@ -182,7 +182,7 @@ TEST_F(Fixture, ArrivalOrderWithinTheWindowAndTheCalibrationsSourceChangeNothing
   }
 }
 
-TEST_F(Fixture, CountsBadInputAndGoesOn) {
+TEST_F(RosLocalizerStream, CountsBadInputAndGoesOn) {
   Recorder rec;
   RosLocalizerOptions o = options();
   o.max_buffered = 8;

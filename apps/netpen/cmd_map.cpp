@@ -36,7 +36,7 @@ namespace {
 struct MapOpts {
   std::string dir;
   std::string out;
-  std::string config = std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder.yaml";
+  std::string config;  // empty: config/mapping/map-builder.yaml (map-builder-tagslam.yaml with --tagslam-project)
   std::optional<int> reference_tag;
   std::string compare_scenario;
   // Bag input (instead of the folder): detections topics, one calibration per topic (or one Kalibr
@@ -46,6 +46,7 @@ struct MapOpts {
   std::vector<std::string> cameras;
   std::optional<double> tag_size_m;
   bool list = false;
+  std::string tagslam_project;  // a TagSLAM project folder (cmd_tagslam.cpp)
 };
 
 // The recording a bag of tag detections gives: the frames (corners undistorted through each topic's
@@ -278,16 +279,28 @@ void run_map(const MapOpts& o) {
     print_bag_listing(*open_bag_or_fail(o.bag), false, "map");
     return;
   }
+  if (!o.tagslam_project.empty()) {
+    if (!o.dir.empty() || !o.detections_topics.empty() || !o.cameras.empty() || o.tag_size_m || o.reference_tag ||
+        !o.compare_scenario.empty()) {
+      throw CommandError("--tagslam-project takes its cameras, topics, tag sizes and priors from the project; "
+                         "only --bag, --config and --out go with it");
+    }
+    run_tagslam_project(o.tagslam_project, o.bag,
+                        o.config.empty() ? std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder-tagslam.yaml" : o.config,
+                        o.out);
+    return;
+  }
   if (o.out.empty()) throw CommandError("--out is required");
   if (o.dir.empty() == o.bag.empty()) throw CommandError("give a recording folder or --bag FILE (one of the two)");
   if (o.bag.empty() && (!o.detections_topics.empty() || !o.cameras.empty() || o.tag_size_m))
     throw CommandError("--detections-topic, --camera and --tag-size are for --bag input");
   if (!o.bag.empty() && !o.compare_scenario.empty()) throw CommandError("--compare-scenario needs a simulated recording folder");
-  mapping::MapBuilderParams params = mapping::load_map_builder_params(o.config);
+  const std::string config = o.config.empty() ? std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder.yaml" : o.config;
+  mapping::MapBuilderParams params = mapping::load_map_builder_params(config);
   if (o.reference_tag) {
     if (*o.reference_tag != params.reference_tag_id) {
       // The tag id changes but the pose does not: the config's reference pose applies to the new id.
-      std::fprintf(stderr, "netpen map: reference tag %d (pose from %s)\n", *o.reference_tag, o.config.c_str());
+      std::fprintf(stderr, "netpen map: reference tag %d (pose from %s)\n", *o.reference_tag, config.c_str());
     }
     params.reference_tag_id = *o.reference_tag;
   }
@@ -378,8 +391,14 @@ void register_map(CLI::App& app) {
   cmd->add_option("--tag-size", opts->tag_size_m, "bag: tag black-square edge in metres (the config's default_tag_size_m)")
       ->check(kFinite)
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--tagslam-project", opts->tagslam_project,
+                  "a TagSLAM project folder (tagslam.yaml, cameras.yaml, camera_poses.yaml); --bag defaults to its "
+                  "tag_detections.bag[.bz2]; --out is then a folder for poses.yaml, camera_poses.yaml, rig.tum")
+      ->check(CLI::ExistingDirectory);
   cmd->add_flag("--list", opts->list, "bag: list the bag's topics and stop");
-  cmd->add_option("--config", opts->config, "map builder parameters (map_builder: section)")
+  cmd->add_option("--config", opts->config,
+                  "map builder parameters (map_builder: section); default config/mapping/map-builder.yaml, "
+                  "map-builder-tagslam.yaml with --tagslam-project")
       ->check(CLI::ExistingFile);
   cmd->add_option("--reference-tag", opts->reference_tag, "anchor the map on this tag id (pose from --config)");
   cmd->add_option("--compare-scenario", opts->compare_scenario,

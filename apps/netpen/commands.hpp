@@ -51,6 +51,9 @@ void register_vehicle(CLI::App& app);          // the onboard stack on a live Ar
 void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
 void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
 void register_campaign(CLI::App& app);         // many runs (sets x seeds), resumable, aggregated
+void register_tagslam_compare(CLI::App& app);  // TagSLAM regression cases vs TagSLAM's results
+// netpen map --tagslam-project (cmd_tagslam.cpp)
+void run_tagslam_project(const std::string& dir, const std::string& bag, const std::string& config, const std::string& out);
 void register_bag_info(CLI::App& app);         // topics, types, counts of a ROS 1 or ROS 2 MCAP bag
 
 }  // namespace netpen::app

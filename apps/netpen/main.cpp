@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   netpen::app::register_detect(app);
   netpen::app::register_survey(app);
   netpen::app::register_map(app);
+  netpen::app::register_tagslam_compare(app);
   netpen::app::register_plan(app);
   netpen::app::register_run(app);
   netpen::app::register_experiment(app);

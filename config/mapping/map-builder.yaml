@@ -20,6 +20,7 @@ map_builder:
     init_reject_px: 15.0          # pre-graph consistency gate against the initial estimate
     reject_px: 3.0                # post-solve gate; survivors are solved again
     max_tilt_deg: 30.0            # keyframe initialisation: pose hypotheses beyond this vs IMU gravity are dropped
+    flip_neighbour_max_s: 0.0     # optional: the placed keyframe nearest in time within this votes on a single tag's flip (0: off)
   keyframes:
     min_translation_m: 0.05       # new keyframe after this much camera motion (through a common tag)
     min_rotation_deg: 5.0         # ...or this much rotation

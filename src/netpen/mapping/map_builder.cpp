@@ -9,18 +9,21 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <ceres/covariance.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
 #include "netpen/core/angles.hpp"
 #include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/internal/body_priors.hpp"
 #include "netpen/mapping/internal/graph_init.hpp"
 #include "netpen/mapping/internal/keyframes.hpp"
 #include "netpen/mapping/internal/map_graph.hpp"
 #include "netpen/mapping/internal/map_problem.hpp"
 #include "netpen/mapping/internal/odometry_chain.hpp"
 #include "netpen/mapping/internal/sensor_priors.hpp"
+#include "netpen/vision/tag_pose.hpp"
 
 namespace netpen::mapping {
 
@@ -52,6 +55,7 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
   p.init_reject_px = obs.get_double("init_reject_px", io::Range::positive());
   p.reject_px = obs.get_double("reject_px", io::Range::positive());
   p.max_tilt_deg = obs.get_double("max_tilt_deg", io::Range::closed(0, 180));
+  p.flip_neighbour_max_s = obs.get_double("flip_neighbour_max_s", p.flip_neighbour_max_s, io::Range::non_negative());
   obs.expect_done();
 
   const io::YamlNode kf = node.at("keyframes");
@@ -140,11 +144,133 @@ MapBuilder::MapBuilder(MapBuilderParams params) : params_(std::move(params)) {
   for (const auto& [id, s] : params_.tag_sizes_m) {
     if (!(s > 0)) throw std::invalid_argument("MapBuilder: tag " + std::to_string(id) + ": size must be > 0");
   }
+  std::set<int> in_body;
+  auto sigmas_ok = [](const MapBuilderParams::PosePrior& pp) {
+    return pp.X.matrix().allFinite() && (pp.rotation_sigma_rad.array() > 0).all() &&
+           (pp.position_sigma_m.array() > 0).all() && pp.rotation_sigma_rad.allFinite() &&
+           pp.position_sigma_m.allFinite();
+  };
+  for (const auto& b : params_.bodies) {
+    if (b.prior && !sigmas_ok(*b.prior)) {
+      throw std::invalid_argument("MapBuilder: body " + b.name + ": pose prior with a non-positive or non-finite sigma");
+    }
+    if (b.prior && params_.reference_tag_id >= 0) {
+      throw std::invalid_argument("MapBuilder: body " + b.name + " has a pose prior and a reference tag is set: the "
+                                  "priors set the gauge, give one or the other");
+    }
+    for (const auto& t : b.tags) {
+      if (!sigmas_ok(t.X_BT)) {
+        throw std::invalid_argument("MapBuilder: body " + b.name + ": tag " + std::to_string(t.id) +
+                                    ": pose with a non-positive or non-finite sigma");
+      }
+      if (!in_body.insert(t.id).second) {
+        throw std::invalid_argument("MapBuilder: tag " + std::to_string(t.id) + " is on two bodies");
+      }
+    }
+  }
+  for (int c : params_.uncalibrated_cameras) {
+    if (c <= 0) throw std::invalid_argument("MapBuilder: camera 0 defines the rig and cannot be uncalibrated");
+  }
 }
 
 // ---- building --------------------------------------------------------------------------------------
 
-TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out) const {
+SurveyRecording MapBuilder::place_uncalibrated_cameras(const SurveyRecording& rec, std::vector<int>* placed,
+                                                       std::vector<int>* unplaced) const {
+  std::set<int> unknown;
+  for (int c : params_.uncalibrated_cameras) {
+    if (static_cast<std::size_t>(c) < rec.cameras.size()) unknown.insert(c);
+  }
+  SurveyRecording out = rec;
+  if (unknown.empty()) return out;
+  std::map<int, double> sizes(rec.tag_sizes_m.begin(), rec.tag_sizes_m.end());
+  for (const auto& [id, sz] : params_.tag_sizes_m) sizes[id] = sz;
+  // Rounds: a map from the calibrated cameras, the rig pose at each of their frames (localizer),
+  // then each uncalibrated camera from its views of mapped tags at those stamps; a camera placed
+  // in one round serves the next.
+  while (!unknown.empty()) {
+    SurveyRecording sub = out;
+    sub.frames.clear();
+    for (const auto& f : out.frames) {
+      if (!unknown.count(f.camera_index)) sub.frames.push_back(f);
+    }
+    MapBuilderParams sp = params_;
+    sp.uncalibrated_cameras.clear();
+    sp.compute_covariance = false;
+    MapBuildReport sr;
+    const TagMap map = MapBuilder(sp).build_once(sub, &sr, true);
+    LocalizerParams lp;
+    lp.max_tilt_deg = 180.0;  // no gravity hint: any rig attitude
+    lp.corner_sigma_px = params_.corner_sigma_px;
+    lp.map_uncertainty = false;
+    Localizer loc(map, out.cameras, lp);
+    std::map<Time, Pose3> rig;
+    for (const auto& f : sub.frames) {
+      if (rig.count(f.capture_stamp)) continue;
+      if (const auto m = loc.localize(f)) rig[f.capture_stamp] = m->X_WG;
+    }
+    bool progress = false;
+    for (auto it = unknown.begin(); it != unknown.end();) {
+      const int c = *it;
+      const vision::CameraModel& cam = out.cameras[static_cast<std::size_t>(c)];
+      std::vector<Pose3> cands;
+      for (const auto& f : out.frames) {
+        if (f.camera_index != c) continue;
+        const auto r = rig.find(f.capture_stamp);
+        if (r == rig.end()) continue;
+        for (const auto& t : f.tags) {
+          const MapTag* mt = map.find(t.id);
+          if (!mt) continue;
+          const auto sz = sizes.find(t.id);
+          const vision::TagPoseResult tp =
+              vision::estimate_tag_pose(t, sz == sizes.end() ? params_.default_tag_size_m : sz->second, cam);
+          for (int s2 = 0; s2 < tp.num_solutions; ++s2) {
+            const Pose3& X_CT = tp.solutions[static_cast<std::size_t>(s2)].X_CT;
+            cands.push_back(r->second.inverse() * mt->X_WT * X_CT.inverse());
+          }
+        }
+      }
+      int best_support = 0;
+      Pose3 best = Pose3::Identity();
+      const double max_rot = deg_to_rad(params_.extrinsics_init_support_deg);
+      for (const Pose3& a : cands) {
+        int support = 0;
+        for (const Pose3& b : cands) {
+          if ((a.translation() - b.translation()).norm() < params_.extrinsics_init_support_m &&
+              Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() < max_rot) {
+            ++support;
+          }
+        }
+        if (support > best_support) best_support = support, best = a;
+      }
+      if (best_support >= params_.extrinsics_init_min_support) {
+        out.cameras[static_cast<std::size_t>(c)] = vision::CameraModel(cam.intrinsics(), best);
+        placed->push_back(c);
+        progress = true;
+        it = unknown.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (!progress) break;
+  }
+  // Cameras that could not be placed contribute nothing (their views would pull on a guess).
+  if (!unknown.empty()) {
+    std::vector<DetectionFrame> kept;
+    for (auto& f : out.frames) {
+      if (!unknown.count(f.camera_index)) kept.push_back(std::move(f));
+    }
+    out.frames = std::move(kept);
+    unplaced->assign(unknown.begin(), unknown.end());
+  }
+  return out;
+}
+
+TagMap MapBuilder::build(const SurveyRecording& rec_in, MapBuildReport* report_out) const {
+  std::vector<int> cams_placed, cams_unplaced;
+  const SurveyRecording rec_placed =
+      params_.uncalibrated_cameras.empty() ? SurveyRecording{} : place_uncalibrated_cameras(rec_in, &cams_placed, &cams_unplaced);
+  const SurveyRecording& rec = params_.uncalibrated_cameras.empty() ? rec_in : rec_placed;
   MapBuildReport report;
   TagMap map = build_once(rec, &report, true);
   // Robust fallback: an odometry solution that disagrees with the tags (a folded chain) is worse
@@ -165,6 +291,8 @@ TagMap MapBuilder::build(const SurveyRecording& rec, MapBuildReport* report_out)
     fallback.gyro_bias_from_stationary_start = report.gyro_bias_from_stationary_start;
     report = std::move(fallback);
   }
+  report.cameras_initialized_from_data = cams_placed;
+  report.cameras_unplaced = cams_unplaced;
   if (report_out) *report_out = std::move(report);
   return map;
 }
@@ -173,7 +301,9 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   // The recording's setup facts fill in what the parameters leave open: sizes of tags the config
   // does not list, and the gauge when the config names no reference tag.
   MapBuilderParams P = params_;
-  if (P.reference_tag_id < 0 && rec.reference_tag) {
+  bool has_priors = false;
+  for (const auto& b : P.bodies) has_priors = has_priors || b.prior.has_value();
+  if (P.reference_tag_id < 0 && rec.reference_tag && !has_priors) {
     P.reference_tag_id = rec.reference_tag->id;
     P.T_map_reference_tag = rec.reference_tag->X_WT;
   }
@@ -226,6 +356,12 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
 
   // 4-5. Initial values and the consistency gate before the graph (internal/graph_init.hpp).
   internal::initialise_graph(g, rec, P, &report);
+  // Priors: move the unanchored initialisation onto them; then the static bodies' poses.
+  bool any_prior = false;
+  for (const auto& b : P.bodies) any_prior = any_prior || b.prior.has_value();
+  if (any_prior) report.prior_alignment_support = internal::align_graph_to_priors(g, P);
+  report.gauge_from_priors = g.gauge_from_priors;
+  internal::place_bodies(g, P);
   internal::gate_initial_observations(g, P, &report);
 
   // 6-7. Batch solve, gate, solve again (relinearising the odometry at the solved bias).
@@ -246,6 +382,8 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     report.gravity_priors = gs.gravity_priors;
     report.net_priors = gs.net_priors;
     report.odometry_links = gs.odometry_links;
+    report.body_priors = gs.body_priors;
+    report.tags_in_bodies = gs.tags_in_bodies;
 
     int dropped = 0;
     for (int e : g.kfs) {
@@ -353,6 +491,32 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     report.tags.push_back(tr);
   }
   report.reprojection_rms_px = total_n ? std::sqrt(total_sq / total_n) : 0.0;
+  // A tag held by a prior that reprojects far worse than the map's tags contradicts its prior (a
+  // wrong surveyed pose, or a map folded onto the prior): say so, never report it as a fit.
+  {
+    std::vector<double> all;
+    for (const auto& tr : report.tags) {
+      if (tr.observations_used > 0) all.push_back(tr.reprojection_rms_px);
+    }
+    if (!all.empty()) {
+      std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(all.size() / 2), all.end());
+      const double median = all[all.size() / 2];
+      for (const auto& b : P.bodies) {
+        if (!b.prior) continue;
+        for (const auto& bt : b.tags) {
+          for (const auto& tr : report.tags) {
+            if (tr.id == bt.id && tr.observations_used > 0 && tr.reprojection_rms_px > P.prior_tag_min_px &&
+                tr.reprojection_rms_px > P.prior_tag_warn_ratio * median) {
+              report.suspect_prior_tags.push_back(tr.id);
+            }
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t b = 0; b < P.bodies.size() && b < g.body_x.size(); ++b) {
+    if (g.body_known[b]) report.body_poses.emplace_back(P.bodies[b].name, internal::pose_of(g.body_x[b]));
+  }
   for (std::size_t c = 0; c < ncam; ++c) report.camera_extrinsics.push_back(internal::pose_of(g.cam_q[c], g.cam_p[c]));
   if (report.odometry_links > 0) {
     // Time-weighted mean over the segments (all of equal length).
@@ -364,7 +528,10 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   for (int e : g.kfs) {
     const internal::Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
-    if (ep.known) report.keyframe_poses.emplace_back(ep.stamp, internal::pose_of(ep.x));
+    // Only keyframes in the final graph: a placed keyframe whose views were all gated out was not solved.
+    bool solved = false;
+    for (int oi : ep.obs) solved = solved || g.obs[static_cast<std::size_t>(oi)].keep;
+    if (ep.known && solved) report.keyframe_poses.emplace_back(ep.stamp, internal::pose_of(ep.x));
   }
   if (report_out) *report_out = std::move(report);
   return map;

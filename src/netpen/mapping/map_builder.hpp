@@ -67,6 +67,9 @@ struct MapBuilderParams {
   double init_reject_px = 15.0;    // pre-graph consistency gate
   double reject_px = 3.0;          // post-solve gate
   double max_tilt_deg = 30.0;      // keyframe initialisation: hypotheses tilted beyond this vs IMU are dropped
+  // Keyframe initialisation: the placed keyframe nearest in time within this votes on a single tag's
+  // planar flip (as the localizer's previous estimate); 0: off (decided by gravity, then chi2).
+  double flip_neighbour_max_s = 0.0;
 
   bool use_depth_prior = true;
   double depth_sigma_m = 0.003;
@@ -133,6 +136,49 @@ struct MapBuilderParams {
     double depth_margin_m = 0.5;     // ...and the tag within the net's depths widened by this
   } net_prior;
 
+  // Pose priors and static rigid bodies (TagSLAM's bodies; docs/mapping.md, "Pose priors and bodies").
+  // A pose with its 1-sigma noise in the pose's own frame (right-multiplied: R = R0 exp(dtheta),
+  // p = p0 + R0 dp; GTSAM's local coordinates, TagSLAM's convention).
+  struct PosePrior {
+    Pose3 X = Pose3::Identity();
+    Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Constant(1e-3);
+    Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Constant(1e-3);
+  };
+  // A tag fixed to a body at X_BT (its `pose` in the body, or a board layout), with that noise.
+  struct BodyTag {
+    int id = -1;
+    PosePrior X_BT;
+  };
+  // A static body: one pose X_WB for all its tags; `prior` its surveyed world pose (map frame, NED).
+  struct StaticBody {
+    std::string name;
+    std::optional<PosePrior> prior;
+    std::vector<BodyTag> tags;
+  };
+  // With a prior on any body whose tags are observed, the gauge comes from the priors: the map is
+  // built unanchored (first keyframe), moved onto the priors by the best-supported alignment, and
+  // solved with every keyframe free; reference_tag_id must then be < 0.
+  std::vector<StaticBody> bodies;
+  // Camera extrinsics prior (TagSLAM's camera_poses.yaml): X_GC with a square-root information
+  // matrix S ([rotation, position] order). Cameras 1..N-1 with a prior are optimised under it (with
+  // optimize_extrinsics); camera 0 is held at its X_GC as always.
+  struct ExtrinsicsPrior {
+    Pose3 X_GC = Pose3::Identity();
+    Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Identity() * 1e3;
+  };
+  std::vector<std::optional<ExtrinsicsPrior>> extrinsics_priors;  // per camera, or empty
+  // Cameras whose X_GC is unknown (not camera 0): initialised from the data (rig poses from the
+  // calibrated cameras' map, consensus over the IPPE solutions of their views) and then optimised.
+  std::vector<int> uncalibrated_cameras;
+  double extrinsics_init_support_m = 0.03;      // a candidate X_GC supports another within this...
+  double extrinsics_init_support_deg = 3.0;     // ...and this
+  int extrinsics_init_min_support = 3;          // views that must agree before a camera is placed
+  double prior_align_gate_m = 0.1;              // alignment onto the priors: a prior tag agrees within this
+  // A prior tag whose reprojection RMS exceeds this many times the median of the map's tags (and
+  // prior_tag_min_px) is reported as contradicting its prior (MapBuildReport::suspect_prior_tags).
+  double prior_tag_warn_ratio = 3.0;
+  double prior_tag_min_px = 0.5;
+
   bool optimize_extrinsics = false;    // cameras 1..N-1 only; camera 0 defines the rig
   bool compute_covariance = true;
   int max_iterations = 100;
@@ -184,6 +230,17 @@ struct MapBuildReport {
   std::vector<Pose3> camera_extrinsics; // final X_GC per camera
   std::vector<std::pair<Time, Pose3>> keyframe_poses;  // X_WG at each keyframe
   std::string summary;                  // Ceres' brief report
+  // Priors (MapBuilderParams::bodies): whether they set the gauge, the alignment's support, and per
+  // prior tag its whitened prior error; tags that reproject far worse than the rest (see
+  // prior_tag_warn_ratio), which contradict their prior.
+  bool gauge_from_priors = false;
+  int body_priors = 0;                   // body prior residuals in the final graph
+  int tags_in_bodies = 0;                // tag-in-body residuals in the final graph
+  int prior_alignment_support = 0;       // prior tags agreeing with the chosen alignment
+  std::vector<int> suspect_prior_tags;
+  std::vector<std::pair<std::string, Pose3>> body_poses;  // X_WB of each static body in the graph
+  std::vector<int> cameras_initialized_from_data;         // uncalibrated cameras placed by consensus
+  std::vector<int> cameras_unplaced;                      // uncalibrated cameras that could not be placed
 };
 
 class MapBuilder {
@@ -196,6 +253,10 @@ class MapBuilder {
 
  private:
   TagMap build_once(const SurveyRecording& rec, MapBuildReport* report, bool use_odometry) const;
+  // The recording with uncalibrated_cameras given an X_GC from the data (frames of those that could
+  // not be placed removed); their indices in placed / unplaced.
+  SurveyRecording place_uncalibrated_cameras(const SurveyRecording& rec, std::vector<int>* placed,
+                                             std::vector<int>* unplaced) const;
   MapBuilderParams params_;
 };
 

@@ -87,7 +87,9 @@ FilePose read_pose(const io::YamlNode& n) {
   return out;
 }
 
-MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const Pose3& X_EK) {
+// tagslam_noise: position_noise is in the tag's own frame (TagSLAM's convention, GTSAM's local
+// coordinates), as in any file without netpen's header; netpen's own files state it on the map's axes.
+MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const Pose3& X_EK, bool tagslam_noise) {
   if (!n.is_map()) n.fail("expected a tag map {id, size, pose}");
   MapTag t;
   t.id = n.get_int("id", io::Range::non_negative());
@@ -101,7 +103,15 @@ MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const
   const FilePose fp = read_pose(n.at("pose"));
   const Pose3 X_ET = X_EK * fp.T;
   t.X_WT = object_pose_enu_to_ned(X_ET);
-  if (fp.position_noise) t.position_sigma_m = (R_EW() * *fp.position_noise).cwiseAbs();
+  if (fp.position_noise) {
+    Eigen::Vector3d sigma_E = *fp.position_noise;
+    if (tagslam_noise) {
+      const Eigen::Matrix3d R = X_ET.linear();
+      const Eigen::Matrix3d cov_E = R * fp.position_noise->cwiseAbs2().asDiagonal() * R.transpose();
+      sigma_E = cov_E.diagonal().cwiseMax(0.0).cwiseSqrt();
+    }
+    t.position_sigma_m = (R_EW() * sigma_E).cwiseAbs();
+  }
   if (fp.rotation_noise) t.rotation_sigma_rad = *fp.rotation_noise;  // tag frame: unchanged
   t.has_sigma = fp.position_noise && fp.rotation_noise;
   if (auto q = n.find("quality")) {
@@ -114,7 +124,7 @@ MapTag read_tag(const io::YamlNode& n, std::optional<double> default_size, const
   return t;
 }
 
-TagMap parse_root(const io::YamlNode& root) {
+TagMap parse_root(const io::YamlNode& root, bool tagslam_noise) {
   if (!root.is_map()) root.fail("expected a map with key 'bodies'");
   TagMap map;
   const io::YamlNode bodies = root.at("bodies");
@@ -127,19 +137,26 @@ TagMap parse_root(const io::YamlNode& root) {
     body.name = entry.keys().front();
     const io::YamlNode b = entry.at(body.name);
     if (!b.is_map()) b.fail("expected a body map");
+    // A moving body (TagSLAM writes its camera rig as one, with default_tag_size 0 and no tags) is
+    // read and kept tagless: its tags would not be fixed in the map.
     body.is_static = b.get_bool("is_static", true);
-    if (!body.is_static) b.fail("is_static", "netpen maps hold static bodies only");
     const std::string type = b.get_enum("type", {"simple"}, "simple");
     (void)type;
     std::optional<double> default_size;
-    if (b.has("default_tag_size")) default_size = b.get_double("default_tag_size", io::Range::positive());
+    if (b.has("default_tag_size")) {
+      const double d = b.get_double("default_tag_size", io::Range::non_negative());
+      if (d > 0) default_size = d;  // 0: none (TagSLAM writes 0 for a body without a default)
+    }
     Pose3 X_EK = Pose3::Identity();
     if (auto bp = b.find("pose")) X_EK = read_pose(*bp).T;
-    if (auto tags = b.find("tags")) {
+    if (auto tags = b.find("tags"); tags && !tags->raw().IsNull()) {
       if (!tags->is_sequence()) tags->fail("expected a list of tags");
+      if (!body.is_static && tags->size() > 0) {
+        tags->fail("a moving body (is_static: false) carries tags: netpen maps hold static tags only");
+      }
       for (std::size_t k = 0; k < tags->size(); ++k) {
         const io::YamlNode tn = (*tags)[k];
-        MapTag t = read_tag(tn, default_size, X_EK);
+        MapTag t = read_tag(tn, default_size, X_EK, tagslam_noise);
         const auto [it, inserted] = id_line.emplace(t.id, tn.line());
         if (!inserted) {
           tn.fail("id", "duplicate tag id " + std::to_string(t.id) + " (first defined at line " +
@@ -204,14 +221,14 @@ TagMap load_tag_map(const std::filesystem::path& path) {
   const io::YamlNode root = io::YamlNode::load_file(path);  // a missing, unreadable or malformed file
   const std::string text = io::read_file(path);
   check_ends_with_newline(text, path.string());
-  TagMap map = parse_root(root);
+  TagMap map = parse_root(root, text.rfind(kHeader, 0) != 0);
   check_end_line(text, path.string(), map.tag_count());
   return map;
 }
 
 TagMap parse_tag_map(const std::string& yaml_text, const std::string& source_name) {
   check_ends_with_newline(yaml_text, source_name);
-  TagMap map = parse_root(io::YamlNode::parse_string(yaml_text, source_name));
+  TagMap map = parse_root(io::YamlNode::parse_string(yaml_text, source_name), yaml_text.rfind(kHeader, 0) != 0);
   check_end_line(yaml_text, source_name, map.tag_count());
   return map;
 }

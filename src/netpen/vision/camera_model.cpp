@@ -332,19 +332,30 @@ CameraModel parse_kalibr_entry(const io::YamlNode& node) {
   in.width_px = static_cast<int>(res[0]);
   in.height_px = static_cast<int>(res[1]);
   if (res[0] != in.width_px || res[1] != in.height_px) node.fail("resolution", "must be whole pixels");
-  const std::string model = node.get_enum("distortion_model", {"radtan", "equidistant", "none"});
-  in.model = model == "radtan" ? DistortionModel::kPlumbBob
-             : model == "equidistant" ? DistortionModel::kEquidistant
-                                      : DistortionModel::kNone;
+  // TagSLAM's cameras.yaml (a Kalibr camchain with extra keys) also writes "plumb_bob" and a fifth
+  // radtan coefficient k3 (OpenCV order k1 k2 p1 p2 k3).
+  const std::string model = node.get_enum("distortion_model", {"radtan", "plumb_bob", "equidistant", "none"});
+  in.model = model == "radtan" || model == "plumb_bob" ? DistortionModel::kPlumbBob
+             : model == "equidistant"                  ? DistortionModel::kEquidistant
+                                                       : DistortionModel::kNone;
   in.distortion = node.has("distortion_coeffs") ? node.get_doubles("distortion_coeffs") : std::vector<double>{};
-  if (in.model != DistortionModel::kNone && in.distortion.size() != 4) {
-    node.fail("distortion_coeffs", "Kalibr " + model + " takes 4 coefficients");
+  if (in.model == DistortionModel::kEquidistant && in.distortion.size() != 4) {
+    node.fail("distortion_coeffs", "Kalibr equidistant takes 4 coefficients");
+  }
+  if (in.model == DistortionModel::kPlumbBob && in.distortion.size() != 4 && in.distortion.size() != 5) {
+    node.fail("distortion_coeffs", model + " takes 4 coefficients (k1 k2 p1 p2), or 5 with k3 (TagSLAM)");
   }
   Pose3 T = Pose3::Identity();
   if (node.has("T_cam_imu")) T = parse_rigid_4x4(node, "T_cam_imu").inverse();
   if (node.has("netpen_T_rig_camera")) T = parse_rigid_4x4(node, "netpen_T_rig_camera");
   if (node.has("T_cn_cnm1")) parse_rigid_4x4(node, "T_cn_cnm1");
   node.get_string("rostopic", "");
+  // TagSLAM's keys (tagslam/project.hpp reads them): the detections topic, the rig body, and the
+  // per-frame "wiggle" noise of the extrinsics (netpen holds extrinsics constant over time).
+  node.get_string("tagtopic", "");
+  node.get_string("rig_body", "");
+  node.get_double("wiggle_rotation", 0.0, io::Range::non_negative());
+  node.get_double("wiggle_translation", 0.0, io::Range::non_negative());
   node.get_double("timeshift_cam_imu", 0.0, io::Range::any());
   if (node.has("cam_overlaps")) {
     const io::YamlNode o = node.at("cam_overlaps");

@@ -85,7 +85,7 @@ class GraphInitialiser {
         }
         if (g.odo.dr && ros.size() < 2) continue;  // as above: the chain holds it
         RigSolveOptions o = rig_options_for(ep);
-        o.previous = pose_of(ep.x);
+        if (!o.previous) o.previous = pose_of(ep.x);
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
         const bool depth_ok =
             !ep.depth_m ||
@@ -134,7 +134,32 @@ class GraphInitialiser {
     RigSolveOptions o = ropt;
     o.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
     o.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+    if (const auto n = neighbour_pose(ep)) o.previous = *n;
     return o;
+  }
+  // The placed keyframe nearest in time within P.flip_neighbour_max_s, if the rule is on: it votes on
+  // a single tag's planar flip as the previous estimate does in the localizer (a rig turns little
+  // between frames; TagSLAM's fake odometry).
+  std::optional<Pose3> neighbour_pose(const Epoch& ep) const {
+    if (!(P.flip_neighbour_max_s > 0)) return std::nullopt;
+    double best = P.flip_neighbour_max_s;
+    std::optional<Pose3> out;
+    const auto it = std::lower_bound(g.kfs.begin(), g.kfs.end(), ep.stamp, [&](int e, Time t) {
+      return g.epochs[static_cast<std::size_t>(e)].stamp < t;
+    });
+    const auto at = static_cast<std::ptrdiff_t>(it - g.kfs.begin());
+    for (int dir : {-1, +1}) {
+      for (std::ptrdiff_t i = dir < 0 ? at - 1 : at; i >= 0 && i < static_cast<std::ptrdiff_t>(g.kfs.size()); i += dir) {
+        const Epoch& en = g.epochs[static_cast<std::size_t>(g.kfs[static_cast<std::size_t>(i)])];
+        const double dt = std::abs(to_seconds(en.stamp - ep.stamp));
+        if (dt > best) break;
+        if (&en == &ep || !en.known) continue;
+        best = dt;
+        out = pose_of(en.x);
+        break;
+      }
+    }
+    return out;
   }
 
   // Places what the queue reaches through co-visibility.

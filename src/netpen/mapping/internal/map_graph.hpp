@@ -72,6 +72,12 @@ struct MapGraph {
 
   OdometryChain odo;
 
+  // Static bodies (MapBuilderParams::bodies, same index): pose blocks X_WB, placed or not. With
+  // gauge_from_priors no block is held: the body priors set the gauge.
+  std::vector<std::array<double, 7>> body_x;
+  std::vector<bool> body_known;
+  bool gauge_from_priors = false;
+
   // Sets cameras and the extrinsics (X_GC, X_CG, cam_q, cam_p) from them.
   void set_cameras(const std::vector<vision::CameraModel>& cams);
   // odo.link between two epochs.

@@ -49,7 +49,7 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     }
   }
   auto pose_manifold = [&](int e) -> ceres::Manifold* {
-    if (P.reference_tag_id >= 0 || e != g.anchor_epoch) return new PoseManifold;
+    if (g.gauge_from_priors || P.reference_tag_id >= 0 || e != g.anchor_epoch) return new PoseManifold;
     if (any_gravity && any_depth) return new GaugePoseManifoldTiltDepth;
     if (any_gravity) return new GaugePoseManifoldTilt;
     if (any_depth) return new GaugePoseManifoldDepth;
@@ -162,6 +162,39 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     ordering->AddElementToGroup(g.tags[id].q.data(), 1);
     ordering->AddElementToGroup(g.tags[id].p.data(), 1);
   }
+  // Static bodies: each member tag in the problem tied to the body pose; body priors.
+  for (std::size_t b = 0; b < P.bodies.size() && b < g.body_x.size(); ++b) {
+    if (!g.body_known[b]) continue;
+    const MapBuilderParams::StaticBody& body = P.bodies[b];
+    bool any = false;
+    for (const MapBuilderParams::BodyTag& bt : body.tags) {
+      if (!tags_in.count(bt.id)) continue;
+      if (!problem->HasParameterBlock(g.body_x[b].data())) {
+        problem->AddParameterBlock(g.body_x[b].data(), 7, new PoseManifold);
+        ordering->AddElementToGroup(g.body_x[b].data(), 1);
+      }
+      auto* r = new TagInBodyResidual;
+      r->R0 = Eigen::Quaterniond(bt.X_BT.X.linear());
+      r->p0 = bt.X_BT.X.translation();
+      r->inv_sigma_rot = bt.X_BT.rotation_sigma_rad.cwiseInverse();
+      r->inv_sigma_pos = bt.X_BT.position_sigma_m.cwiseInverse();
+      TagVar& tv = g.tags[bt.id];
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<TagInBodyResidual, 6, 7, 4, 3>(r), nullptr,
+                                g.body_x[b].data(), tv.q.data(), tv.p.data());
+      ++gs.tags_in_bodies;
+      any = true;
+    }
+    if (any && body.prior) {
+      auto* r = new PosePriorResidual;
+      r->R0 = Eigen::Quaterniond(body.prior->X.linear());
+      r->p0 = body.prior->X.translation();
+      r->inv_sigma_rot = body.prior->rotation_sigma_rad.cwiseInverse();
+      r->inv_sigma_pos = body.prior->position_sigma_m.cwiseInverse();
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PosePriorResidual, 6, 7>(r), nullptr,
+                                g.body_x[b].data());
+      ++gs.body_priors;
+    }
+  }
   if (use_net_prior) {
     // Each tag is associated with the panel nearest its current estimate at every solve, so a
     // tag first placed a little off settles onto its own panel as the chain improves.
@@ -205,9 +238,20 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     if (!(P.optimize_extrinsics && c > 0)) {
       problem->SetParameterBlockConstant(g.cam_q[c].data());
       problem->SetParameterBlockConstant(g.cam_p[c].data());
+    } else if (c < P.extrinsics_priors.size() && P.extrinsics_priors[c]) {
+      auto* r = new ExtrinsicsPriorResidual;
+      r->R0 = Eigen::Quaterniond(P.extrinsics_priors[c]->X_GC.linear());
+      r->p0 = P.extrinsics_priors[c]->X_GC.translation();
+      r->S = P.extrinsics_priors[c]->sqrt_information;
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ExtrinsicsPriorResidual, 6, 4, 3>(r), nullptr,
+                                g.cam_q[c].data(), g.cam_p[c].data());
     }
   }
-  if (P.reference_tag_id >= 0) {
+  if (g.gauge_from_priors) {
+    if (gs.body_priors == 0) {
+      throw std::runtime_error("map builder: no body with a pose prior has a consistent observation (no gauge)");
+    }
+  } else if (P.reference_tag_id >= 0) {
     if (!tags_in.count(P.reference_tag_id)) {
       throw std::runtime_error("map builder: no consistent observation of the reference tag " +
                                std::to_string(P.reference_tag_id));

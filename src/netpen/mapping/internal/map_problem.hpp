@@ -29,6 +29,7 @@ namespace netpen::mapping::internal {
 struct MapProblemSolve {
   ceres::Solver::Summary summary;
   int used = 0, depth_priors = 0, gravity_priors = 0, odometry_links = 0, net_priors = 0;
+  int body_priors = 0, tags_in_bodies = 0;
 };
 
 MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const MapBuilderParams& P,

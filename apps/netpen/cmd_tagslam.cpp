@@ -1,0 +1,108 @@
+// netpen map --tagslam-project DIR (in cmd_map.cpp) and netpen tagslam-compare CASE_DIR...: a TagSLAM
+// project through netpen's map builder (tagslam/run.hpp), and TagSLAM's regression cases against
+// TagSLAM's own results (tagslam/compare.hpp, docs/tagslam.md).
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/tagslam/compare.hpp"
+#include "netpen/tagslam/output.hpp"
+#include "netpen/tagslam/project.hpp"
+#include "netpen/tagslam/run.hpp"
+
+namespace netpen::app {
+
+namespace {
+
+void print_run(const tagslam::RunResult& r, const std::string& out_dir) {
+  for (const auto& n : r.notes) std::fprintf(stderr, "netpen map: note: %s\n", n.c_str());
+  std::printf("%6s %10s %10s %12s\n", "tag", "seen", "used", "rms_px");
+  for (const auto& t : r.report.tags) {
+    if (t.observations_used > 0) {
+      std::printf("%6d %10d %10d %12.3f\n", t.id, t.observations_seen, t.observations_used, t.reprojection_rms_px);
+    } else {
+      std::printf("%6d %10d %10d %12s\n", t.id, t.observations_seen, 0, "not mapped");
+    }
+  }
+  std::printf("tags mapped: %zu of %zu seen; gauge: %s (alignment support %d prior tag(s))\n", r.map.tag_count(),
+              r.report.tags.size(), r.report.gauge_from_priors ? "the pose priors" : "the first keyframe",
+              r.report.prior_alignment_support);
+  std::printf("frames: %d, detections %d (ignored %d, remapped %d), keyframes %d; body priors %d, tags in bodies %d\n",
+              r.frames, r.detections, r.detections_ignored, r.detections_remapped, r.report.keyframes,
+              r.report.body_priors, r.report.tags_in_bodies);
+  for (int c : r.report.cameras_initialized_from_data) std::printf("camera %d: extrinsics calibrated from the data\n", c);
+  for (int c : r.report.cameras_unplaced) {
+    std::fprintf(stderr, "netpen map: WARNING: camera %d: no pose in camera_poses.yaml and too few views agree on one: "
+                         "its detections are not used\n", c);
+  }
+  std::printf("observations: %d, rejected before the graph %d, after the solve %d, used %d; reprojection RMS %.3f px\n",
+              r.report.observations, r.report.observations_rejected_init, r.report.observations_rejected_solve,
+              r.report.observations_used, r.report.reprojection_rms_px);
+  for (int id : r.report.suspect_prior_tags) {
+    std::fprintf(stderr,
+                 "netpen map: WARNING: tag %d is held by a pose prior but reprojects far worse than the map's tags: "
+                 "its prior contradicts the views (a wrong surveyed pose, or a map folded onto it)\n", id);
+  }
+  std::printf("rig trajectory: %zu poses; time: read %.2f s, build %.2f s%s%s\n", r.X_E_rig.size(), r.read_s, r.build_s,
+              out_dir.empty() ? "" : "; wrote poses.yaml, camera_poses.yaml, rig.tum in ", out_dir.c_str());
+}
+
+}  // namespace
+
+void run_tagslam_project(const std::string& dir, const std::string& bag, const std::string& config, const std::string& out) {
+  if (out.empty()) throw CommandError("--tagslam-project needs --out DIR (poses.yaml, camera_poses.yaml, rig.tum go there)");
+  const mapping::MapBuilderParams base = mapping::load_map_builder_params(config);
+  const tagslam::Project pr = tagslam::load_project(dir);
+  tagslam::RunResult r;
+  try {
+    r = tagslam::run_project(pr, bag.empty() ? tagslam::case_bag(dir) : std::filesystem::path(bag), base);
+  } catch (const std::runtime_error& e) {
+    throw CommandError(std::string(e.what()) + " (TagSLAM project " + dir + ")");
+  }
+  tagslam::write_outputs(out, pr, r);
+  print_run(r, out);
+}
+
+void register_tagslam_compare(CLI::App& app) {
+  struct Opts {
+    std::vector<std::string> cases;
+    std::string config = std::string(NETPEN_CONFIG_DIR) + "/mapping/map-builder-tagslam.yaml";
+    std::string out;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* cmd = app.add_subcommand("tagslam-compare", "TagSLAM regression cases against TagSLAM's own results (table)");
+  cmd->add_option("cases", o->cases, "case folders (tagslam.yaml, cameras.yaml, camera_poses.yaml, tag_detections.bag[.bz2], reference_*)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--config", o->config, "map builder parameters (one configuration for every case)")->check(CLI::ExistingFile);
+  cmd->add_option("--out-dir", o->out, "also write each case's poses.yaml, camera_poses.yaml, rig.tum into OUT/CASE");
+  cmd->callback([o]() {
+    const mapping::MapBuilderParams base = mapping::load_map_builder_params(o->config);
+    std::vector<tagslam::CaseComparison> rows;
+    bool failed = false;
+    for (const auto& c : o->cases) {
+      try {
+        rows.push_back(tagslam::compare_case(c, base));
+        const auto& row = rows.back();
+        for (int id : row.suspect_prior_tags) {
+          std::fprintf(stderr, "netpen tagslam-compare: WARNING: %s: prior tag %d reprojects far worse than the rest\n",
+                       row.name.c_str(), id);
+        }
+        if (!o->out.empty()) {
+          tagslam::write_outputs(std::filesystem::path(o->out) / row.name, tagslam::load_project(c), row.run);
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "netpen tagslam-compare: %s: %s\n", c.c_str(), e.what());
+        failed = true;
+      }
+    }
+    std::printf("%s", tagslam::format_comparison_table(rows).c_str());
+    if (failed) throw CommandError("some cases failed (see above)");
+  });
+}
+
+}  // namespace netpen::app

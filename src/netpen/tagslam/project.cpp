@@ -1,0 +1,355 @@
+#include "netpen/tagslam/project.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <string>
+
+#include <Eigen/Geometry>
+
+namespace netpen::tagslam {
+
+namespace {
+
+using io::Range;
+using io::YamlNode;
+
+std::string where(const YamlNode& n, const std::string& key) {
+  return n.file().string() + ":" + std::to_string(n.line()) + ": " +
+         (n.key_path().empty() ? key : n.key_path() + "." + key);
+}
+
+// {x, y, z} map.
+Eigen::Vector3d xyz(const YamlNode& n, const Range& r = Range::any()) {
+  if (!n.is_map()) n.fail("expected a map {x, y, z}");
+  const Eigen::Vector3d v(n.get_double("x", r), n.get_double("y", r), n.get_double("z", r));
+  n.expect_done();
+  return v;
+}
+
+// A noise: a number (all three axes) or {x, y, z}; positive.
+Eigen::Vector3d noise(const YamlNode& parent, const std::string& key, double fallback) {
+  const auto n = parent.find(key);
+  if (!n) return Eigen::Vector3d::Constant(fallback);
+  if (n->is_scalar()) return Eigen::Vector3d::Constant(n->as_double(Range::positive()));
+  return xyz(*n, Range::positive());
+}
+
+Pose3 pose_of_rotation_vector(const Eigen::Vector3d& r, const Eigen::Vector3d& p) {
+  Pose3 X = Pose3::Identity();
+  const double a = r.norm();
+  X.linear() = a > 0 ? Eigen::AngleAxisd(a, r / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  X.translation() = p;
+  return X;
+}
+
+// Decimal seconds (TagSLAM writes them as strings or numbers) to integer ns, without a double's rounding.
+Time parse_stamp(const YamlNode& n) {
+  const std::string s = n.as_string();
+  const auto dot = s.find('.');
+  const std::string sec = s.substr(0, dot);
+  std::string frac = dot == std::string::npos ? "" : s.substr(dot + 1);
+  bool ok = !sec.empty() && sec.find_first_not_of("0123456789") == std::string::npos &&
+            frac.find_first_not_of("0123456789") == std::string::npos && frac.size() <= 9;
+  if (!ok) n.fail("expected a time in seconds, e.g. 1527206556.891942748, got '" + s + "'");
+  frac.resize(9, '0');
+  return static_cast<Time>(std::strtoll(sec.c_str(), nullptr, 10)) * 1000000000LL +
+         static_cast<Time>(std::strtoll(frac.c_str(), nullptr, 10));
+}
+
+std::vector<int> id_list(const YamlNode& n) {
+  std::vector<int> ids;
+  if (n.raw().IsNull()) return ids;
+  if (!n.is_sequence()) n.fail("expected a list of tag ids");
+  for (std::size_t i = 0; i < n.size(); ++i) ids.push_back(n[i].as_int(Range::closed(0, 1e9)));
+  return ids;
+}
+
+// Keys a TagSLAM body may carry that netpen reads without using (a moving body's odometry).
+const std::set<std::string> kBodyNoteKeys = {
+    "odom_topic", "odom_frame_id", "odom_acceleration", "odom_angular_acceleration",
+    "odom_acceleration_noise_min", "odom_acceleration_noise_max", "odom_angular_acceleration_noise_min",
+    "odom_angular_acceleration_noise_max", "odom_translation_noise", "odom_rotation_noise", "T_body_odom",
+    "fake_odom_translation_noise", "fake_odom_rotation_noise", "max_hamming_distance"};
+
+BodySpec parse_body(const YamlNode& entry, const Project& pr, std::vector<std::string>& notes) {
+  if (!entry.is_map() || entry.keys().size() != 1) entry.fail("a body is a map with one key, its name");
+  BodySpec b;
+  b.name = entry.keys().front();
+  const YamlNode n = entry.at(b.name);
+  b.line = n.line();
+  if (!n.is_map()) n.fail("expected the body's parameters (a map)");
+  b.is_static = n.get_bool("is_static");
+  b.type = n.get_enum("type", {"simple", "board"}, "simple");
+  b.default_tag_size_m = n.get_double("default_tag_size", 0.0, Range::non_negative());
+  if (const auto p = n.find("pose")) {
+    b.pose = parse_noisy_pose(*p, pr.default_position_noise_m, pr.default_rotation_noise_rad);
+  }
+  if (const auto ig = n.find("ignore_tags")) b.ignore_tags = id_list(*ig);
+  for (const std::string& k : n.keys()) {
+    if (kBodyNoteKeys.count(k)) {
+      n.mark_used(k);
+      if (k == "odom_topic") notes.push_back(where(n, k) + ": odometry is not read (netpen builds from the tags)");
+      if (k == "fake_odom_translation_noise") {
+        notes.push_back(where(n, k) + ": fake odometry is not used (keyframes are solved, not chained)");
+      }
+    }
+  }
+  if (const auto tags = n.find("tags")) {
+    if (!tags->raw().IsNull()) {
+      if (!tags->is_sequence()) tags->fail("expected a list of tags");
+      for (std::size_t i = 0; i < tags->size(); ++i) {
+        const YamlNode t = (*tags)[i];
+        TagSpec ts;
+        ts.id = t.get_int("id", Range::closed(0, 1e9));
+        ts.size_m = t.get_double("size", 0.0, Range::non_negative());
+        if (const auto p = t.find("pose")) {
+          ts.pose = parse_noisy_pose(*p, pr.default_position_noise_m, pr.default_rotation_noise_rad);
+        }
+        t.expect_done();
+        b.tags.push_back(ts);
+      }
+    }
+  }
+  if (b.type == "board") {
+    const YamlNode bd = n.at("board");
+    BoardSpec s;
+    s.tag_start_id = bd.get_int("tag_start_id", Range::closed(0, 1e9));
+    s.tag_size_m = bd.get_double("tag_size", Range::positive());
+    s.tag_bits = bd.get_int("tag_bits", 6, Range::closed(4, 12));
+    s.tag_spacing = bd.get_double("tag_spacing", Range::non_negative());
+    s.tag_rows = bd.get_int("tag_rows", Range::closed(1, 1000));
+    s.tag_columns = bd.get_int("tag_columns", Range::closed(1, 1000));
+    s.tag_rotation_noise_rad = bd.get_double("tag_rotation_noise", 0.0, Range::non_negative());
+    s.tag_position_noise_m = bd.get_double("tag_position_noise", 0.0, Range::non_negative());
+    bd.expect_done();
+    b.board = s;
+    // TagSLAM's layout: tag (row, col) has id start + row * columns + col, centre
+    // (col, row) * size * (1 + spacing) in the board frame, the board's orientation.
+    const double d = s.tag_size_m * (1.0 + s.tag_spacing);
+    for (int r = 0; r < s.tag_rows; ++r) {
+      for (int c = 0; c < s.tag_columns; ++c) {
+        TagSpec ts;
+        ts.id = s.tag_start_id + r * s.tag_columns + c;
+        ts.size_m = s.tag_size_m;
+        NoisyPose np;
+        np.X = Pose3::Identity();
+        np.X.translation() = Eigen::Vector3d(c * d, r * d, 0.0);
+        np.position_sigma_m.setConstant(s.tag_position_noise_m);
+        np.rotation_sigma_rad.setConstant(s.tag_rotation_noise_rad);
+        ts.pose = np;
+        b.tags.push_back(ts);
+      }
+    }
+  } else if (n.has("board")) {
+    n.fail("board", "a board layout on a body of type 'simple' (set type: board)");
+  }
+  n.expect_done();
+  entry.expect_done();
+  return b;
+}
+
+void parse_tagslam_yaml(const std::filesystem::path& path, Project& pr) {
+  const YamlNode root = YamlNode::load_file(path);
+  if (!root.is_map()) root.fail("expected TagSLAM's tagslam.yaml (a map with `bodies:`)");
+  if (const auto tp = root.find("tagslam_parameters")) {
+    // TagSLAM's optimiser settings: netpen's own (config/mapping/map-builder.yaml) apply instead.
+    for (const std::string& k : tp->keys()) tp->mark_used(k);
+    if (tp->has("amnesia")) root.mark_used("amnesia");
+  }
+  if (const auto bd = root.find("body_defaults")) {
+    pr.default_position_noise_m = bd->get_double("position_noise", pr.default_position_noise_m, Range::positive());
+    pr.default_rotation_noise_rad = bd->get_double("rotation_noise", pr.default_rotation_noise_rad, Range::positive());
+    bd->expect_done();
+  }
+  pr.default_body = root.get_string("default_body", "");
+  if (root.has("amnesia")) {
+    if (root.get_bool("amnesia")) {
+      pr.notes.push_back(where(root, "amnesia") + ": true is ignored (netpen keeps every keyframe)");
+    }
+  }
+  const YamlNode bodies = root.at("bodies");
+  if (!bodies.is_sequence() || bodies.size() == 0) bodies.fail("expected a non-empty list of bodies");
+  std::set<std::string> names;
+  std::map<int, std::string> owner;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    BodySpec b = parse_body(bodies[i], pr, pr.notes);
+    if (!names.insert(b.name).second) bodies[i].fail("body '" + b.name + "' is defined twice");
+    for (const TagSpec& t : b.tags) {
+      const auto [it, fresh] = owner.emplace(t.id, b.name);
+      if (!fresh) bodies[i].fail("tag " + std::to_string(t.id) + " is on body '" + it->second + "' and on '" + b.name + "'");
+    }
+    pr.bodies.push_back(std::move(b));
+  }
+  if (!pr.default_body.empty() && !names.count(pr.default_body)) {
+    root.fail("default_body", "no body is named '" + pr.default_body + "'");
+  }
+  if (const BodySpec* db = pr.body(pr.default_body); db && !(db->default_tag_size_m > 0)) {
+    root.fail("default_body", "body '" + db->name + "' is the default body and needs a default_tag_size > 0");
+  }
+  if (const auto sq = root.find("squash")) {
+    if (!sq->is_sequence()) sq->fail("expected a list of {time, tags}");
+    for (std::size_t i = 0; i < sq->size(); ++i) {
+      const YamlNode e = (*sq)[i];
+      Squash s;
+      s.stamp = parse_stamp(e.at("time"));
+      s.tags = id_list(e.at("tags"));
+      e.expect_done();
+      pr.squash.push_back(s);
+    }
+  }
+  if (const auto rm = root.find("tag_id_remap")) {
+    if (!rm->is_sequence()) rm->fail("expected a list of {id, remaps: [{remap_id, start_time, end_time}]}");
+    for (std::size_t i = 0; i < rm->size(); ++i) {
+      const YamlNode e = (*rm)[i];
+      const int id = e.get_int("id", Range::closed(0, 1e9));
+      const YamlNode rs = e.at("remaps");
+      if (!rs.is_sequence()) rs.fail("expected a list of {remap_id, start_time, end_time}");
+      for (std::size_t j = 0; j < rs.size(); ++j) {
+        const YamlNode r = rs[j];
+        Remap m;
+        m.id = id;
+        m.remap_id = r.get_int("remap_id", Range::closed(0, 1e9));
+        m.start = parse_stamp(r.at("start_time"));
+        m.end = parse_stamp(r.at("end_time"));
+        m.camera = r.get_string("camera", "");
+        if (m.end < m.start) r.fail("end_time", "before start_time");
+        r.expect_done();
+        pr.remaps.push_back(m);
+      }
+      e.expect_done();
+    }
+  }
+  for (const char* k : {"distance_measurements", "coordinate_measurements", "plane_measurements"}) {
+    if (root.has(k)) {
+      root.mark_used(k);
+      pr.notes.push_back(where(root, k) + ": measurements are not used by netpen yet; the map is built without them");
+    }
+  }
+  root.expect_done();
+}
+
+void parse_cameras(const std::filesystem::path& cams_path, const std::filesystem::path& poses_path, Project& pr) {
+  const YamlNode cams = YamlNode::load_file(cams_path);
+  if (!cams.is_map() || cams.keys().empty()) cams.fail("expected a Kalibr-style camchain (cam0, cam1, ...)");
+  const auto names = cams.keys();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] != "cam" + std::to_string(i)) {
+      cams.fail(names[i], "expected cam" + std::to_string(i) + " here (cameras are cam0, cam1, ... in order)");
+    }
+  }
+  const YamlNode poses = YamlNode::load_file(poses_path);
+  if (!poses.raw().IsNull() && !poses.is_map()) poses.fail("expected camera poses (cam0: {pose: ...}, ...)");
+  for (const std::string& name : names) {
+    // The intrinsics through netpen's Kalibr loader (which accepts TagSLAM's keys).
+    CameraSpec c(vision::parse_camera(cams, name));
+    c.name = name;
+    const YamlNode e = cams.at(name);
+    c.tagtopic = e.get_string("tagtopic");
+    c.rig_body = e.get_string("rig_body");
+    const BodySpec* rb = pr.body(c.rig_body);
+    if (!rb) e.fail("rig_body", "no body is named '" + c.rig_body + "' in " + pr.tagslam_yaml.string());
+    if (rb->is_static) e.fail("rig_body", "body '" + c.rig_body + "' is static; a camera rig moves (is_static: false)");
+    if (e.get_double("wiggle_rotation", 0.0, Range::non_negative()) > 0) {
+      pr.notes.push_back(where(e, "wiggle_rotation") + ": extrinsics are held constant over time (no wiggle)");
+    }
+    e.mark_used("wiggle_translation");
+    Pose3 X = Pose3::Identity();
+    if (poses.is_map() && poses.has(name)) {
+      const YamlNode pe = poses.at(name);
+      const YamlNode pp = pe.at("pose");
+      const Eigen::Vector3d p = xyz(pp.at("position"));
+      const Eigen::Vector3d r = xyz(pp.at("rotation"));
+      if (r.norm() > M_PI + 1e-6) pp.fail("rotation", "a rotation vector of norm > pi (degrees?)");
+      X = pose_of_rotation_vector(r, p);
+      c.X_rig_cam = X;
+      if (pp.has("R")) {
+        const auto R = pp.get_doubles("R", 36);
+        for (int k = 0; k < 36; ++k) c.sqrt_information(k / 6, k % 6) = R[static_cast<std::size_t>(k)];
+        if (c.sqrt_information.determinant() == 0.0) pp.fail("R", "singular (R is the square root of the inverse covariance)");
+      } else {
+        c.sqrt_information = Eigen::Matrix<double, 6, 6>::Identity() * 1e3;
+      }
+      pp.expect_done();
+      pe.expect_done();
+    }
+    c.model = vision::CameraModel(c.model.intrinsics(), X);
+    pr.cameras.push_back(std::move(c));
+  }
+  if (poses.is_map()) {
+    for (const std::string& k : poses.keys()) {
+      if (!cams.has(k)) poses.fail(k, "no camera '" + k + "' in " + cams_path.string());
+    }
+  }
+  if (!pr.cameras.front().X_rig_cam) {
+    cams.fail("cam0", "camera_poses.yaml must give cam0's pose (camera 0 defines the rig)");
+  }
+}
+
+}  // namespace
+
+NoisyPose parse_noisy_pose(const io::YamlNode& node, double default_position_noise_m, double default_rotation_noise_rad) {
+  if (!node.is_map()) node.fail("expected a pose {position, rotation, position_noise, rotation_noise}");
+  NoisyPose np;
+  const Eigen::Vector3d p = xyz(node.at("position"));
+  const Eigen::Vector3d r = xyz(node.at("rotation"));
+  if (r.norm() > M_PI + 1e-6) node.fail("rotation", "a rotation vector (rad) of norm > pi (degrees?)");
+  np.X = pose_of_rotation_vector(r, p);
+  np.position_sigma_m = noise(node, "position_noise", default_position_noise_m);
+  np.rotation_sigma_rad = noise(node, "rotation_noise", default_rotation_noise_rad);
+  node.expect_done();
+  return np;
+}
+
+const BodySpec* Project::body(const std::string& name) const {
+  for (const auto& b : bodies) {
+    if (b.name == name) return &b;
+  }
+  return nullptr;
+}
+
+const BodySpec* Project::body_of_tag(int id) const {
+  for (const auto& b : bodies) {
+    for (const auto& t : b.tags) {
+      if (t.id == id) return &b;
+    }
+  }
+  return body(default_body);
+}
+
+double Project::tag_size(int id) const {
+  for (const auto& b : bodies) {
+    for (const auto& t : b.tags) {
+      if (t.id == id) return t.size_m > 0 ? t.size_m : b.default_tag_size_m;
+    }
+  }
+  const BodySpec* d = body(default_body);
+  return d ? d->default_tag_size_m : 0.0;
+}
+
+Project load_project(const std::filesystem::path& dir) {
+  Project pr;
+  pr.dir = dir;
+  pr.tagslam_yaml = dir / "tagslam.yaml";
+  pr.cameras_yaml = dir / "cameras.yaml";
+  pr.camera_poses_yaml = dir / "camera_poses.yaml";
+  for (const auto& f : {pr.tagslam_yaml, pr.cameras_yaml, pr.camera_poses_yaml}) {
+    if (!std::filesystem::is_regular_file(f)) {
+      throw io::ConfigError(f.string() + ": missing: a TagSLAM project holds tagslam.yaml, cameras.yaml and camera_poses.yaml");
+    }
+  }
+  parse_tagslam_yaml(pr.tagslam_yaml, pr);
+  parse_cameras(pr.cameras_yaml, pr.camera_poses_yaml, pr);
+  for (const auto& b : pr.bodies) {
+    for (const auto& t : b.tags) {
+      if (!(pr.tag_size(t.id) > 0)) {
+        throw io::ConfigError(pr.tagslam_yaml.string() + ":" + std::to_string(b.line) + ": bodies." + b.name +
+                              ": tag " + std::to_string(t.id) + " has no size and the body no default_tag_size");
+      }
+    }
+  }
+  return pr;
+}
+
+}  // namespace netpen::tagslam

@@ -1,0 +1,110 @@
+#pragma once
+// A TagSLAM project as TagSLAM reads it (docs/tagslam.md): tagslam.yaml (bodies, their tags and
+// pose priors, squash, tag_id_remap), cameras.yaml (a Kalibr camchain with TagSLAM's keys) and
+// camera_poses.yaml (X_rig_cam with a square-root information matrix).
+//
+// Poses are kept as the files state them, in the project's world frame E (TagSLAM's `map`) and
+// body frames; tagslam/run.hpp converts them to netpen's map frame. Every error is
+// "file:line: key.path: what is wrong" (io::ConfigError).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "netpen/core/pose.hpp"
+#include "netpen/core/time.hpp"
+#include "netpen/io/yaml_node.hpp"
+#include "netpen/vision/camera_model.hpp"
+
+namespace netpen::tagslam {
+
+// A pose with its 1-sigma noise in the pose's own frame (TagSLAM / GTSAM local coordinates).
+struct NoisyPose {
+  Pose3 X = Pose3::Identity();
+  Eigen::Vector3d position_sigma_m = Eigen::Vector3d::Constant(0.05);
+  Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Constant(0.01);
+};
+
+struct TagSpec {
+  int id = -1;
+  double size_m = 0.0;            // 0: the body's default_tag_size
+  std::optional<NoisyPose> pose;  // X_BT: the tag in its body
+};
+
+struct BoardSpec {
+  int tag_start_id = 0;
+  double tag_size_m = 0.0;
+  int tag_bits = 6;
+  double tag_spacing = 0.25;       // gap between tags as a fraction of tag_size
+  int tag_rows = 0;
+  int tag_columns = 0;
+  double tag_rotation_noise_rad = 0.0;
+  double tag_position_noise_m = 0.0;
+};
+
+struct BodySpec {
+  std::string name;
+  int line = 0;                      // in tagslam.yaml
+  bool is_static = true;
+  std::string type = "simple";       // simple | board
+  double default_tag_size_m = 0.0;   // 0: none
+  std::optional<NoisyPose> pose;     // X_EB (static) prior
+  std::vector<TagSpec> tags;         // stated tags, then the board's generated ones
+  std::optional<BoardSpec> board;
+  std::vector<int> ignore_tags;
+};
+
+struct CameraSpec {
+  explicit CameraSpec(vision::CameraModel m) : model(std::move(m)) {}
+  std::string name;                 // cam0, cam1, ... (index = position)
+  vision::CameraModel model;        // X_GC from camera_poses.yaml (identity if not stated)
+  std::string tagtopic;
+  std::string rig_body;
+  std::optional<Pose3> X_rig_cam;   // camera_poses.yaml
+  Eigen::Matrix<double, 6, 6> sqrt_information = Eigen::Matrix<double, 6, 6>::Zero();  // [position, rotation] as the file
+};
+
+struct Squash {
+  Time stamp = 0;
+  std::vector<int> tags;
+};
+
+struct Remap {
+  int id = -1;
+  int remap_id = -1;
+  Time start = 0, end = 0;
+  std::string camera;  // empty: every camera
+};
+
+struct Project {
+  std::filesystem::path dir;
+  std::filesystem::path tagslam_yaml, cameras_yaml, camera_poses_yaml;
+  std::vector<BodySpec> bodies;
+  std::string default_body;          // empty: tags on no body are ignored (TagSLAM's rule)
+  double default_position_noise_m = 0.05;
+  double default_rotation_noise_rad = 0.01;
+  std::vector<CameraSpec> cameras;
+  std::vector<Squash> squash;
+  std::vector<Remap> remaps;
+  // Features of the file that netpen reads but does not use (odometry topics, measurements, ...),
+  // each "file:line: key: what netpen does with it", for the caller to print.
+  std::vector<std::string> notes;
+
+  const BodySpec* body(const std::string& name) const;
+  // The body a tag id belongs to (stated or on a board), else the default body, else null.
+  const BodySpec* body_of_tag(int id) const;
+  // The tag's size: stated, else its body's default_tag_size (0 if neither).
+  double tag_size(int id) const;
+};
+
+// Reads DIR/tagslam.yaml, DIR/cameras.yaml and DIR/camera_poses.yaml. Throws io::ConfigError.
+Project load_project(const std::filesystem::path& dir);
+
+// TagSLAM's pose map {position: {x,y,z}, rotation: {x,y,z} (rotation vector, rad), position_noise,
+// rotation_noise (each a number or {x,y,z})}; noise absent: the given defaults.
+NoisyPose parse_noisy_pose(const io::YamlNode& node, double default_position_noise_m,
+                           double default_rotation_noise_rad);
+
+}  // namespace netpen::tagslam

@@ -1,0 +1,50 @@
+#pragma once
+// netpen's map builder on a TagSLAM project (docs/tagslam.md): the bag's detections of each
+// camera's tagtopic, TagSLAM's bodies as static rigid bodies with their pose priors, cameras.yaml's
+// intrinsics and camera_poses.yaml's extrinsics (cameras without a pose are calibrated from the
+// data), TagSLAM's world frame E as the map's ENU frame.
+//
+// The bag may be a whole bag compressed with bzip2 (.bag.bz2, as TagSLAM ships its tests): it is
+// decompressed to a temporary file, read and deleted (RunResult::notes says so).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "netpen/core/pose.hpp"
+#include "netpen/core/time.hpp"
+#include "netpen/mapping/map_builder.hpp"
+#include "netpen/mapping/recording.hpp"
+#include "netpen/mapping/tag_map.hpp"
+#include "netpen/tagslam/project.hpp"
+
+namespace netpen::tagslam {
+
+struct RunResult {
+  mapping::TagMap map;                  // netpen's map frame (NED); save_tag_map writes it in E
+  mapping::MapBuildReport report;
+  std::vector<Pose3> X_rig_cam;         // final extrinsics per camera
+  std::vector<std::pair<Time, Pose3>> X_E_rig;  // the rig trajectory in E, one pose per localized stamp
+  std::vector<std::pair<std::string, Pose3>> X_E_body;  // static bodies in the graph, in E
+  int frames = 0;
+  int detections = 0;
+  int detections_ignored = 0;           // ignore_tags, squash, tags on no body or on a moving body
+  int detections_remapped = 0;          // tag_id_remap
+  double read_s = 0.0, build_s = 0.0;
+  std::vector<std::string> notes;       // what netpen did differently from TagSLAM, for the user
+};
+
+// The builder's parameters for the project: `base` (config/mapping/map-builder.yaml) with the
+// project's tag sizes, bodies and priors, camera priors and uncalibrated cameras filled in.
+// Exposed for tests.
+mapping::MapBuilderParams project_params(const Project& project, mapping::MapBuilderParams base,
+                                         std::vector<std::string>* notes);
+
+// The detections of the project's cameras from the bag (a recording without IMU, depth or DVL),
+// after tag_id_remap, squash and ignore_tags. Throws std::runtime_error naming the bag (a topic the
+// bag does not hold, problems reading it, corrupt chunks).
+mapping::SurveyRecording project_recording(const Project& project, const std::filesystem::path& bag, RunResult* counts);
+
+// Reads, builds, localizes every stamp for the trajectory. Throws std::runtime_error.
+RunResult run_project(const Project& project, const std::filesystem::path& bag, const mapping::MapBuilderParams& base);
+
+}  // namespace netpen::tagslam

@@ -23,9 +23,15 @@
 #include "netpen/mapping/internal/map_problem.hpp"
 #include "netpen/mapping/internal/odometry_chain.hpp"
 #include "netpen/mapping/internal/sensor_priors.hpp"
-#include "netpen/vision/tag_pose.hpp"
+#include "netpen/mapping/internal/rig_observation.hpp"
 
 namespace netpen::mapping {
+
+namespace {
+// Solver iterations of the map built from the calibrated cameras to place an uncalibrated one: its
+// rig poses only seed a consensus over views (a few cm, a few degrees), the final build refines all.
+constexpr int kCalibrationRoundIterations = 10;
+}  // namespace
 
 // ---- parameters ----------------------------------------------------------------------------------
 
@@ -176,7 +182,8 @@ MapBuilder::MapBuilder(MapBuilderParams params) : params_(std::move(params)) {
 // ---- building --------------------------------------------------------------------------------------
 
 SurveyRecording MapBuilder::place_uncalibrated_cameras(const SurveyRecording& rec, std::vector<int>* placed,
-                                                       std::vector<int>* unplaced) const {
+                                                       std::vector<int>* unplaced,
+                                                       internal::PreparedObsCache* cache) const {
   std::set<int> unknown;
   for (int c : params_.uncalibrated_cameras) {
     if (static_cast<std::size_t>(c) < rec.cameras.size()) unknown.insert(c);
@@ -197,18 +204,12 @@ SurveyRecording MapBuilder::place_uncalibrated_cameras(const SurveyRecording& re
     MapBuilderParams sp = params_;
     sp.uncalibrated_cameras.clear();
     sp.compute_covariance = false;
+    sp.max_iterations = std::min(sp.max_iterations, kCalibrationRoundIterations);  // rig poses for a consensus, not the map
     MapBuildReport sr;
-    const TagMap map = MapBuilder(sp).build_once(sub, &sr, true);
-    LocalizerParams lp;
-    lp.max_tilt_deg = 180.0;  // no gravity hint: any rig attitude
-    lp.corner_sigma_px = params_.corner_sigma_px;
-    lp.map_uncertainty = false;
-    Localizer loc(map, out.cameras, lp);
-    std::map<Time, Pose3> rig;
-    for (const auto& f : sub.frames) {
-      if (rig.count(f.capture_stamp)) continue;
-      if (const auto m = loc.localize(f)) rig[f.capture_stamp] = m->X_WG;
-    }
+    const TagMap map = MapBuilder(sp).build_once(sub, &sr, true, cache);
+    // Rig poses at the sub-map's keyframes; each view of a mapped tag by an uncalibrated camera at
+    // one of those stamps proposes X_GC = X_WG^-1 X_WT X_CT^-1 for both IPPE solutions.
+    const std::map<Time, Pose3> rig(sr.keyframe_poses.begin(), sr.keyframe_poses.end());
     bool progress = false;
     for (auto it = unknown.begin(); it != unknown.end();) {
       const int c = *it;
@@ -218,15 +219,23 @@ SurveyRecording MapBuilder::place_uncalibrated_cameras(const SurveyRecording& re
         if (f.camera_index != c) continue;
         const auto r = rig.find(f.capture_stamp);
         if (r == rig.end()) continue;
-        for (const auto& t : f.tags) {
+        for (std::size_t k = 0; k < f.tags.size(); ++k) {
+          const TagObservation& t = f.tags[k];
           const MapTag* mt = map.find(t.id);
           if (!mt) continue;
-          const auto sz = sizes.find(t.id);
-          const vision::TagPoseResult tp =
-              vision::estimate_tag_pose(t, sz == sizes.end() ? params_.default_tag_size_m : sz->second, cam);
-          for (int s2 = 0; s2 < tp.num_solutions; ++s2) {
-            const Pose3& X_CT = tp.solutions[static_cast<std::size_t>(s2)].X_CT;
-            cands.push_back(r->second.inverse() * mt->X_WT * X_CT.inverse());
+          const auto key = std::make_tuple(f.capture_stamp, c, t.id, k);
+          auto ce = cache->entries.find(key);
+          if (ce == cache->entries.end()) {
+            internal::RigObs ro;
+            ro.camera = c;
+            const auto sz = sizes.find(t.id);
+            ro.size_m = sz == sizes.end() ? params_.default_tag_size_m : sz->second;
+            const bool ok = internal::prepare_rig_obs(cam, t, params_.corner_sigma_px, &ro);
+            ce = cache->entries.emplace(key, ok ? std::optional<internal::RigObs>(ro) : std::nullopt).first;
+          }
+          if (!ce->second) continue;
+          for (int s2 = 0; s2 < ce->second->cand.count; ++s2) {
+            cands.push_back(r->second.inverse() * mt->X_WT * ce->second->cand.X_CT[s2].inverse());
           }
         }
       }
@@ -268,11 +277,13 @@ SurveyRecording MapBuilder::place_uncalibrated_cameras(const SurveyRecording& re
 
 TagMap MapBuilder::build(const SurveyRecording& rec_in, MapBuildReport* report_out) const {
   std::vector<int> cams_placed, cams_unplaced;
-  const SurveyRecording rec_placed =
-      params_.uncalibrated_cameras.empty() ? SurveyRecording{} : place_uncalibrated_cameras(rec_in, &cams_placed, &cams_unplaced);
+  internal::PreparedObsCache cache;
+  const SurveyRecording rec_placed = params_.uncalibrated_cameras.empty()
+                                         ? SurveyRecording{}
+                                         : place_uncalibrated_cameras(rec_in, &cams_placed, &cams_unplaced, &cache);
   const SurveyRecording& rec = params_.uncalibrated_cameras.empty() ? rec_in : rec_placed;
   MapBuildReport report;
-  TagMap map = build_once(rec, &report, true);
+  TagMap map = build_once(rec, &report, true, &cache);
   // Robust fallback: an odometry solution that disagrees with the tags (a folded chain) is worse
   // than none. Keep only what vision alone connects to the anchor, and say so.
   // Two signs: residuals beyond their noise, or a chain so far off that the consistency gate had to
@@ -297,7 +308,8 @@ TagMap MapBuilder::build(const SurveyRecording& rec_in, MapBuildReport* report_o
   return map;
 }
 
-TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report_out, bool use_odometry) const {
+TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report_out, bool use_odometry,
+                              internal::PreparedObsCache* cache) const {
   // The recording's setup facts fill in what the parameters leave open: sizes of tags the config
   // does not list, and the gauge when the config names no reference tag.
   MapBuilderParams P = params_;
@@ -320,7 +332,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
 
   // 1-2. Epochs and gated observations (internal/map_graph.hpp).
   internal::MapGraph g;
-  internal::collect_observations(rec, P, size_of, &g, &report);
+  internal::collect_observations(rec, P, size_of, &g, &report, cache);
   if (g.epochs.empty()) throw std::runtime_error("map builder: the recording has no usable tag observations");
   if (P.reference_tag_id >= 0 && !g.tags.count(P.reference_tag_id)) {
     throw std::runtime_error("map builder: reference tag " + std::to_string(P.reference_tag_id) +
@@ -359,7 +371,12 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   // Priors: move the unanchored initialisation onto them; then the static bodies' poses.
   bool any_prior = false;
   for (const auto& b : P.bodies) any_prior = any_prior || b.prior.has_value();
-  if (any_prior) report.prior_alignment_support = internal::align_graph_to_priors(g, P);
+  std::vector<int> disagreeing_priors;
+  if (any_prior) {
+    const internal::PriorAlignment al = internal::align_graph_to_priors(g, P);
+    report.prior_alignment_support = al.support;
+    disagreeing_priors = al.disagreeing;
+  }
   report.gauge_from_priors = g.gauge_from_priors;
   internal::place_bodies(g, P);
   internal::gate_initial_observations(g, P, &report);
@@ -504,12 +521,20 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       for (const auto& b : P.bodies) {
         if (!b.prior) continue;
         for (const auto& bt : b.tags) {
+          const auto tv = g.tags.find(bt.id);
+          if (tv == g.tags.end() || tv->second.obs.empty()) continue;
+          // Its views dropped by the gates (more than half of them), or kept but far worse than the rest.
+          int kept = 0;
+          for (int oi : tv->second.obs) kept += g.obs[static_cast<std::size_t>(oi)].keep ? 1 : 0;
+          bool suspect = 2 * kept < static_cast<int>(tv->second.obs.size()) ||
+                         std::count(disagreeing_priors.begin(), disagreeing_priors.end(), bt.id) > 0;
           for (const auto& tr : report.tags) {
             if (tr.id == bt.id && tr.observations_used > 0 && tr.reprojection_rms_px > P.prior_tag_min_px &&
                 tr.reprojection_rms_px > P.prior_tag_warn_ratio * median) {
-              report.suspect_prior_tags.push_back(tr.id);
+              suspect = true;
             }
           }
+          if (suspect) report.suspect_prior_tags.push_back(bt.id);
         }
       }
     }

@@ -41,6 +41,9 @@
 namespace netpen::io {
 class YamlNode;
 }
+namespace netpen::mapping::internal {
+struct PreparedObsCache;
+}
 
 namespace netpen::mapping {
 
@@ -174,8 +177,10 @@ struct MapBuilderParams {
   double extrinsics_init_support_deg = 3.0;     // ...and this
   int extrinsics_init_min_support = 3;          // views that must agree before a camera is placed
   double prior_align_gate_m = 0.1;              // alignment onto the priors: a prior tag agrees within this
-  // A prior tag whose reprojection RMS exceeds this many times the median of the map's tags (and
-  // prior_tag_min_px) is reported as contradicting its prior (MapBuildReport::suspect_prior_tags).
+  // A prior tag is reported as contradicting its prior (MapBuildReport::suspect_prior_tags) when it
+  // disagrees with the alignment onto the priors by more than prior_align_gate_m, when the gates
+  // dropped most of its views, or when its reprojection RMS exceeds this many times the median of
+  // the map's tags (and prior_tag_min_px).
   double prior_tag_warn_ratio = 3.0;
   double prior_tag_min_px = 0.5;
 
@@ -252,11 +257,12 @@ class MapBuilder {
   const MapBuilderParams& params() const { return params_; }
 
  private:
-  TagMap build_once(const SurveyRecording& rec, MapBuildReport* report, bool use_odometry) const;
+  TagMap build_once(const SurveyRecording& rec, MapBuildReport* report, bool use_odometry,
+                    internal::PreparedObsCache* cache = nullptr) const;
   // The recording with uncalibrated_cameras given an X_GC from the data (frames of those that could
   // not be placed removed); their indices in placed / unplaced.
   SurveyRecording place_uncalibrated_cameras(const SurveyRecording& rec, std::vector<int>* placed,
-                                             std::vector<int>* unplaced) const;
+                                             std::vector<int>* unplaced, internal::PreparedObsCache* cache) const;
   MapBuilderParams params_;
 };
 

@@ -18,7 +18,7 @@ void set_pose(std::array<double, 7>& x, const Pose3& T) {
 
 }  // namespace
 
-int align_graph_to_priors(MapGraph& g, const MapBuilderParams& P) {
+PriorAlignment align_graph_to_priors(MapGraph& g, const MapBuilderParams& P) {
   struct PriorTag {
     int id;
     Pose3 X_WT0;
@@ -32,7 +32,7 @@ int align_graph_to_priors(MapGraph& g, const MapBuilderParams& P) {
       priors.push_back({bt.id, body.prior->X * bt.X_BT.X});
     }
   }
-  if (priors.empty()) return 0;
+  if (priors.empty()) return {};
   int best_support = -1;
   double best_err = std::numeric_limits<double>::infinity();
   Pose3 best = Pose3::Identity();
@@ -57,6 +57,12 @@ int align_graph_to_priors(MapGraph& g, const MapBuilderParams& P) {
     Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
     if (ep.known) set_pose(ep.x, best * pose_of(ep.x));
   }
+  PriorAlignment out;
+  out.support = best_support;
+  for (const PriorTag& o : priors) {
+    const TagVar& to = g.tags.at(o.id);
+    if (!((best * to.p - o.X_WT0.translation()).norm() < P.prior_align_gate_m)) out.disagreeing.push_back(o.id);
+  }
   for (auto& [id, tv] : g.tags) {
     if (!tv.known) continue;
     const Pose3 T = best * pose_of(tv.q, tv.p);
@@ -64,7 +70,7 @@ int align_graph_to_priors(MapGraph& g, const MapBuilderParams& P) {
     tv.p = T.translation();
   }
   g.gauge_from_priors = true;
-  return best_support;
+  return out;
 }
 
 void place_bodies(MapGraph& g, const MapBuilderParams& P) {

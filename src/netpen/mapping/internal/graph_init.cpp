@@ -22,6 +22,9 @@ namespace {
 // Looser than any plausible depth-sensor error plus the initial pose error, tighter than the
 // distance between tag rows.
 constexpr double kInitMaxDepthError_m = 0.1;
+// Re-placement by consensus (4b) draws a tag's candidate poses from at most this many of its
+// best-quality placed views (both IPPE solutions of each).
+constexpr std::size_t kConsensusCandidateViews = 24;
 
 class GraphInitialiser {
  public:
@@ -215,6 +218,27 @@ class GraphInitialiser {
         }
         set_epoch(o.epoch, r.X_WG);
         push_epoch(o.epoch);
+        repush_neighbours(o.epoch);
+      }
+    }
+  }
+
+  // With the neighbour flip vote: the unplaced keyframes next in time to a newly placed one are
+  // tried again (a single-tag keyframe that was ambiguous may now be decided by it).
+  void repush_neighbours(int e) {
+    if (!(P.flip_neighbour_max_s > 0)) return;
+    const Time t = g.epochs[static_cast<std::size_t>(e)].stamp;
+    const auto it = std::lower_bound(g.kfs.begin(), g.kfs.end(), t, [&](int k, Time s) {
+      return g.epochs[static_cast<std::size_t>(k)].stamp < s;
+    });
+    const auto at = static_cast<std::ptrdiff_t>(it - g.kfs.begin());
+    for (std::ptrdiff_t i : {at - 1, at + 1}) {
+      if (i < 0 || i >= static_cast<std::ptrdiff_t>(g.kfs.size())) continue;
+      const int n = g.kfs[static_cast<std::size_t>(i)];
+      const Epoch& en = g.epochs[static_cast<std::size_t>(n)];
+      if (en.known || std::abs(to_seconds(en.stamp - t)) > P.flip_neighbour_max_s) continue;
+      for (int oi : en.obs) {
+        if (g.tags[g.obs[static_cast<std::size_t>(oi)].ro.id].known) pq.push({g.obs[static_cast<std::size_t>(oi)].quality, oi});
       }
     }
   }
@@ -359,11 +383,20 @@ class GraphInitialiser {
   void place_tag_by_consensus(int id) {
     TagVar& tv = g.tags[id];
     if (!tv.known || id == P.reference_tag_id) return;
-    std::vector<Pose3> cands;
+    // Candidates from the best placed views only (quality order): scoring each against every view
+    // is quadratic in a tag's views, and the best views carry the best candidates.
+    std::vector<std::pair<double, int>> placed;
     for (int oi : tv.obs) {
       const Obs& o = g.obs[static_cast<std::size_t>(oi)];
+      if (g.epochs[static_cast<std::size_t>(o.epoch)].known) placed.emplace_back(o.quality, oi);
+    }
+    const std::size_t ncand = std::min<std::size_t>(placed.size(), kConsensusCandidateViews);
+    std::partial_sort(placed.begin(), placed.begin() + static_cast<std::ptrdiff_t>(ncand), placed.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<Pose3> cands;
+    for (std::size_t k = 0; k < ncand; ++k) {
+      const Obs& o = g.obs[static_cast<std::size_t>(placed[k].second)];
       const Epoch& ep = g.epochs[static_cast<std::size_t>(o.epoch)];
-      if (!ep.known) continue;
       const Pose3 X_WC = pose_of(ep.x) * g.X_GC[static_cast<std::size_t>(o.ro.camera)];
       for (int s2 = 0; s2 < o.ro.cand.count; ++s2) cands.push_back(X_WC * o.ro.cand.X_CT[s2]);
     }

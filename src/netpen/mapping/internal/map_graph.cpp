@@ -77,7 +77,8 @@ double MapGraph::residual_rms_px(const Obs& o, double sigma_px) const {
 }
 
 void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,
-                          const std::function<double(int)>& size_of, MapGraph* g, MapBuildReport* report) {
+                          const std::function<double(int)>& size_of, MapGraph* g, MapBuildReport* report,
+                          PreparedObsCache* cache) {
   const std::size_t ncam = rec.cameras.size();
   std::vector<Epoch>& epochs = g->epochs;
   std::vector<Obs>& obs = g->obs;
@@ -108,9 +109,27 @@ void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,
       o.ro.camera = f.camera_index;
       o.ro.size_m = size_of(t.id);
       const vision::CameraModel& cam = rec.cameras[static_cast<std::size_t>(f.camera_index)];
-      if (!prepare_rig_obs(cam, t, P.corner_sigma_px, &o.ro)) {
-        ++report->observations_invalid;
-        continue;
+      const auto key = std::make_tuple(f.capture_stamp, f.camera_index, t.id,
+                                       static_cast<std::size_t>(&t - f.tags.data()));
+      std::optional<RigObs>* cached = nullptr;
+      if (cache) {
+        const auto it = cache->entries.find(key);
+        if (it != cache->entries.end()) cached = &it->second;
+      }
+      if (cached) {
+        if (!*cached) {
+          ++report->observations_invalid;
+          continue;
+        }
+        o.ro = **cached;
+        o.ro.size_m = size_of(t.id);
+      } else {
+        const bool ok = prepare_rig_obs(cam, t, P.corner_sigma_px, &o.ro);
+        if (cache) cache->entries[key] = ok ? std::optional<RigObs>(o.ro) : std::nullopt;
+        if (!ok) {
+          ++report->observations_invalid;
+          continue;
+        }
       }
       const double edge = min_edge_px(o.ro.ideal_px);
       if (edge < P.min_tag_size_px) {

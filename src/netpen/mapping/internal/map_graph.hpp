@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -91,12 +92,21 @@ struct MapGraph {
   double residual_rms_px(const Obs& o, double sigma_px) const;
 };
 
+// Prepared observations (corner whitening and IPPE candidates, which depend on the intrinsics only)
+// by (capture stamp, camera, id, position in the frame), shared by the builds of one
+// MapBuilder::build call (the calibration rounds of uncalibrated cameras, the final build).
+struct PreparedObsCache {
+  std::map<std::tuple<Time, int, int, std::size_t>, std::optional<RigObs>> entries;
+};
+
 // Steps 1-2 of the builder: one epoch per capture stamp (frames in stamp order, stable), the
 // observations that pass the gates (camera index, id, Hamming, decision margin, lens, min_tag_size_px)
 // prepared with both IPPE candidates, quality = min edge * min(ambiguity ratio, 10); epochs without
 // a usable observation dropped. Counts frames, observations, observations_invalid, epochs in report.
 // size_of gives each tag's edge.
+// cache (optional): prepared observations are looked up there first and stored there.
 void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,
-                          const std::function<double(int)>& size_of, MapGraph* g, MapBuildReport* report);
+                          const std::function<double(int)>& size_of, MapGraph* g, MapBuildReport* report,
+                          PreparedObsCache* cache = nullptr);
 
 }  // namespace netpen::mapping::internal

@@ -3,6 +3,7 @@
 // ../shared/testdata/tagslam; docs/tagslam.md).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -198,7 +199,7 @@ TEST(TagSlamProject, BadProjectsGiveFileLineKeyErrors) {
   }
   {
     const std::string e = error_of(write_project("type", tagslam_yaml("cylinder")));
-    EXPECT_NE(e.find("tagslam.yaml:13: bodies[0].lab.type"), std::string::npos) << e;
+    EXPECT_NE(e.find("tagslam.yaml:12: bodies[0].lab.type"), std::string::npos) << e;
     EXPECT_NE(e.find("cylinder"), std::string::npos) << e;
   }
   {
@@ -213,7 +214,7 @@ TEST(TagSlamProject, BadProjectsGiveFileLineKeyErrors) {
     c.replace(c.find("rig_body: rig"), 13, "rig_body: arm");
     write(d / "cameras.yaml", c);
     const std::string e = error_of(d);
-    EXPECT_NE(e.find("cameras.yaml:8: cam0.rig_body: no body is named 'arm'"), std::string::npos) << e;
+    EXPECT_NE(e.find("cameras.yaml:9: cam0.rig_body: no body is named 'arm'"), std::string::npos) << e;
   }
   {
     std::string y = tagslam_yaml();
@@ -322,9 +323,6 @@ TEST(TagSlamBadInput, CorruptOrTruncatedBags) {
   SKIP_WITHOUT_CASE("test_1");
   const fs::path d = temp_dir("corrupt");
   // The whole bag out of its .bz2 (netpen decompresses it for reading), then damaged copies.
-  Project pr = load_project(cases_dir() / "test_1");
-  RunResult counts;
-  (void)counts;
   const std::string bz = io::read_file(cases_dir() / "test_1" / "tag_detections.bag.bz2");
   write(d / "good.bag.bz2", bz);
   // A truncated .bz2: the decompression says so.
@@ -332,9 +330,7 @@ TEST(TagSlamBadInput, CorruptOrTruncatedBags) {
   std::string e = run_error(cases_dir() / "test_1", d / "cut.bag.bz2");
   EXPECT_NE(e.find("cut.bag.bz2: bzip2 error"), std::string::npos) << e;
   // A bag whose chunk bytes are overwritten: the reader's problems become the error.
-  std::FILE* f = std::popen(("bunzip2 -c " + (d / "good.bag.bz2").string() + " > " + (d / "good.bag").string()).c_str(), "r");
-  ASSERT_NE(f, nullptr);
-  ASSERT_EQ(pclose(f), 0);
+  ASSERT_EQ(std::system(("bunzip2 -c " + (d / "good.bag.bz2").string() + " > " + (d / "good.bag").string()).c_str()), 0);
   std::string bag = io::read_file(d / "good.bag");
   std::string broken = bag;
   for (std::size_t i = bag.size() / 3; i < bag.size() / 3 + 64; ++i) broken[i] = '\xff';

@@ -102,7 +102,7 @@ std::string format_comparison_table(const std::vector<CaseComparison>& rows) {
                     c.cameras_compared);
       cam = cb;
     }
-    std::snprintf(b, sizeof b, "| %s | %d / %d | %.2f (%.2f) | %.3f | %s | %.2f (%d of %d) | %.3f | %.2f |\n",
+    std::snprintf(b, sizeof b, "| %s | %d / %d | %.3f (%.3f) | %.3f | %s | %.2f (%d of %d) | %.3f | %.2f |\n",
                   c.name.c_str(), c.tags_common, c.tags_reference, 1e3 * c.position_rms_m, 1e3 * c.position_max_m,
                   c.angle_rms_deg, cam.c_str(), 1e3 * c.rig_ate_m, c.rig_poses_compared, c.rig_poses_reference,
                   c.reprojection_rms_px, c.wall_s);

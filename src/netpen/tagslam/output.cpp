@@ -114,9 +114,9 @@ std::string format_camera_poses_yaml(const Project& pr, const RunResult& r) {
     // the data gets TagSLAM's 1e6 (1 um / 1 urad) only once netpen estimates its covariance; until
     // then 1e3 (1 mm / 1 mrad), an honest order of the initial consensus.
     Eigen::Matrix<double, 6, 6> R = cs.X_rig_cam ? cs.sqrt_information : Eigen::Matrix<double, 6, 6>::Identity() * 1e3;
-    os << "  R:\n    [ ";
+    os << "    R:\n      [ ";
     for (int k = 0; k < 36; ++k) {
-      os << num(R(k / 6, k % 6)) << (k == 35 ? " ]\n" : (k % 6 == 5 ? ",\n      " : ", "));
+      os << num(R(k / 6, k % 6)) << (k == 35 ? " ]\n" : (k % 6 == 5 ? ",\n        " : ", "));
     }
   }
   return os.str();

@@ -21,6 +21,7 @@ map_builder:
     reject_px: 3.0                # post-solve gate; survivors are solved again
     max_tilt_deg: 30.0            # keyframe initialisation: pose hypotheses beyond this vs IMU gravity are dropped
     flip_neighbour_max_s: 0.0     # optional: the placed keyframe nearest in time within this votes on a single tag's flip (0: off)
+    consensus_candidate_views: 0    # optional: re-placement draws a tag's candidates from its best N placed views (0: all)
   keyframes:
     min_translation_m: 0.05       # new keyframe after this much camera motion (through a common tag)
     min_rotation_deg: 5.0         # ...or this much rotation
@@ -67,6 +68,14 @@ map_builder:
     normal_sigma_deg: 3.0         # the tag's face normal against the panel's normal
     max_distance_m: 0.5           # a tag is held to the nearest panel within this horizontal distance
     depth_margin_m: 0.5           # ...and within the net's depth range widened by this
+  priors:                         # optional section: pose priors of static bodies (TagSLAM projects, docs/tagslam.md)
+    align_gate_m: 0.1             # aligning the unanchored map onto the priors: a prior tag agrees within this
+    tag_warn_ratio: 3.0           # a prior tag reprojecting worse than this x the median tag RMS is reported
+    tag_min_px: 0.5               # ...and worse than this
+  extrinsics_init:                # optional section: cameras without a known mount, placed from the data
+    support_m: 0.03               # two views' proposals of X_rig_cam agree within this...
+    support_deg: 3.0              # ...and this
+    min_support: 3                # proposals that must agree before the camera is placed
   solver:
     optimize_extrinsics: false    # refine T_rig_camera of cameras 1..N-1 (camera 0 defines the rig)
     compute_covariance: true      # tag covariance (ceres::Covariance) -> position/rotation_noise

@@ -62,6 +62,7 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
   p.reject_px = obs.get_double("reject_px", io::Range::positive());
   p.max_tilt_deg = obs.get_double("max_tilt_deg", io::Range::closed(0, 180));
   p.flip_neighbour_max_s = obs.get_double("flip_neighbour_max_s", p.flip_neighbour_max_s, io::Range::non_negative());
+  p.consensus_candidate_views = obs.get_int("consensus_candidate_views", p.consensus_candidate_views, io::Range::closed(0, 1e6));
   obs.expect_done();
 
   const io::YamlNode kf = node.at("keyframes");
@@ -124,6 +125,19 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
     net->expect_done();
   }
 
+  // Optional sections (TagSLAM projects, docs/tagslam.md); absent keys keep the defaults.
+  if (const auto pr = node.find("priors")) {
+    p.prior_align_gate_m = pr->get_double("align_gate_m", p.prior_align_gate_m, io::Range::positive());
+    p.prior_tag_warn_ratio = pr->get_double("tag_warn_ratio", p.prior_tag_warn_ratio, io::Range::positive());
+    p.prior_tag_min_px = pr->get_double("tag_min_px", p.prior_tag_min_px, io::Range::non_negative());
+    pr->expect_done();
+  }
+  if (const auto ei = node.find("extrinsics_init")) {
+    p.extrinsics_init_support_m = ei->get_double("support_m", p.extrinsics_init_support_m, io::Range::positive());
+    p.extrinsics_init_support_deg = ei->get_double("support_deg", p.extrinsics_init_support_deg, io::Range::positive());
+    p.extrinsics_init_min_support = ei->get_int("min_support", p.extrinsics_init_min_support, io::Range::closed(1, 1e6));
+    ei->expect_done();
+  }
   const io::YamlNode solver = node.at("solver");
   p.optimize_extrinsics = solver.get_bool("optimize_extrinsics");
   p.compute_covariance = solver.get_bool("compute_covariance");

@@ -73,6 +73,9 @@ struct MapBuilderParams {
   // Keyframe initialisation: the placed keyframe nearest in time within this votes on a single tag's
   // planar flip (as the localizer's previous estimate); 0: off (decided by gravity, then chi2).
   double flip_neighbour_max_s = 0.0;
+  // Re-placement by consensus draws each tag's candidate poses from at most this many of its best
+  // placed views (0: all; the scoring is quadratic in a tag's views).
+  int consensus_candidate_views = 0;
 
   bool use_depth_prior = true;
   double depth_sigma_m = 0.003;

@@ -22,9 +22,6 @@ namespace {
 // Looser than any plausible depth-sensor error plus the initial pose error, tighter than the
 // distance between tag rows.
 constexpr double kInitMaxDepthError_m = 0.1;
-// Re-placement by consensus (4b) draws a tag's candidate poses from at most this many of its
-// best-quality placed views (both IPPE solutions of each).
-constexpr std::size_t kConsensusCandidateViews = 24;
 
 class GraphInitialiser {
  public:
@@ -383,14 +380,16 @@ class GraphInitialiser {
   void place_tag_by_consensus(int id) {
     TagVar& tv = g.tags[id];
     if (!tv.known || id == P.reference_tag_id) return;
-    // Candidates from the best placed views only (quality order): scoring each against every view
-    // is quadratic in a tag's views, and the best views carry the best candidates.
+    // Candidates from the best placed views (quality order; at most P.consensus_candidate_views if > 0):
+    // scoring each against every view is quadratic in a tag's views.
     std::vector<std::pair<double, int>> placed;
     for (int oi : tv.obs) {
       const Obs& o = g.obs[static_cast<std::size_t>(oi)];
       if (g.epochs[static_cast<std::size_t>(o.epoch)].known) placed.emplace_back(o.quality, oi);
     }
-    const std::size_t ncand = std::min<std::size_t>(placed.size(), kConsensusCandidateViews);
+    const std::size_t ncand =
+        P.consensus_candidate_views > 0 ? std::min<std::size_t>(placed.size(), static_cast<std::size_t>(P.consensus_candidate_views))
+                                        : placed.size();
     std::partial_sort(placed.begin(), placed.begin() + static_cast<std::ptrdiff_t>(ncand), placed.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
     std::vector<Pose3> cands;

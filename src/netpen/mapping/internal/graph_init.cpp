@@ -85,7 +85,7 @@ class GraphInitialiser {
         }
         if (g.odo.dr && ros.size() < 2) continue;  // as above: the chain holds it
         RigSolveOptions o = rig_options_for(ep);
-        o.previous = pose_of(ep.x);
+        if (!o.previous) o.previous = pose_of(ep.x);
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
         const bool depth_ok =
             !ep.depth_m ||
@@ -134,7 +134,32 @@ class GraphInitialiser {
     RigSolveOptions o = ropt;
     o.up_rig = ep.up_rig.value_or(Eigen::Vector3d(0, 0, -1));
     o.max_tilt_rad = ep.up_rig ? deg_to_rad(P.max_tilt_deg) : kPi;
+    if (const auto n = neighbour_pose(ep)) o.previous = *n;
     return o;
+  }
+  // The placed keyframe nearest in time within P.flip_neighbour_max_s, if the rule is on: it votes on
+  // a single tag's planar flip as the previous estimate does in the localizer (a rig turns little
+  // between frames; TagSLAM's fake odometry).
+  std::optional<Pose3> neighbour_pose(const Epoch& ep) const {
+    if (!(P.flip_neighbour_max_s > 0)) return std::nullopt;
+    double best = P.flip_neighbour_max_s;
+    std::optional<Pose3> out;
+    const auto it = std::lower_bound(g.kfs.begin(), g.kfs.end(), ep.stamp, [&](int e, Time t) {
+      return g.epochs[static_cast<std::size_t>(e)].stamp < t;
+    });
+    const auto at = static_cast<std::ptrdiff_t>(it - g.kfs.begin());
+    for (int dir : {-1, +1}) {
+      for (std::ptrdiff_t i = dir < 0 ? at - 1 : at; i >= 0 && i < static_cast<std::ptrdiff_t>(g.kfs.size()); i += dir) {
+        const Epoch& en = g.epochs[static_cast<std::size_t>(g.kfs[static_cast<std::size_t>(i)])];
+        const double dt = std::abs(to_seconds(en.stamp - ep.stamp));
+        if (dt > best) break;
+        if (&en == &ep || !en.known) continue;
+        best = dt;
+        out = pose_of(en.x);
+        break;
+      }
+    }
+    return out;
   }
 
   // Places what the queue reaches through co-visibility.
@@ -190,6 +215,27 @@ class GraphInitialiser {
         }
         set_epoch(o.epoch, r.X_WG);
         push_epoch(o.epoch);
+        repush_neighbours(o.epoch);
+      }
+    }
+  }
+
+  // With the neighbour flip vote: the unplaced keyframes next in time to a newly placed one are
+  // tried again (a single-tag keyframe that was ambiguous may now be decided by it).
+  void repush_neighbours(int e) {
+    if (!(P.flip_neighbour_max_s > 0)) return;
+    const Time t = g.epochs[static_cast<std::size_t>(e)].stamp;
+    const auto it = std::lower_bound(g.kfs.begin(), g.kfs.end(), t, [&](int k, Time s) {
+      return g.epochs[static_cast<std::size_t>(k)].stamp < s;
+    });
+    const auto at = static_cast<std::ptrdiff_t>(it - g.kfs.begin());
+    for (std::ptrdiff_t i : {at - 1, at + 1}) {
+      if (i < 0 || i >= static_cast<std::ptrdiff_t>(g.kfs.size())) continue;
+      const int n = g.kfs[static_cast<std::size_t>(i)];
+      const Epoch& en = g.epochs[static_cast<std::size_t>(n)];
+      if (en.known || std::abs(to_seconds(en.stamp - t)) > P.flip_neighbour_max_s) continue;
+      for (int oi : en.obs) {
+        if (g.tags[g.obs[static_cast<std::size_t>(oi)].ro.id].known) pq.push({g.obs[static_cast<std::size_t>(oi)].quality, oi});
       }
     }
   }
@@ -334,11 +380,22 @@ class GraphInitialiser {
   void place_tag_by_consensus(int id) {
     TagVar& tv = g.tags[id];
     if (!tv.known || id == P.reference_tag_id) return;
-    std::vector<Pose3> cands;
+    // Candidates from the best placed views (quality order; at most P.consensus_candidate_views if > 0):
+    // scoring each against every view is quadratic in a tag's views.
+    std::vector<std::pair<double, int>> placed;
     for (int oi : tv.obs) {
       const Obs& o = g.obs[static_cast<std::size_t>(oi)];
+      if (g.epochs[static_cast<std::size_t>(o.epoch)].known) placed.emplace_back(o.quality, oi);
+    }
+    const std::size_t ncand =
+        P.consensus_candidate_views > 0 ? std::min<std::size_t>(placed.size(), static_cast<std::size_t>(P.consensus_candidate_views))
+                                        : placed.size();
+    std::partial_sort(placed.begin(), placed.begin() + static_cast<std::ptrdiff_t>(ncand), placed.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<Pose3> cands;
+    for (std::size_t k = 0; k < ncand; ++k) {
+      const Obs& o = g.obs[static_cast<std::size_t>(placed[k].second)];
       const Epoch& ep = g.epochs[static_cast<std::size_t>(o.epoch)];
-      if (!ep.known) continue;
       const Pose3 X_WC = pose_of(ep.x) * g.X_GC[static_cast<std::size_t>(o.ro.camera)];
       for (int s2 = 0; s2 < o.ro.cand.count; ++s2) cands.push_back(X_WC * o.ro.cand.X_CT[s2]);
     }

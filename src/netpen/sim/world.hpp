@@ -8,6 +8,7 @@
 
 #include "netpen/core/geometry.hpp"
 #include "netpen/core/pose.hpp"
+#include "netpen/sim/net_damage.hpp"
 
 namespace netpen::io {
 class YamlNode;
@@ -37,6 +38,7 @@ struct WorldSpec {
   NetAppearance net_appearance;
   double seabed_depth_m = 0.0;   // 0 = no seabed modelled (at sea); the tank floor otherwise
   std::vector<TagPlacement> tags;
+  std::vector<NetDamage> net_damage;  // truth: holes, torn twines, fouling (sim/net_damage.hpp)
 };
 
 // Parses the scenario's `world:` section. Throws io::ConfigError with file:line: key.

@@ -65,11 +65,14 @@ initialization:
 # at most max_gap_s after it; an accepted rig pose ends the run, and a rejected one that does not
 # continue it starts a new one. A run of min_rejected_poses poses spanning min_duration_s resets
 # position and attitude to its last pose, with that pose's covariance (body velocity, rate and
-# biases are kept). Inconsistent rejections (a flip that comes and goes, a spoofed tag among good
+# biases are kept). attitude: yaw takes only the yaw from the pose and keeps the filter's roll and
+# pitch (gravity observes them, and the accelerometer bias was estimated with them), as EKF3 resets
+# yaw and position only; full takes all three angles. Inconsistent rejections (a flip that comes and goes, a spoofed tag among good
 # ones) never form such a run. Counted in stats (pose_resets, last_pose_reset_stamp) and
 # summary.json (ekf.pose_resets, ekf.last_pose_reset_s).
 pose_reset:
   enabled: true
+  attitude: yaw
   min_rejected_poses: 20
   min_duration_s: 1.0
   position_tolerance_m: 0.1

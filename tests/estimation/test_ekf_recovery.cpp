@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "netpen/core/angles.hpp"
 #include "netpen/estimation/ekf.hpp"
 #include "synthetic.hpp"
@@ -153,6 +155,89 @@ TEST(EkfRecovery, PersistentFlipIsUndoneByTheResetWithinTenSeconds) {
               locked.final_yaw_err, static_cast<long long>(locked.stats.of(Sensor::kRigPose).rejected_outlier),
               static_cast<long long>(locked.stats.of(Sensor::kRigPose).received));
   EXPECT_GT(locked.final_yaw_err, 0.5);
+}
+
+// A pose reset takes position and yaw from the camera and keeps the filter's roll and pitch (the
+// accelerometer's gravity observes them). From pose 100 on (5 s) every pose is moved 0.3 m and turned
+// 0.5 rad in yaw, as a wrong map would, and also tilted 1 deg in roll about the body: a map or mount
+// error. The gate rejects them, and after min_rejected_poses the filter resets. With attitude: yaw it
+// lands on the poses' yaw and position with its own (true) roll; with attitude: full it takes the
+// 1 deg tilt too, which leaks g sin(1 deg) = 0.17 m/s^2 into the velocity. The reset's covariance is
+// the measurement's in yaw and position and the filter's in roll and pitch.
+TEST(EkfRecovery, PoseResetKeepsTheFiltersRollAndPitch) {
+  // Quiet poses (1 mrad, 2 mm), so that one pose (the reset takes the run's last) is not noise.
+  SensorNoise noise;
+  noise.pose_rot_std = 0.001;
+  noise.pose_pos_std = 0.002;
+  Script sc;
+  sc.duration_s = 8.0;
+  const std::vector<Delivery> msgs_in = test::make_messages(Trajectory{}, noise, Extrinsics{}, sc);
+  const double tilt = 1.0 * kPi / 180.0;
+  std::vector<Delivery> msgs = msgs_in;
+  int k = 0;
+  for (Delivery& d : msgs) {
+    if (d.kind != 3 || k++ < 100) continue;
+    const Eigen::Vector3d p = d.pose.X_WG.translation();
+    d.pose.X_WG.linear() = rotation_from_rpy(0.0, 0.0, 0.5) * d.pose.X_WG.linear() * rotation_from_rpy(tilt, 0.0, 0.0);
+    d.pose.X_WG.translation() = p + Eigen::Vector3d(0.3, 0.0, 0.0);
+  }
+  const Trajectory traj;
+  struct AtReset {
+    double roll_err = 0.0, pitch_err = 0.0, yaw_err = 0.0, pos_err = 0.0;
+    double yaw_var = 0.0, roll_var_before = 0.0, roll_var_after = 0.0;
+    std::int64_t resets = 0;
+  };
+  auto run_with = [&](PoseResetAttitude attitude) {
+    EkfParams p = params_for(noise);
+    p.pose_reset.attitude = attitude;
+    Ekf ekf(p);
+    AtReset r;
+    double roll_var = 0.0;
+    for (const Delivery& d : msgs) {
+      if (d.kind == 3 && ekf.initialized()) roll_var = ekf.error_covariance()(ErrorIndex::theta, ErrorIndex::theta);
+      feed(ekf, d);
+      if (d.kind == 3 && ekf.stats().pose_resets == 1 && r.resets == 0) {
+        r.resets = 1;
+        const NavState s = ekf.state();
+        const Eigen::Matrix3d R_true = traj.at(to_seconds(s.stamp)).R_WB;
+        const Eigen::Matrix3d R_moved = rotation_from_rpy(0.0, 0.0, 0.5) * R_true;
+        const Eigen::Vector3d e = rpy_from_rotation(R_moved.transpose() * s.q_WB.toRotationMatrix());
+        r.roll_err = e.x();
+        r.pitch_err = e.y();
+        r.yaw_err = e.z();
+        r.pos_err = (s.p_WB_m - (traj.at(to_seconds(s.stamp)).p_W + Eigen::Vector3d(0.3, 0.0, 0.0))).norm();
+        r.roll_var_before = roll_var;
+        r.roll_var_after = ekf.error_covariance()(ErrorIndex::theta, ErrorIndex::theta);
+        r.yaw_var = ekf.error_covariance()(ErrorIndex::theta + 2, ErrorIndex::theta + 2);
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(ekf.error_covariance());
+        EXPECT_GT(es.eigenvalues().minCoeff(), 0.0) << "the reset covariance is not positive definite";
+      }
+    }
+    return r;
+  };
+  const AtReset yaw = run_with(PoseResetAttitude::kYaw);
+  const AtReset full = run_with(PoseResetAttitude::kFull);
+  std::printf("[recovery] reset with a 1 deg tilted pose: attitude yaw -> roll error %.3f deg (pitch %.3f, yaw %.3f), "
+              "position %.4f m; attitude full -> roll error %.3f deg\n",
+              yaw.roll_err * 180 / kPi, yaw.pitch_err * 180 / kPi, yaw.yaw_err * 180 / kPi, yaw.pos_err,
+              full.roll_err * 180 / kPi);
+  ASSERT_EQ(yaw.resets, 1);
+  ASSERT_EQ(full.resets, 1);
+  // The roll error is measured against the moved frame, which is turned in yaw only: the filter's
+  // roll is the truth's (< 0.1 deg), its yaw and position the poses'.
+  EXPECT_LT(std::abs(yaw.roll_err), 0.1 * kPi / 180.0);
+  EXPECT_LT(std::abs(yaw.pitch_err), 0.1 * kPi / 180.0);
+  EXPECT_LT(std::abs(yaw.yaw_err), 0.01);
+  EXPECT_LT(yaw.pos_err, 0.01);
+  EXPECT_NEAR(std::abs(full.roll_err), tilt, 0.2 * tilt);
+  // Roll and pitch keep the filter's variance; yaw takes the measurement's (the synthetic poses'
+  // attitude sigma is the same on every axis).
+  EXPECT_NEAR(yaw.roll_var_after, yaw.roll_var_before, 0.05 * yaw.roll_var_before);
+  double pose_yaw_var = 0.0;
+  for (const Delivery& d : msgs_in)
+    if (d.kind == 3) pose_yaw_var = d.pose.covariance(2, 2);
+  ASSERT_GT(pose_yaw_var, 0.0);
+  EXPECT_NEAR(yaw.yaw_var, pose_yaw_var, 0.05 * pose_yaw_var);
 }
 
 // Fewer than consistent_poses single-tag poses, or ones that disagree, never start the filter.

@@ -629,7 +629,10 @@ Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bo
         ++stats_.pose_resets;
         stats_.last_pose_reset_stamp = m.capture_stamp;
         record(m.capture_stamp, EventKind::kPoseReset,
-               "pose reset to the rig pose after " + std::to_string(run) + " consistent rejected poses (yaw moved " +
+               std::string(params_.pose_reset.attitude == PoseResetAttitude::kYaw
+                               ? "pose reset (position and yaw; roll and pitch kept) to the rig pose after "
+                               : "pose reset to the rig pose after ") +
+                   std::to_string(run) + " consistent rejected poses (yaw moved " +
                    std::to_string(dyaw) + " rad, position " + std::to_string(dp) + " m)");
       }
     }
@@ -637,7 +640,30 @@ Ekf::Outcome Ekf::apply_rig_pose(FilterState& s, const RigPoseMeasurement& m, bo
   return o;
 }
 
-void Ekf::reset_pose(FilterState& s, const Vector3d& p_WB, const Matrix3d& R_WB, const Matrix6d& C) const {
+void Ekf::reset_pose(FilterState& s, const Vector3d& p_WB, const Matrix3d& R_WB_meas, const Matrix6d& C_meas) const {
+  Matrix3d R_WB = R_WB_meas;
+  Matrix6d C = C_meas;  // [rotation (right-multiplied error), position]
+  if (params_.pose_reset.attitude == PoseResetAttitude::kYaw) {
+    // Yaw from the pose, roll and pitch kept. The covariance is assembled in ZYX Euler coordinates
+    // (d rpy = T(rpy) dtheta): the filter's roll/pitch block, the measurement's yaw and position
+    // block, no correlation between the two; then mapped back to the error state's dtheta.
+    const Vector3d rpy_f = rpy_from_rotation(s.x.q_WB.toRotationMatrix());
+    const Vector3d rpy_m = rpy_from_rotation(R_WB_meas);
+    const Vector3d rpy_n(rpy_f.x(), rpy_f.y(), rpy_m.z());
+    R_WB = rotation_from_rpy(rpy_n.x(), rpy_n.y(), rpy_n.z());
+    const Matrix3d T_f = euler_rate_matrix(rpy_f);
+    const Matrix3d S_f = T_f * s.P.block<3, 3>(I::theta, I::theta) * T_f.transpose();
+    Matrix6d A = Matrix6d::Identity();
+    A.block<3, 3>(0, 0) = euler_rate_matrix(rpy_m);
+    const Matrix6d E_m = A * C_meas * A.transpose();
+    Matrix6d E = E_m;
+    E.block<2, 6>(0, 0).setZero();
+    E.block<6, 2>(0, 0).setZero();
+    E.block<2, 2>(0, 0) = S_f.block<2, 2>(0, 0);
+    Matrix6d B = Matrix6d::Identity();
+    B.block<3, 3>(0, 0) = euler_rate_matrix(rpy_n).inverse();
+    C = B * E * B.transpose();
+  }
   // The velocity is kept in the body frame (what the DVL and the IMU constrain): v_W turns with the
   // attitude, dv_W = M dv_W_old with M = R_new R_old^T.
   const Matrix3d M = R_WB * s.x.q_WB.toRotationMatrix().transpose();

@@ -187,7 +187,7 @@ class Ekf {
 
   void initialize_state(FilterState& s, Time t, const Nominal& x, const Matrix6d* pose_cov) const;
   // Sets position and attitude to the measured body pose with covariance C ([rot, pos]).
-  void reset_pose(FilterState& s, const Eigen::Vector3d& p_WB, const Eigen::Matrix3d& R_WB, const Matrix6d& C) const;
+  void reset_pose(FilterState& s, const Eigen::Vector3d& p_WB, const Eigen::Matrix3d& R_WB_meas, const Matrix6d& C_meas) const;
   Nominal initial_nominal() const;
   bool healthy(const FilterState& s, bool full_check) const;
   void reset_after_failure(FilterState& s, const FilterState& before, const char* why);

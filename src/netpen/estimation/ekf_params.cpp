@@ -139,6 +139,7 @@ InitializationParams parse_initialization(const YamlNode& n) {
 PoseResetParams parse_pose_reset(const YamlNode& n) {
   PoseResetParams p;
   p.enabled = n.get_bool("enabled");
+  p.attitude = n.get_enum("attitude", {"yaw", "full"}) == "full" ? PoseResetAttitude::kFull : PoseResetAttitude::kYaw;
   p.min_rejected_poses = n.get_int("min_rejected_poses", Range::closed(2, 100000));
   p.min_duration_s = n.get_double("min_duration_s", Range::non_negative());
   p.position_tolerance_m = n.get_double("position_tolerance_m", Range::positive());

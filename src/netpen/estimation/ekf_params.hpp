@@ -138,8 +138,16 @@ struct InitializationParams {
 // covariance and no correlation to the rest of the state; body-frame velocity, body rate and
 // biases are kept. Mutually inconsistent rejected poses (a flip that comes and goes, a spoofed tag
 // among good ones) never form a long enough run.
+// Which attitude a pose reset takes from the rig pose. kYaw (the default) keeps the filter's roll
+// and pitch, which the accelerometer's gravity observes and the accelerometer bias is consistent
+// with, as ArduPilot's EKF3 resets only yaw and position to an external navigation source: a
+// camera pose whose tilt is off by a map or mount error would otherwise leak gravity into the
+// velocity (0.5 deg = 0.086 m/s^2). kFull takes all three angles.
+enum class PoseResetAttitude { kYaw, kFull };
+
 struct PoseResetParams {
   bool enabled = true;
+  PoseResetAttitude attitude = PoseResetAttitude::kYaw;
   int min_rejected_poses = 20;
   double min_duration_s = 1.0;
   double position_tolerance_m = 0.1;

@@ -60,6 +60,17 @@ TEST(Perturbation, UnknownKeysAreRejectedWithTheirLine) {
 namespace netpen::sim {
 namespace {
 
+TEST(PerturbationDraw, FindReturnsTheFirstValueOfANameOrNothing) {
+  PerturbationDraw d;
+  d.add("camera.fx", 1.5);
+  d.add("camera.fy", -2.0);
+  d.add("camera.fx", 9.0);
+  EXPECT_EQ(d.find("camera.fx"), 1.5);
+  EXPECT_EQ(d.find("camera.fy"), -2.0);
+  EXPECT_FALSE(d.find("camera.cx").has_value());
+  EXPECT_FALSE(PerturbationDraw{}.find("camera.fx").has_value());
+}
+
 TEST(PerturbationSelection, GroupsSelectTheirEffectsAndNothingElse) {
   const auto s = PerturbationSelection::parse("camera,thrusters.scale");
   EXPECT_TRUE(s.enabled("camera.intrinsics"));

@@ -31,11 +31,9 @@ SimWorld tank_twin(const std::string& selection = "all") {
 }
 
 double value(const PerturbationDraw& d, const std::string& name) {
-  for (const auto& [n, v] : d.values) {
-    if (n == name) return v;
-  }
-  ADD_FAILURE() << "no draw named " << name;
-  return std::nan("");
+  const std::optional<double> v = d.find(name);
+  if (!v) ADD_FAILURE() << "no draw named " << name;
+  return v.value_or(NAN);
 }
 
 std::string error_of(const std::string& yaml) {

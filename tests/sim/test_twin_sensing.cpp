@@ -233,11 +233,9 @@ SimWorld tank_with(const std::string& selection) {
 }
 
 double value(const PerturbationDraw& d, const std::string& name) {
-  for (const auto& [n, v] : d.values) {
-    if (n == name) return v;
-  }
-  ADD_FAILURE() << "no draw named " << name;
-  return NAN;
+  const std::optional<double> v = d.find(name);
+  if (!v) ADD_FAILURE() << "no draw named " << name;
+  return v.value_or(NAN);
 }
 
 TEST(SensingDraws, ReproduciblePerSeedAndIndependentOfOtherEffects) {

@@ -12,6 +12,7 @@
 // Determinism: each effect draws from its own named stream (PerturbationRng::stream), a function of
 // the run seed and the stream name alone, so adding an effect never shifts another's draw.
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <string_view>
@@ -78,6 +79,12 @@ class PerturbationRng {
 struct PerturbationDraw {
   std::vector<std::pair<std::string, double>> values;
   void add(std::string name, double value) { values.emplace_back(std::move(name), value); }
+  // The first value drawn under this name; nullopt if none was.
+  std::optional<double> find(std::string_view name) const {
+    for (const auto& [n, v] : values)
+      if (n == name) return v;
+    return std::nullopt;
+  }
 };
 
 // The design world with one draw of design.perturbations applied (the design world itself when

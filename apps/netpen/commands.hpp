@@ -37,6 +37,7 @@ inline const CLI::Validator kFinite(
 void register_plant(CLI::App& app);       // open-loop plant from thruster commands
 void register_render(CLI::App& app);      // render the simulated camera view
 void register_detect(CLI::App& app);      // AprilTag front end on images / video
+void register_inspect(CLI::App& app);     // net inspector (damage, fouling) on images / video / bags
 void register_survey(CLI::App& app);      // scripted mapping survey recording
 void register_map(CLI::App& app);         // build the tag map from a recording
 void register_plan(CLI::App& app);        // inspection path and reference

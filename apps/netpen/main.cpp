@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   netpen::app::register_plant(app);
   netpen::app::register_render(app);
   netpen::app::register_detect(app);
+  netpen::app::register_inspect(app);
   netpen::app::register_survey(app);
   netpen::app::register_map(app);
   netpen::app::register_tagslam_compare(app);

@@ -27,6 +27,15 @@ world:
   seabed_depth_m: 30.0
   tag_grids:
     - {on: net, first_id: 0, size_m: 0.16, spacing_m: 3.0, depths_m: [2.0, 5.0], facing: inward, offset_m: 0.01}
+  # Net damage drawn per seed (issue 21; docs/simulator.md): holes from a missing mesh (2 cm) to a
+  # 50 cm tear (log-uniform), torn twines (one mesh), biofouling patches; centres between 1 and 7 m
+  # deep, where the inspection laps fly (2 m and 5 m). Its own random stream ("net_damage"): no other
+  # per-seed draw moves. Truth for evaluation only; the onboard stack never reads it.
+  net_damage_draw:
+    holes: {count: 12, size_m: [0.02, 0.5]}
+    torn_twines: {count: 8}
+    fouling: {count: 6, size_m: [0.3, 1.5], density: [0.3, 0.9]}
+    depth_m: [1.0, 7.0]
 
 # The plant's integration rate (Hz) and whether the thrusters' spin-up dynamics are modelled.
 plant: {rate_hz: 1000, thruster_dynamics: true}

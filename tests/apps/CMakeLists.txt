@@ -5,3 +5,7 @@ netpen_add_test(test_apps_redteam SOURCES test_redteam.cpp DEPS nlohmann_json::n
 # Seeded fuzz of the config loaders and the command line through the real binary (bounded: 240
 # cases or 50 s; NETPEN_FUZZ_CASES / NETPEN_FUZZ_SECONDS / NETPEN_FUZZ_SEED override).
 netpen_add_test(test_apps_fuzz SOURCES fuzz_cli.cpp)
+# `netpen inspect` end to end (real binary, synthetic net frames).
+netpen_add_test(test_apps_inspect_cli SOURCES test_inspect_cli.cpp DEPS netpen::core nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(test_apps_inspect_cli PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(test_apps_inspect_cli netpen)

@@ -138,11 +138,18 @@ TEST(NetInspector, BrightTwineOnDarkWaterGivesTheSameDetections) {
     EXPECT_EQ(b.detections[i].kind, NetDamageKind::kTornTwine);
     EXPECT_DOUBLE_EQ(a.detections[i].area_px2, b.detections[i].area_px2);
   }
-  // Forcing the wrong polarity finds the net's knots, not its openings: no torn twine.
-  NetInspectorParams wrong;
-  wrong.polarity = TwinePolarity::kBright;
-  const FrameInspection c = NetInspector{wrong}.inspect(to_image(dark.draw({{20, 15, 0}})), 0);
-  EXPECT_EQ(count_kind(c, NetDamageKind::kTornTwine), 0);
+  // auto picked each image's polarity: forcing it gives the same detections.
+  NetInspectorParams pd, pb;
+  pd.polarity = TwinePolarity::kDark;
+  pb.polarity = TwinePolarity::kBright;
+  const FrameInspection ad = NetInspector{pd}.inspect(to_image(dark.draw({{20, 15, 0}, {30, 10, 1}})), 0);
+  const FrameInspection bb = NetInspector{pb}.inspect(to_image(bright.draw({{20, 15, 0}, {30, 10, 1}})), 0);
+  ASSERT_EQ(ad.detections.size(), 2u);
+  ASSERT_EQ(bb.detections.size(), 2u);
+  EXPECT_DOUBLE_EQ(ad.detections[0].area_px2, a.detections[0].area_px2);
+  EXPECT_DOUBLE_EQ(bb.detections[0].area_px2, b.detections[0].area_px2);
+  EXPECT_EQ(ad.openings_measured, a.openings_measured);
+  EXPECT_EQ(bb.openings_measured, b.openings_measured);
 }
 
 TEST(NetInspector, PitchHintGivesTheSameResultAsMeasuring) {
@@ -222,6 +229,12 @@ TEST(NetInspectorParams, DefaultFileHoldsTheDefaults) {
   EXPECT_EQ(p.default_window_px, d.default_window_px);
   EXPECT_EQ(p.presmooth_sigma_px, d.presmooth_sigma_px);
   EXPECT_EQ(p.offset_dn, d.offset_dn);
+  EXPECT_EQ(p.noise_k, d.noise_k);
+  EXPECT_EQ(p.line_px, d.line_px);
+  EXPECT_EQ(p.close_gaps, d.close_gaps);
+  EXPECT_EQ(p.min_contrast_k, d.min_contrast_k);
+  EXPECT_EQ(p.confirm_ring_pitches, d.confirm_ring_pitches);
+  EXPECT_EQ(p.confirm_min_intact_fraction, d.confirm_min_intact_fraction);
   EXPECT_EQ(p.min_openings, d.min_openings);
   EXPECT_EQ(p.torn_min_ratio, d.torn_min_ratio);
   EXPECT_EQ(p.hole_min_ratio, d.hole_min_ratio);

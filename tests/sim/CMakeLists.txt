@@ -3,7 +3,8 @@ foreach(pair "plant:test_plant.cpp" "current:test_current_disturbances.cpp" "wor
              "sensors:test_nav_sensors.cpp" "faults:test_faults.cpp" "perturbation:test_perturbation.cpp"
              "twin_sensing:test_twin_sensing.cpp"
              "perturbation_actuation:test_perturbation_actuation.cpp"
-             "ardusub_chain:test_ardusub_chain.cpp" "ardusub_mapping:test_ardusub_mapping.cpp")
+             "ardusub_chain:test_ardusub_chain.cpp" "ardusub_mapping:test_ardusub_mapping.cpp"
+             "net_damage:test_net_damage.cpp")
   string(REPLACE ":" ";" parts ${pair})
   list(GET parts 0 name)
   list(GET parts 1 src)

@@ -56,6 +56,9 @@ void validate(const NetInspectorParams& p) {
     bad("default_window_px must be within [min_window_px, max_window_px]");
   if (!(std::isfinite(p.presmooth_sigma_px) && p.presmooth_sigma_px >= 0.0)) bad("presmooth_sigma_px must be >= 0");
   if (!(std::isfinite(p.offset_dn) && p.offset_dn >= 0.0)) bad("offset_dn must be >= 0");
+  if (!(std::isfinite(p.noise_k) && p.noise_k >= 0.0)) bad("noise_k must be >= 0");
+  if (p.line_px < 1 || p.line_px > 31) bad("line_px must be in [1, 31]");
+  if (!(std::isfinite(p.min_contrast_k) && p.min_contrast_k >= 0.0)) bad("min_contrast_k must be >= 0");
   if (!(std::isfinite(p.min_opening_area_px) && p.min_opening_area_px >= 1.0)) bad("min_opening_area_px must be >= 1");
   if (p.min_openings < 3) bad("min_openings must be >= 3");
   if (!(std::isfinite(p.min_median_area_px) && p.min_median_area_px >= 1.0)) bad("min_median_area_px must be >= 1");
@@ -66,6 +69,10 @@ void validate(const NetInspectorParams& p) {
   if (!(std::isfinite(p.min_robust_z) && p.min_robust_z >= 0.0)) bad("min_robust_z must be >= 0");
   if (!(std::isfinite(p.solid_max_level) && p.solid_max_level >= 0.0 && p.solid_max_level <= 1.0))
     bad("solid_max_level must be in [0, 1]");
+  if (!(std::isfinite(p.confirm_ring_pitches) && p.confirm_ring_pitches >= 0.0)) bad("confirm_ring_pitches must be >= 0");
+  if (!(std::isfinite(p.confirm_min_intact_fraction) && p.confirm_min_intact_fraction >= 0.0 &&
+        p.confirm_min_intact_fraction <= 1.0))
+    bad("confirm_min_intact_fraction must be in [0, 1]");
   if (p.fouling_cell_px < 4) bad("fouling_cell_px must be >= 4");
   if (!(std::isfinite(p.fouling_min_net_fraction) && p.fouling_min_net_fraction > 0.0 && p.fouling_min_net_fraction <= 1.0))
     bad("fouling_min_net_fraction must be in (0, 1]");
@@ -85,6 +92,10 @@ NetInspectorParams parse_net_inspector_params(const io::YamlNode& node) {
   p.max_window_px = node.get_int("max_window_px", p.max_window_px, io::Range::closed(3, 1001));
   p.presmooth_sigma_px = node.get_double("presmooth_sigma_px", p.presmooth_sigma_px, io::Range::closed(0.0, 10.0));
   p.offset_dn = node.get_double("offset_dn", p.offset_dn, io::Range::closed(0.0, 255.0));
+  p.noise_k = node.get_double("noise_k", p.noise_k, io::Range::closed(0.0, 100.0));
+  p.line_px = node.get_int("line_px", p.line_px, io::Range::closed(1, 31));
+  p.close_gaps = node.get_bool("close_gaps", p.close_gaps);
+  p.min_contrast_k = node.get_double("min_contrast_k", p.min_contrast_k, io::Range::closed(0.0, 100.0));
   p.min_opening_area_px = node.get_double("min_opening_area_px", p.min_opening_area_px, io::Range::closed(1.0, 1e6));
   p.min_openings = node.get_int("min_openings", p.min_openings, io::Range::closed(3, 1 << 24));
   p.min_median_area_px = node.get_double("min_median_area_px", p.min_median_area_px, io::Range::closed(1.0, 1e6));
@@ -93,6 +104,9 @@ NetInspectorParams parse_net_inspector_params(const io::YamlNode& node) {
   p.min_robust_z = node.get_double("min_robust_z", p.min_robust_z, io::Range::closed(0.0, 1000.0));
   p.max_hole_ratio = node.get_double("max_hole_ratio", p.max_hole_ratio, {1.0, 1e9, true, false});
   p.solid_max_level = node.get_double("solid_max_level", p.solid_max_level, io::Range::closed(0.0, 1.0));
+  p.confirm_ring_pitches = node.get_double("confirm_ring_pitches", p.confirm_ring_pitches, io::Range::closed(0.0, 20.0));
+  p.confirm_min_intact_fraction =
+      node.get_double("confirm_min_intact_fraction", p.confirm_min_intact_fraction, io::Range::closed(0.0, 1.0));
   p.fouling_cell_px = node.get_int("fouling_cell_px", p.fouling_cell_px, io::Range::closed(4, 4096));
   p.fouling_min_net_fraction =
       node.get_double("fouling_min_net_fraction", p.fouling_min_net_fraction, {0.0, 1.0, true, false});
@@ -116,7 +130,7 @@ NetInspectorParams load_net_inspector_params(const std::string& path) {
 }
 
 struct NetInspector::Buffers {
-  cv::Mat smooth_f, mean_f, resid_f, twine, open, labels, stats, centroids, mask;
+  cv::Mat unresolved, line_f, line_mask, smooth_f, mean_f, resid_f, twine, open, labels, stats, centroids, mask;
   std::vector<float> sample;
 };
 
@@ -131,12 +145,68 @@ namespace {
 
 struct Segmentation {
   bool dark = true;
+  double noise_dn = 0.0;   // sensor noise of the (pre-smoothed) image
   double offset_dn = 0.0;
 };
 
+// Robust sensor-noise sigma of the raw image: the MAD of horizontal and of vertical neighbour
+// differences (over sqrt 2), the smaller of the two (twine running along one axis inflates only the
+// other's), on a sparse lattice.
+double raw_noise_dn(const cv::Mat& img, std::vector<float>& v) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 2; ++axis) {
+    v.clear();
+    for (int y = 1; y + 1 < img.rows; y += 3) {
+      const std::uint8_t* g = img.ptr<std::uint8_t>(y);
+      const std::uint8_t* g1 = img.ptr<std::uint8_t>(y + 1);
+      for (int x = 1 + (y / 3) % 4; x + 1 < img.cols; x += 4)
+        v.push_back(static_cast<float>(axis == 0 ? int(g[x + 1]) - int(g[x]) : int(g1[x]) - int(g[x])));
+    }
+    if (v.empty()) return 0.0;
+    const std::size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+    const float med = v[mid];
+    for (float& x : v) x = std::abs(x - med);
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+    best = std::min(best, 1.4826 * v[mid] / std::sqrt(2.0));
+  }
+  return best;
+}
+
+// The parts of the image connected to its border where the local contrast (the mean |residual| over
+// about two windows) is below min_contrast_k x the noise: the dim periphery (vignetting, the lamps'
+// falloff, fog) where the twine is not resolved. Computed on a 4x coarser grid. Enclosed
+// low-contrast regions (a hole) are kept.
+void unresolved_border(const cv::Mat& resid_f, int window, double threshold, cv::Mat& out) {
+  const int f = 4;
+  const cv::Size small(std::max(1, resid_f.cols / f), std::max(1, resid_f.rows / f));
+  cv::Mat a, c;
+  cv::resize(cv::abs(resid_f), a, small, 0, 0, cv::INTER_AREA);
+  const int k = std::max(3, (2 * window / f) | 1);
+  cv::boxFilter(a, c, -1, cv::Size(k, k), cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  cv::Mat low;
+  cv::compare(c, threshold, low, cv::CMP_LT);
+  cv::Mat lab, st, cen;
+  const int n = cv::connectedComponentsWithStats(low, lab, st, cen, 8, CV_32S);
+  std::vector<std::uint8_t> border(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const int* q = st.ptr<int>(i);
+    border[static_cast<std::size_t>(i)] = (q[cv::CC_STAT_LEFT] == 0 || q[cv::CC_STAT_TOP] == 0 ||
+                                           q[cv::CC_STAT_LEFT] + q[cv::CC_STAT_WIDTH] == small.width ||
+                                           q[cv::CC_STAT_TOP] + q[cv::CC_STAT_HEIGHT] == small.height)
+                                              ? 255
+                                              : 0;
+  }
+  cv::Mat m(small, CV_8U);
+  for (int y = 0; y < small.height; ++y)
+    for (int x = 0; x < small.width; ++x) m.at<std::uint8_t>(y, x) = border[static_cast<std::size_t>(lab.at<int>(y, x))];
+  cv::resize(m, out, resid_f.size(), 0, 0, cv::INTER_NEAREST);
+}
+
 // Local-contrast residual, the twine's polarity and the twine mask (255 = twine).
 Segmentation segment(const cv::Mat& img, int window, TwinePolarity polarity, const NetInspectorParams& p,
-                     cv::Mat& smooth_f, cv::Mat& mean_f, cv::Mat& resid_f, cv::Mat& twine, std::vector<float>& sample) {
+                     cv::Mat& smooth_f, cv::Mat& mean_f, cv::Mat& resid_f, cv::Mat& line_f, cv::Mat& line_mask,
+                     cv::Mat& twine, std::vector<float>& sample) {
   img.convertTo(smooth_f, CV_32F);
   if (p.presmooth_sigma_px > 0.0) cv::GaussianBlur(smooth_f, smooth_f, cv::Size(0, 0), p.presmooth_sigma_px);
   cv::boxFilter(smooth_f, mean_f, CV_32F, cv::Size(window, window), cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
@@ -164,11 +234,32 @@ Segmentation segment(const cv::Mat& img, int window, TwinePolarity polarity, con
   } else {
     s.dark = polarity == TwinePolarity::kDark;
   }
-  s.offset_dn = p.offset_dn;
-  if (s.dark)
-    cv::compare(resid_f, -s.offset_dn, twine, cv::CMP_LT);
-  else
-    cv::compare(resid_f, s.offset_dn, twine, cv::CMP_GT);
+  // The noise after the pre-smoothing: a Gaussian of sigma s passes 1 / (2 sqrt(pi) s) of white noise's sigma.
+  const double pass = p.presmooth_sigma_px > 0.0 ? std::min(1.0, 1.0 / (2.0 * std::sqrt(3.14159265358979) * p.presmooth_sigma_px)) : 1.0;
+  s.noise_dn = raw_noise_dn(img, sample) * pass;
+  // Twine is a line: the residual averaged along rows (horizontal twine) and along columns (vertical
+  // twine) over line_px pixels keeps a line's contrast and cuts the noise by sqrt(line_px); a pixel is
+  // twine when either average is beyond the offset and the pixel itself is on the twine's side.
+  const int L = p.line_px;
+  const double line_noise = s.noise_dn / std::sqrt(static_cast<double>(L));
+  s.offset_dn = std::max(p.offset_dn, p.noise_k * line_noise);
+  const double thr = s.dark ? -s.offset_dn : s.offset_dn;
+  const int cmp = s.dark ? cv::CMP_LT : cv::CMP_GT;
+  if (L > 1) {
+    cv::blur(resid_f, line_f, cv::Size(L, 1), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::compare(line_f, thr, twine, cmp);
+    cv::blur(resid_f, line_f, cv::Size(1, L), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::compare(line_f, thr, line_mask, cmp);
+    cv::bitwise_or(twine, line_mask, twine);
+    // Either average also spreads the other axis's twine sideways: keep only pixels that are on the
+    // twine's side of their own local mean, so that the twine keeps its width.
+    cv::compare(resid_f, 0.0, line_mask, cmp);
+    cv::bitwise_and(twine, line_mask, twine);
+  } else {
+    cv::compare(resid_f, thr, twine, cmp);
+  }
+  // Bridge one-pixel breaks (a thin twine straddling two pixel columns loses half its contrast in each).
+  if (p.close_gaps) cv::morphologyEx(twine, twine, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   return s;
 }
 
@@ -301,6 +392,30 @@ Measurement measure(const cv::Mat& img, const cv::Mat& twine, const cv::Mat& mas
   return m;
 }
 
+// Confirmation of a candidate (torn twine or hole): a broken twine or a hole in a resolved net is
+// surrounded by intact openings; where the twine is only too faint for the threshold (a dim zone, the
+// lamps' falloff, noise), the neighbours are merged or split too. Returns the fraction of the
+// non-twine pixels around the region (its box grown by `ring_px`, the region itself excluded) that
+// belong to intact openings (0.4 .. torn_min_ratio median openings, not at an edge).
+double intact_fraction_around(const cv::Mat& labels, const cv::Mat& stats, const std::vector<Region>& regions, int label,
+                              int ring_px, double torn_min_ratio) {
+  const int* s = stats.ptr<int>(label);
+  const int x0 = std::max(0, s[cv::CC_STAT_LEFT] - ring_px), y0 = std::max(0, s[cv::CC_STAT_TOP] - ring_px);
+  const int x1 = std::min(labels.cols, s[cv::CC_STAT_LEFT] + s[cv::CC_STAT_WIDTH] + ring_px);
+  const int y1 = std::min(labels.rows, s[cv::CC_STAT_TOP] + s[cv::CC_STAT_HEIGHT] + ring_px);
+  double intact = 0.0, all = 0.0;
+  for (int y = y0; y < y1; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = x0; x < x1; ++x) {
+      if (l[x] == 0 || l[x] == label) continue;
+      const Region& r = regions[static_cast<std::size_t>(l[x])];
+      all += 1.0;
+      if (!r.edge && r.ratio >= 0.4 && r.ratio < torn_min_ratio) intact += 1.0;
+    }
+  }
+  return all > 0.0 ? intact / all : 0.0;
+}
+
 std::vector<Eigen::Vector2d> outline_of(const cv::Mat& labels, const cv::Mat& stats, int label, double epsilon) {
   const int* s = stats.ptr<int>(label);
   const cv::Rect box(s[cv::CC_STAT_LEFT], s[cv::CC_STAT_TOP], s[cv::CC_STAT_WIDTH], s[cv::CC_STAT_HEIGHT]);
@@ -360,15 +475,27 @@ FrameInspection NetInspector::inspect(const ImageU8& image, Time stamp, const In
   }
   const bool have_hint = std::isfinite(hint.mesh_pitch_px) && hint.mesh_pitch_px > 0.0;
   int window = have_hint ? odd_window(p.window_pitches * hint.mesh_pitch_px, p) : p.default_window_px;
-  Segmentation seg = segment(img, window, p.polarity, p, b.smooth_f, b.mean_f, b.resid_f, b.twine, b.sample);
-  if (!b.mask.empty()) b.twine.setTo(0, b.mask);
+  cv::Mat hint_mask = b.mask;
+  const auto segment_all = [&]() {
+    const Segmentation sg = segment(img, window, p.polarity, p, b.smooth_f, b.mean_f, b.resid_f, b.line_f, b.line_mask, b.twine, b.sample);
+    b.mask = hint_mask.empty() ? cv::Mat() : hint_mask.clone();
+    if (p.min_contrast_k > 0.0) {
+      unresolved_border(b.resid_f, window, p.min_contrast_k * sg.noise_dn, b.unresolved);
+      if (cv::countNonZero(b.unresolved) > 0) {
+        if (b.mask.empty()) b.mask = b.unresolved.clone();
+        else cv::bitwise_or(b.mask, b.unresolved, b.mask);
+      }
+    }
+    if (!b.mask.empty()) b.twine.setTo(0, b.mask);
+    return sg;
+  };
+  Segmentation seg = segment_all();
   Measurement m = measure(img, b.twine, b.mask, p, b.open, b.labels, b.stats, b.centroids);
   if (!have_hint && m.resolved) {
     const int ideal = odd_window(p.window_pitches * m.pitch_px, p);
     if (ideal > 1.5 * window || 1.5 * ideal < window) {
       window = ideal;
-      seg = segment(img, window, p.polarity, p, b.smooth_f, b.mean_f, b.resid_f, b.twine, b.sample);
-      if (!b.mask.empty()) b.twine.setTo(0, b.mask);
+      seg = segment_all();
       m = measure(img, b.twine, b.mask, p, b.open, b.labels, b.stats, b.centroids);
     }
   }
@@ -385,13 +512,20 @@ FrameInspection NetInspector::inspect(const ImageU8& image, Time stamp, const In
     Region& r = m.regions[i];
     if (r.area < p.min_opening_area_px || r.ratio < p.torn_min_ratio) continue;  // intact, partial or speck
     const double level = contrast != 0.0 ? (r.mean - m.twine_level) / contrast : 1.0;
-    if (level < p.solid_max_level) {
+    if (std::abs(level) < p.solid_max_level) {  // about as bright as the twine: growth on it
       r.cls = RegionClass::kSolid;
       continue;
     }
     if (r.edge) {
       r.cls = RegionClass::kVoid;
       continue;
+    }
+    if (r.z >= p.min_robust_z && r.ratio <= p.max_hole_ratio &&
+        intact_fraction_around(b.labels, b.stats, m.regions, r.label,
+                               static_cast<int>(std::ceil(p.confirm_ring_pitches * m.pitch_px)), p.torn_min_ratio) <
+            p.confirm_min_intact_fraction) {
+      ++stats_.candidates_unconfirmed;
+      continue;  // in a zone where the mesh is not resolved: not a detection
     }
     if (r.ratio < p.hole_min_ratio) {
       if (r.z < p.min_robust_z) continue;  // a wide opening, within the spread
@@ -505,7 +639,6 @@ FrameInspection NetInspector::inspect(const ImageU8& image, Time stamp, const In
   }
   for (const auto& d : found) ++stats_.detections_by_kind[static_cast<std::size_t>(d.kind)];
   out.detections = std::move(found);
-  (void)seg;
   return out;
 }
 

@@ -4,7 +4,8 @@
 //
 //  1. Twine. The twine is segmented by local contrast: a pixel is twine when it differs from the
 //     mean of a square window around it (window ~ 2 mesh pitches), on the twine's side, by more than
-//     a fixed offset in grey levels (after an optional Gaussian pre-smoothing against sensor noise).
+//     an offset that scales with the image's noise (after a Gaussian pre-smoothing). The dim periphery
+//     (vignetting, the lamps' falloff), where the twine is not resolved above the noise, is left out.
 //     The twine can be darker
 //     (back-lit, or seen against bright water) or brighter (lamp-lit against dark water) than what
 //     lies behind it; `polarity: auto` picks, per image, the side of the residual with the heavier
@@ -17,6 +18,8 @@
 //     `min_robust_z` MADs above it) is a torn twine (two meshes opened into one); at least
 //     `hole_min_ratio` times the median, a hole. A large region whose mean intensity is nearer the
 //     twine's than the openings' is not an opening seen through: it is solid growth (fouling).
+//     Each candidate is confirmed by its surroundings: damage in a resolved net is ringed by intact
+//     openings; where faint twine breaks up under noise, the neighbours are broken too.
 //  4. Fouling. Over a grid of image cells, the fouling fraction is 1 - (open area in the cell) /
 //     (the net's clean open fraction x the cell's net area), in [0, 1]; the clean open fraction is
 //     the median opening area over the pitch squared. Connected cells at or above
@@ -55,11 +58,19 @@ struct NetInspectorParams {
   int min_window_px = 5;
   int max_window_px = 151;
   // Gaussian pre-smoothing of the image against sensor noise (px; 0 = none), and the twine threshold
-  // below (dark) / above (bright) the local mean, in grey levels. (An offset scaled by a noise
-  // estimate from the image was tried and dropped: on a net every such estimate holds the mesh's own
-  // contrast, and it opened up the thick twine of fouled meshes.)
+  // below (dark) / above (bright) the local mean: max(offset_dn, noise_k x the noise), the noise being
+  // the MAD of neighbour differences (the smaller of the two axes), scaled for the pre-smoothing.
+  // The residual is averaged over line_px pixels along rows and along columns (the twine is a line:
+  // its contrast stays, the noise falls by sqrt(line_px)); the noise in the threshold is scaled to
+  // match. close_gaps bridges one-pixel breaks of the twine mask (3 x 3 closing).
   double presmooth_sigma_px = 0.0;
   double offset_dn = 3.0;
+  double noise_k = 2.5;
+  int line_px = 5;
+  bool close_gaps = true;
+  // The dim periphery connected to the image border whose local contrast (mean |residual|) is below
+  // min_contrast_k x the noise is not inspected (0 = inspect everything).
+  double min_contrast_k = 2.0;
   // An opening smaller than this is noise, not a mesh (px^2); the net is resolved only when at least
   // min_openings intact openings are measured and their median area is at least min_median_area_px.
   double min_opening_area_px = 3.0;
@@ -75,6 +86,11 @@ struct NetInspectorParams {
   // A region is solid (fouling) rather than seen-through when its mean intensity lies within this
   // fraction of the way from the twine's median intensity to the openings' median intensity.
   double solid_max_level = 0.5;
+  // Confirmation of a torn-twine or hole candidate: at least this fraction of the non-twine pixels
+  // within confirm_ring_pitches of its box must be intact openings (damage in a resolved net is
+  // surrounded by intact meshes; where faint twine breaks up, the neighbours are broken too).
+  double confirm_ring_pitches = 1.5;
+  double confirm_min_intact_fraction = 0.6;
   // Fouling grid: cells of about this many pixels (rows and columns from the image size), the
   // fraction of a cell that must be net for its fraction to be defined, and the detection threshold.
   int fouling_cell_px = 32;
@@ -107,6 +123,7 @@ struct InspectStats {
   std::int64_t frames_rejected = 0;    // empty, wrong size or all one value
   std::int64_t frames_resolved = 0;    // net_resolved
   std::int64_t detections_dropped = 0; // beyond max_detections
+  std::int64_t candidates_unconfirmed = 0;  // torn-twine / hole candidates the confirmation rejected
   std::array<std::int64_t, 3> detections_by_kind{};  // indexed by NetDamageKind
 };
 

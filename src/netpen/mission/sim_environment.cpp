@@ -25,7 +25,10 @@ std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
 }
 
 sim::SimWorld true_world(const Scenario& sc, std::uint64_t run_seed, sim::PerturbationDraw* draw) {
-  return sim::draw_true_world(sc.sim, derive_seed(run_seed, SeedStream::kPerturbation), draw);
+  const std::uint64_t seed = derive_seed(run_seed, SeedStream::kPerturbation);
+  sim::SimWorld w = sim::draw_true_world(sc.sim, seed, draw);
+  w.world.net_damage = sim::draw_net_damage(w.world, seed);  // its own stream: no other draw moves
+  return w;
 }
 
 SimEnvironment::SimEnvironment(const Scenario& sc, std::uint64_t seed, const sim::OceanCurrentParams* current_override,

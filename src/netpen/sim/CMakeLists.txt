@@ -1,6 +1,6 @@
 # sim: truth plant, current, world, sensors. Never a dependency of an onboard module.
 set(NETPEN_SIM_SOURCES
-  plant.cpp faults.cpp ocean_current.cpp disturbances.cpp world.cpp sim_world.cpp sensors/nav_sensors.cpp
+  plant.cpp faults.cpp ocean_current.cpp disturbances.cpp world.cpp net_damage.cpp sim_world.cpp sensors/nav_sensors.cpp
   perturbation.cpp perturbation_sensing.cpp perturbation_actuation.cpp
   autopilot/ardusub_params.cpp autopilot/ardusub_chain.cpp
 )

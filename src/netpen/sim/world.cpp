@@ -4,11 +4,13 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <set>
 
 #include "netpen/core/angles.hpp"
 #include "netpen/io/world_io.hpp"
 #include "netpen/io/yaml_node.hpp"
+#include "netpen/sim/perturbation.hpp"
 
 namespace netpen::sim {
 
@@ -104,6 +106,18 @@ Eigen::Matrix3d vertical_tag_rotation(const Eigen::Vector2d& normal_W) {
   return R;
 }
 
+std::vector<NetDamage> draw_net_damage(const WorldSpec& world, std::uint64_t seed) {
+  std::vector<NetDamage> out = world.net_damage;
+  if (!world.net_damage_draw) return out;
+  int next_id = 1;
+  for (const auto& d : out) next_id = std::max(next_id, d.id + 1);
+  std::mt19937_64 rng = PerturbationRng(seed).stream(kNetDamageStream);
+  const std::vector<NetDamage> drawn =
+      draw_net_damage(*world.net_damage_draw, world.net, world.net_appearance.mesh_size_m, rng, next_id);
+  out.insert(out.end(), drawn.begin(), drawn.end());
+  return out;
+}
+
 WorldSpec parse_world_spec(const io::YamlNode& node) {
   WorldSpec w;
   if (const auto t = node.find("tank")) w.tank = io::parse_tank_spec(*t);
@@ -113,6 +127,8 @@ WorldSpec parse_world_spec(const io::YamlNode& node) {
     w.net_appearance.twine_diameter_m =
         a->get_double("twine_diameter_m", w.net_appearance.twine_diameter_m, io::Range{0.0, 0.1, true, false});
     w.net_appearance.reflectance = a->get_double("reflectance", w.net_appearance.reflectance, io::Range::closed(0.0, 1.0));
+    w.net_appearance.fouling_reflectance =
+        a->get_double("fouling_reflectance", w.net_appearance.fouling_reflectance, io::Range::closed(0.0, 1.0));
     if (w.net_appearance.twine_diameter_m >= w.net_appearance.mesh_size_m) {
       a->fail("twine_diameter_m", "must be smaller than mesh_size_m");
     }
@@ -157,6 +173,10 @@ WorldSpec parse_world_spec(const io::YamlNode& node) {
       }
     }
   }
+  if (const auto d = node.find("net_damage")) {
+    w.net_damage = parse_net_damage(*d, w.net, w.net_appearance.mesh_size_m);
+  }
+  if (const auto d = node.find("net_damage_draw")) w.net_damage_draw = parse_net_damage_draw(*d, w.net);
   std::set<int> ids;
   for (const auto& t : w.tags) {
     if (!ids.insert(t.id).second) node.fail("tags", "tag id " + std::to_string(t.id) + " is used twice");

@@ -2,6 +2,7 @@
 // The simulated world: the geometry that the camera renderer, the sensors and the evaluation share.
 // This is TRUTH. Onboard modules never include it; the planner gets the net from the scenario's
 // mission section and the localizer gets tags from the map built by `netpen map`.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,7 @@ struct NetAppearance {
   double mesh_size_m = 0.0275;  // square mesh opening (SOLAQUA site: 27.5 mm)
   double twine_diameter_m = 0.002;
   double reflectance = 0.55;    // twine albedo in [0, 1]
+  double fouling_reflectance = 0.15;  // albedo of fully fouled twine (growth: dark, greenish)
 };
 
 struct WorldSpec {
@@ -39,12 +41,17 @@ struct WorldSpec {
   double seabed_depth_m = 0.0;   // 0 = no seabed modelled (at sea); the tank floor otherwise
   std::vector<TagPlacement> tags;
   std::vector<NetDamage> net_damage;  // truth: holes, torn twines, fouling (sim/net_damage.hpp)
+  // The per-seed draw of more damage (mission::true_world appends it to net_damage); none if absent.
+  std::optional<NetDamageDrawSpec> net_damage_draw;
 };
 
 // Parses the scenario's `world:` section. Throws io::ConfigError with file:line: key.
 //   tank: {length_m, width_m, depth_m}            optional (absent at sea)
 //   net: {...}                                    io::parse_net_spec (polygon_m or circle, depths)
-//   net_appearance: {mesh_size_m, twine_diameter_m, reflectance}   optional
+//   net_appearance: {mesh_size_m, twine_diameter_m, reflectance, fouling_reflectance}   optional
+//   net_damage: [{kind, arc_m, depth_m, size_m, angle_deg, density}]   optional (sim/net_damage.hpp)
+//   net_damage_draw: {holes: {count, size_m: [lo, hi]}, torn_twines: {count, size_m}, fouling: {count,
+//                     size_m, density}, depth_m: [lo, hi], arc_m: [lo, hi]}   optional, drawn per seed
 //   seabed_depth_m: 0 = none; defaults to the tank depth when a tank is given
 //   tags: [{id, size_m, position_m: [x,y,z], rpy_deg: [r,p,y], mount: net|wall|floor|free}]  optional
 //   tag_grids: [{on: net|tank_walls, first_id, size_m, spacing_m, depths_m: [..], facing: inward|outward,
@@ -53,6 +60,11 @@ struct WorldSpec {
 // rpy_deg orients the tag frame (core/tag_geometry.hpp) in W: R = rotation_from_rpy(r, p, y).
 // Tag ids must be unique.
 WorldSpec parse_world_spec(const io::YamlNode& node);
+
+// The world's damage for one seed: the explicit `net_damage` list, then the `net_damage_draw`
+// (if any) drawn from PerturbationRng(seed).stream(kNetDamageStream) (sim/perturbation.hpp), ids
+// continuing the list's. The stream is this draw's own: it shifts no other per-seed draw.
+std::vector<NetDamage> draw_net_damage(const WorldSpec& world, std::uint64_t seed);
 
 // The rotation of a tag standing on a vertical surface whose face looks along the horizontal unit
 // normal n_W: z = n, y = up (-z of NED), x = y cross z.

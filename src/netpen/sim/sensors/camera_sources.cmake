@@ -7,6 +7,7 @@ set(NETPEN_SIM_CAMERA_RENDERER_SOURCES
   sensors/internal/scene.cpp
   sensors/internal/scene_views.cpp
   sensors/internal/scene_kernels.cpp
+  sensors/internal/net_damage_kernel.cpp
   sensors/internal/background.cpp
   sensors/internal/medium.cpp
   sensors/internal/optics.cpp

@@ -3,9 +3,63 @@
 #include <cstddef>
 #include <utility>
 
+#include "netpen/sim/sensors/internal/net_damage_kernel.hpp"
 #include "netpen/sim/sensors/internal/scene_kernels.hpp"
 
 namespace netpen::sim::internal {
+
+namespace {
+
+// The pixel box of each damage item of a net panel's view: its padded (s, t) box through the lens
+// (9 points), widened by 2 + box_margin_px and clipped to the view's box; the view's box when a point
+// does not project. Items whose box misses the view are culled: they cost nothing further.
+struct DamageBox {
+  int x0, y0, x1, y1;
+};
+
+std::vector<DamageBox> damage_boxes(const View& v, const std::vector<PanelDamage>& items, const Pose3& X_CW,
+                                    const vision::CameraModel& camera, int box_margin_px) {
+  std::vector<DamageBox> boxes;
+  if (items.empty()) return boxes;
+  const Primitive& prim = *v.prim;
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(9 * items.size());
+  for (const PanelDamage& d : items) {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const double s = d.s0 + 0.5 * a * (d.s1 - d.s0), t = d.t0 + 0.5 * b * (d.t1 - d.t0);
+        pts.push_back(X_CW * (prim.p_WP + s * prim.es_W + t * prim.et_W));
+      }
+  }
+  std::vector<Eigen::Vector2d> px;
+  camera.project(pts, &px);
+  const int m = 2 + box_margin_px;
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    bool bad = false;
+    for (std::size_t i = 9 * k; i < 9 * k + 9; ++i) {
+      if (pts[i].z() < kNearPlaneM || !px[i].allFinite()) {
+        bad = true;
+        break;
+      }
+      x0 = std::min(x0, px[i].x());
+      x1 = std::max(x1, px[i].x());
+      y0 = std::min(y0, px[i].y());
+      y1 = std::max(y1, px[i].y());
+    }
+    DamageBox b{v.x0, v.y0, v.x1, v.y1};
+    if (!bad) {
+      b.x0 = std::max(v.x0, static_cast<int>(std::floor(x0)) - m);
+      b.x1 = std::min(v.x1, static_cast<int>(std::ceil(x1)) + m);
+      b.y0 = std::max(v.y0, static_cast<int>(std::floor(y0)) - m);
+      b.y1 = std::min(v.y1, static_cast<int>(std::ceil(y1)) + m);
+    }
+    if (b.x0 <= b.x1 && b.y0 <= b.y1) boxes.push_back(b);
+  }
+  return boxes;
+}
+
+}  // namespace
 
 Scene::Scene(const WorldSpec& world, const CameraSimParams& params)
     : aa_weights_(antialias_weights(params.antialias_samples)),
@@ -106,6 +160,11 @@ void Scene::render(const Pose3& X_WC, const vision::CameraModel& camera, const R
       const float alb = net.albedo;
       float* alpha = alpha_row.data();
       float* prem = prem_row.data();
+      const std::vector<PanelDamage>& damage = prims_.damage.empty() || v.prim->panel < 0
+                                                   ? no_damage_
+                                                   : prims_.damage[static_cast<std::size_t>(v.prim->panel)];
+      const std::vector<DamageBox> boxes = damage_boxes(v, damage, X_CW, camera, box_margin_px);
+      const DamageLook look{net.albedo, net.fouling_albedo};
       for (int j = 0; j < bh; ++j) {
         const int outside_b = corner_row(v.y0 + j + 1, ub, tb, okb);
         // Rows that the panel's outline and the horizon do not cross take the short kernel.
@@ -121,6 +180,22 @@ void Scene::render(const Pose3& X_WC, const vision::CameraModel& camera, const R
         range_row(v, &rays.cx[row0], &rays.cy[row0], &rays.cnorm[row0], bw, bins_per_m, Medium::kLutSize,
                   range_buf.data(), bin_buf.data());
         for (int i = 0; i < bw; ++i) prem[i] = alpha[i] * alb;
+        for (const DamageBox& b : boxes) {
+          if (y < b.y0 || y > b.y1) continue;
+          for (int x = b.x0; x <= b.x1; ++x) {
+            const int i = x - v.x0;
+            if (oka[i] * oka[i + 1] * okb[i] * okb[i + 1] < 0.5f) continue;
+            const float smin = std::min(std::min(ua[i], ua[i + 1]), std::min(ub[i], ub[i + 1]));
+            const float smax = std::max(std::max(ua[i], ua[i + 1]), std::max(ub[i], ub[i + 1]));
+            const float tmin = std::min(std::min(ta[i], ta[i + 1]), std::min(tb[i], tb[i + 1]));
+            const float tmax = std::max(std::max(ta[i], ta[i + 1]), std::max(tb[i], tb[i + 1]));
+            const float ext = clamp_extent(0, shape.s1, smin, smax, 1.0f / std::max(smax - smin, 1e-30f)) *
+                              clamp_extent(0, shape.t1, tmin, tmax, 1.0f / std::max(tmax - tmin, 1e-30f));
+            if (!(ext > 0)) continue;
+            alpha[i] = damaged_net_pixel(shape, look, damage.data(), static_cast<int>(damage.size()), smin, smax, tmin,
+                                         tmax, ext, &prem[i]);
+          }
+        }
         touched |= composite_row(prem, alpha, range_buf.data(), bin_buf.data(), lamp_ang + row0, lut, bw, rad + row0,
                                  wgt ? wgt + row0 : nullptr);
         centre_range(y, alpha);

@@ -40,6 +40,7 @@ class Scene {
   ScenePrimitives prims_;
   Background background_;
   float tag_white_ = 0, tag_black_ = 0, tag_back_ = 0;
+  std::vector<PanelDamage> no_damage_;
 };
 
 }  // namespace netpen::sim::internal

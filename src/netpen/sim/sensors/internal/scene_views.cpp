@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "netpen/core/tag_geometry.hpp"
+#include "netpen/sim/sensors/internal/net_damage_kernel.hpp"
 
 extern "C" {
 #include <apriltag/apriltag.h>
@@ -102,6 +103,7 @@ ScenePrimitives build_primitives(const WorldSpec& world, const std::string& tag_
       p.s1 = len;
       p.t1 = net.bottom_depth_m - net.top_depth_m;
       p.corners_W = {p.p_WP, p.p_WP + len * p.es_W, p.p_WP + len * p.es_W + p.t1 * p.et_W, p.p_WP + p.t1 * p.et_W};
+      p.panel = static_cast<int>(i);
       out.prims.push_back(p);
     }
   }
@@ -109,6 +111,8 @@ ScenePrimitives build_primitives(const WorldSpec& world, const std::string& tag_
   out.net.twine_m =
       static_cast<float>(std::min(world.net_appearance.twine_diameter_m, world.net_appearance.mesh_size_m));
   out.net.albedo = static_cast<float>(world.net_appearance.reflectance);
+  out.net.fouling_albedo = static_cast<float>(world.net_appearance.fouling_reflectance);
+  out.damage = panel_damage(world);
   if (!(out.net.mesh_m > 0) || !(out.net.twine_m >= 0) || !(out.net.albedo >= 0)) {
     throw std::invalid_argument("world net appearance: mesh size must be positive, twine and reflectance >= 0");
   }

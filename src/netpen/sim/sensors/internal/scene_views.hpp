@@ -28,6 +28,7 @@
 
 #include "netpen/core/pose.hpp"
 #include "netpen/sim/sensors/internal/lens_rays.hpp"
+#include "netpen/sim/sensors/internal/net_damage_types.hpp"
 #include "netpen/sim/world.hpp"
 #include "netpen/vision/camera_model.hpp"
 
@@ -39,7 +40,8 @@ inline constexpr double kNearPlaneM = 0.01;  // primitives are clipped to z_C >=
 // panel, the tag's z for a tag; extent [s0, s1] x [t0, t1]; corners in W.
 struct Primitive {
   bool is_tag = false;
-  int tag = -1;  // index into TagImages::cells
+  int tag = -1;    // index into TagImages::cells
+  int panel = -1;  // net panels: the polygon edge (index into ScenePrimitives::damage)
   Eigen::Vector3d p_WP, es_W, et_W, n_W;
   double s0 = 0, s1 = 0, t0 = 0, t1 = 0;
   std::array<Eigen::Vector3d, 4> corners_W;
@@ -52,13 +54,14 @@ struct TagImages {
 };
 
 struct NetLook {
-  float mesh_m = 0, twine_m = 0, albedo = 0;
+  float mesh_m = 0, twine_m = 0, albedo = 0, fouling_albedo = 0;
 };
 
 struct ScenePrimitives {
   std::vector<Primitive> prims;  // tags first, then net panels
   TagImages tags;
   NetLook net;
+  std::vector<std::vector<PanelDamage>> damage;  // per net panel (net_damage_kernel.hpp)
 };
 
 ScenePrimitives build_primitives(const WorldSpec& world, const std::string& tag_family);

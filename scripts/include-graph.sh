@@ -11,7 +11,7 @@ if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
 if [[ "${1:-}" == "--help" || "${1:-}" == "-h" ]]; then sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
 src="${1:-$(cd "$(dirname "$0")/.." && pwd)/src/netpen}"
 [[ -d "$src" ]] || { echo "include-graph: $src: no such folder" >&2; exit 2; }
-onboard="core io mcap ros2msg bag dds net mavlink video dvl model vision inspect mapping tagslam estimation planning control onboard rosbridge replay vehicle"
+onboard="core io mcap ros2msg bag dds net mavlink video dvl model vision inspect findings mapping tagslam estimation planning control onboard rosbridge replay vehicle"
 forbidden="sim mission simvehicle"
 
 edges=$(cd "$src" && grep -rHoE '^[[:space:]]*#[[:space:]]*include[[:space:]]*"netpen/[a-z_0-9]+/' --include='*.hpp' --include='*.cpp' . |

@@ -3,7 +3,7 @@
 # with the compiler's "No such file or directory" for that header. The probes are never part of the
 # normal build (EXCLUDE_FROM_ALL); the test builds them. scripts/include-graph.sh --check also reads
 # every #include in src/ and fails on an arrow from an onboard module to sim or mission.
-set(NETPEN_ONBOARD_MODULES mcap ros2msg bag dds net mavlink dvl video vision inspect mapping tagslam estimation planning control onboard rosbridge replay vehicle)
+set(NETPEN_ONBOARD_MODULES mcap ros2msg bag dds net mavlink dvl video vision inspect findings mapping tagslam estimation planning control onboard rosbridge replay vehicle)
 set(probe_headers
   "mcap:netpen/mcap/writer.hpp"
   "ros2msg:netpen/ros2msg/messages.hpp"
@@ -15,6 +15,7 @@ set(probe_headers
   "video:netpen/video/camera_source.hpp"
   "vision:netpen/vision/camera_model.hpp"
   "inspect:netpen/inspect/inspection.hpp"
+  "findings:netpen/findings/finding_mapper.hpp"
   "mapping:netpen/mapping/localizer.hpp"
   "tagslam:netpen/tagslam/run.hpp"
   "estimation:netpen/estimation/ekf.hpp"

@@ -28,6 +28,7 @@ PACKAGES=(
   libfastrtps-dev fastddsgen fastdds-tools
   libtinyxml2-dev        # tests: MAVLink XML definitions
   iproute2               # tests: loopback up inside the link tests' network namespaces (ip)
+  chromium               # TEST-ONLY: headless browser that opens `netpen report`'s page offline (tests/apps/test_report.cpp)
   clang libclang-rt-14-dev  # the libFuzzer targets (make fuzz-smoke; libFuzzer itself is in libclang-rt)
   # The camera stream through OpenCV's GStreamer backend (libopencv-dev does not pull these in):
   gstreamer1.0-plugins-base   # appsrc, appsink, videoconvert

@@ -5,8 +5,9 @@ add_executable(netpen
 target_sources(netpen PRIVATE cmd_ros2_localize.cpp)
 target_sources(netpen PRIVATE cmd_camera.cpp)
 target_sources(netpen PRIVATE cmd_bag_info.cpp)
+target_sources(netpen PRIVATE cmd_report.cpp)
 target_link_libraries(netpen PRIVATE netpen::tagslam netpen::simvehicle netpen::mission netpen::replay netpen::mavlink netpen::net
-  netpen::video netpen::dvl netpen::vehicle netpen::campaign netpen::io netpen::bag CLI11::CLI11 netpen_options)
+  netpen::video netpen::dvl netpen::vehicle netpen::campaign netpen::findings netpen::io netpen::bag CLI11::CLI11 netpen_options)
 # The source's `git describe` when CMake configured the build (recorded in a campaign's campaign.yaml;
 # empty outside a git checkout). It is not refreshed by a rebuild without a re-configure.
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -50,7 +50,8 @@ void register_camera_probe(CLI::App& app);     // frame rate and counters of a c
 void register_vehicle(CLI::App& app);          // the onboard stack on a live ArduSub vehicle
 void register_dvl_inspect(CLI::App& app);      // decoded reports of a Water Linked DVL over TCP
 void register_sim_vehicle(CLI::App& app);      // the simulated vehicle behind an ArduSub-like MAVLink endpoint
-void register_campaign(CLI::App& app);         // many runs (sets x seeds), resumable, aggregated
+void register_campaign(CLI::App& app);
+void register_report(CLI::App& app);           // the inspection report (HTML) of a run folder         // many runs (sets x seeds), resumable, aggregated
 void register_tagslam_compare(CLI::App& app);  // TagSLAM regression cases vs TagSLAM's results
 // netpen map --tagslam-project (cmd_tagslam.cpp)
 void run_tagslam_project(const std::string& dir, const std::string& bag, const std::string& config, const std::string& out);

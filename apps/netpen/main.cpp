@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   netpen::app::register_dvl_inspect(app);
   netpen::app::register_sim_vehicle(app);
   netpen::app::register_campaign(app);
+  netpen::app::register_report(app);
   netpen::app::register_bag_info(app);
   netpen::app::register_ros2_localize(app);
   try {

@@ -5,3 +5,6 @@ netpen_add_test(test_apps_redteam SOURCES test_redteam.cpp DEPS nlohmann_json::n
 # Seeded fuzz of the config loaders and the command line through the real binary (bounded: 240
 # cases or 50 s; NETPEN_FUZZ_CASES / NETPEN_FUZZ_SECONDS / NETPEN_FUZZ_SEED override).
 netpen_add_test(test_apps_fuzz SOURCES fuzz_cli.cpp)
+# `netpen report` and its page in headless Chromium, offline (unshare -n; skipped without chromium or root).
+netpen_add_test(test_apps_report SOURCES test_report.cpp DEPS netpen::findings nlohmann_json::nlohmann_json)
+add_dependencies(test_apps_report netpen)

@@ -1,0 +1,151 @@
+// `netpen report` end to end: a run folder's inspection outputs (written by findings::), the real
+// binary, and the page opened in headless Chromium with no network (unshare -n): it must load with
+// no error, every image it references must exist, and its numbers must match findings.json.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "netpen/findings/output.hpp"
+#include "netpen/io/atomic_file.hpp"
+
+namespace netpen {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// A 10 m square net, camera 1.5 m off panel 0 sweeping along it, two holes and a fouling patch.
+fs::path make_run_folder() {
+  const fs::path dir = fs::temp_directory_path() / ("netpen_report_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const NetFrame net({{0.0, 0.0}, {10.0, 0.0}, {10.0, 10.0}, {0.0, 10.0}}, 0.0, 8.0);
+  vision::CameraIntrinsics k;
+  k.width_px = 640;
+  k.height_px = 480;
+  k.fx = k.fy = 400.0;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  const vision::CameraModel cam(k);
+  findings::FindingsParams params;
+  findings::FindingMapper mapper(params, cam, net, 2.0, 4.0);
+  const std::vector<std::pair<Eigen::Vector2d, NetDamageKind>> damage = {
+      {{3.0, 3.0}, NetDamageKind::kHole}, {{5.5, 2.6}, NetDamageKind::kTornTwine}, {{7.0, 3.4}, NetDamageKind::kFouling}};
+  Time t = 0;
+  for (double x = 1.0; x <= 9.0; x += 0.1, t += 100'000'000) {
+    Eigen::Matrix3d R;
+    R << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // x_C = +x_W, y_C = +z_W (down), z_C = -y_W (toward panel 0)
+    findings::CameraPoseEstimate pose;
+    pose.X_WC = make_pose(R, Eigen::Vector3d(x, 1.5, 3.0));
+    pose.covariance = Matrix6d::Identity() * 1e-4;
+    cv::Mat image(480, 640, CV_8UC3, cv::Scalar(90, 120, 60));
+    inspect::FrameInspection in;
+    in.stamp = t;
+    in.net_resolved = true;
+    in.fouling_rows = 3;
+    in.fouling_cols = 4;
+    in.fouling_fraction.assign(12, static_cast<float>(0.1 + 0.05 * x));
+    for (const auto& [ad, kind] : damage) {
+      Eigen::Vector2d px;
+      if (!cam.project(pose.X_WC.inverse() * net.point_W_m(ad.x(), ad.y()), &px) || !cam.in_image(px, 30)) continue;
+      inspect::ImageDetection d;
+      d.kind = kind;
+      d.centroid_px = px;
+      for (int a = 0; a < 8; ++a)
+        d.outline_px.push_back(px + 20.0 * Eigen::Vector2d(std::cos(a * M_PI / 4), std::sin(a * M_PI / 4)));
+      d.score = 0.8;
+      cv::circle(image, cv::Point(static_cast<int>(px.x()), static_cast<int>(px.y())), 20, cv::Scalar(0, 0, 0), -1);
+      in.detections.push_back(d);
+    }
+    mapper.add_frame(in, pose, image);
+  }
+  findings::write_inspection_outputs(dir, mapper);
+  io::write_file_atomic(dir / "summary.json",
+                        R"({"scenario": "report-test", "seed": 3, "controller": "nfc", "sim_time_s": 8.0,
+                            "fsm_final_state": "Done", "localization_rmse_m": 0.021,
+                            "errors": {"x_m": {"mae": 0.01, "rmse": 0.012, "max": 0.03},
+                                       "z_m": {"mae": 0.02, "rmse": 0.022, "max": 0.05}}})");
+  std::string log = "t_s,x_m,y_m,x_est_m,y_est_m,err_x_m,err_z_m\n";
+  for (int i = 0; i <= 80; ++i)
+    log += std::to_string(0.1 * i) + "," + std::to_string(1.0 + 0.1 * i) + ",1.5," + std::to_string(1.01 + 0.1 * i) +
+           ",1.49,0.01,-0.02\n";
+  io::write_file_atomic(dir / "log.csv", log);
+  return dir;
+}
+
+TEST(Report, PageLoadsInHeadlessChromiumAndMatchesFindingsJson) {
+  const fs::path dir = make_run_folder();
+  const nlohmann::json findings = nlohmann::json::parse(io::read_file(dir / "findings.json"));
+  ASSERT_EQ(findings["findings"].size(), 3u);
+  ASSERT_EQ(run(std::string(NETPEN_BINARY) + " report " + dir.string() + " > " + (dir / "report.out").string()), 0);
+  const std::string html = io::read_file(dir / "report.html");
+
+  // Every image the page references exists (files relative to the page; inline data otherwise).
+  const std::regex src_re("(?:src|href)=\"([^\"]*)\"");
+  int files = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src_re); it != std::sregex_iterator(); ++it) {
+    const std::string ref = (*it)[1];
+    if (ref.rfind("data:image/png;base64,", 0) == 0) continue;
+    EXPECT_EQ(ref.find("://"), std::string::npos) << "the page references a remote resource: " << ref;
+    EXPECT_TRUE(fs::exists(dir / ref)) << ref;
+    ++files;
+  }
+  EXPECT_EQ(files, 3);  // the three crops
+
+  if (run("command -v chromium > /dev/null 2>&1") != 0) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
+  if (run("unshare -n true 2> /dev/null") != 0) GTEST_SKIP() << "'unshare -n' is refused here (needs root): no offline browser";
+  const fs::path dom = dir / "dom.html", err = dir / "chromium.log";
+  const std::string cmd = "unshare -n timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run "
+                          "--user-data-dir=" + (dir / "profile").string() +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
+                          (dir / "report.html").string() + " > " + dom.string() + " 2> " + err.string();
+  ASSERT_EQ(run(cmd), 0) << io::read_file(err);
+  const std::string page = io::read_file(dom);
+  const std::string log = io::read_file(err);
+  EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(page, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "the page's load handler never ran";
+  EXPECT_EQ(m[1], m[2]) << "images that failed to load";
+  EXPECT_EQ(std::stoi(m[2]), 3);
+  ASSERT_TRUE(std::regex_search(page, m, std::regex("data-errors=\"(\\d+)\"")));
+  EXPECT_EQ(m[1], "0");
+
+  // The numbers the page shows, finding by finding, against findings.json (at the page's rounding).
+  std::map<int, std::map<std::string, double>> shown;
+  const std::regex row_re("<tr data-finding-id=\"(\\d+)\">([\\s\\S]*?)</tr>");
+  const std::regex cell_re("<td data-field=\"(\\w+)\">([^<]*)</td>");
+  for (auto it = std::sregex_iterator(page.begin(), page.end(), row_re); it != std::sregex_iterator(); ++it) {
+    const std::string row = (*it)[2];
+    for (auto c = std::sregex_iterator(row.begin(), row.end(), cell_re); c != std::sregex_iterator(); ++c)
+      shown[std::stoi((*it)[1])][(*c)[1]] = std::stod((*c)[2]);
+  }
+  ASSERT_EQ(shown.size(), findings["findings"].size());
+  for (const auto& f : findings["findings"]) {
+    const auto& s = shown.at(f["id"].get<int>());
+    for (const char* key : {"arc_m", "depth_m", "sigma_arc_m", "sigma_depth_m", "size_m"})
+      EXPECT_NEAR(s.at(key), f[key].get<double>(), 0.0005 + 1e-12) << key;
+    EXPECT_EQ(s.at("panel"), f["panel"].get<double>());
+    EXPECT_EQ(s.at("sightings"), f["sightings"].get<double>());
+  }
+  ASSERT_TRUE(std::regex_search(page, m, std::regex("<b data-field=\"count\">(\\d+)</b>")));
+  EXPECT_EQ(std::stoul(m[1]), findings["findings"].size());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace netpen

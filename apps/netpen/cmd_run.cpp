@@ -64,6 +64,7 @@ void register_run(CLI::App& app) {
     std::string actuation;
     std::optional<double> control_hz;
     std::string autopilot = "ardusub";
+    bool inspect = false;
     rosbridge::McapLogOptions mcap;
     Ros2Cli ros2;
   };
@@ -85,6 +86,9 @@ void register_run(CLI::App& app) {
                 "evaluation only: localize against the world's TRUE tag poses instead of a built map (isolates the map's "
                 "error from the rest of the stack)")
       ->excludes(sub->get_option("--map"));
+  sub->add_flag("--inspect", o->inspect,
+                "turn the profile's net inspection on (inspection.enabled): OUT/findings.json, coverage.json, "
+                "findings.geojson, crops/ and the summary's inspection objects (docs/inspection.md)");
   sub->add_flag("--record-sensors", o->record_sensors,
                 "also record the onboard stack's inputs to OUT/sensors/ for `netpen replay` (it reproduces OUT/onboard.csv)");
   sub->add_option("--fault", o->faults,
@@ -127,6 +131,7 @@ void register_run(CLI::App& app) {
     if (!o->actuation.empty()) actuation = parse_actuation_path(o->actuation);
     mission::Scenario sc = mission::load_scenario(o->scenario);
     apply_perturbation_option(sc, o->perturbations);
+    if (o->inspect) sc.onboard.inspection.enabled = true;
     try {
       sc = mission::with_actuation(std::move(sc), actuation, o->control_hz);
     } catch (const std::invalid_argument& e) {

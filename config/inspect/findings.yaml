@@ -22,7 +22,7 @@ coverage:
   footprint_cols: 17        # rays cast per frame (a cols x rows grid of pixels over the image)
   footprint_rows: 13
   pixels_per_mesh: 4.0      # pixels across a mesh opening needed to resolve it
-  resolve_threshold_m: 0.05 # a cell is seen once it resolved a mesh this small (the sea cage's 5 cm mesh)
+  resolve_threshold_m: 0.0275 # a cell is seen once a mesh this small was resolvable there (the 27.5 mm mesh)
   max_range_m: 6.0          # visibility: rays beyond this see nothing
   band_margin_m: 0.5        # the planned band: the mission's depth layers, extended by this up and down
   require_net_resolved: true  # only frames whose inspection resolved the net add coverage

@@ -97,3 +97,16 @@ stack:
   saturation_time_constant_s: 1.0     # memory (s) of the saturation guard's fraction of saturated steps
   saturation_level: 0.999             # a thruster command at or beyond this (normalised) counts as saturated
   max_pending_frames: 64              # detection frames waiting for their delivery stamp; the oldest is dropped beyond
+
+# The net inspection (onboard::InspectionSettings; docs/inspection.md, docs/onboard.md): the net
+# inspector on each camera frame, its detections placed on the believed net with the EKF's camera
+# pose, merged into findings, and the coverage map. Off by default: it feeds nothing back into the
+# navigation, and `netpen run` writes findings.json, coverage.json, findings.geojson and crops/ only
+# when it is on.
+inspection:
+  enabled: false
+  inspector: ../inspect/default.yaml   # inspect::NetInspectorParams (`inspector:` section)
+  findings: ../inspect/findings.yaml   # findings::FindingsParams
+  mesh_pitch_m: 0.0275                 # believed twine pitch, centre to centre (the sites' 27.5 mm mesh): the inspector's hint
+  tag_mask_scale: 1.4                  # each detected tag's quad grown by this about its centre is masked out
+  camera_index: 0

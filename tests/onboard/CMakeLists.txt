@@ -1,3 +1,4 @@
 netpen_add_test(test_onboard_navigation_stack SOURCES test_navigation_stack.cpp DEPS netpen::onboard)
 netpen_add_test(test_onboard_sensor_health SOURCES test_sensor_health.cpp DEPS netpen::onboard)
 netpen_add_test(test_onboard_profile_overrides SOURCES test_profile_overrides.cpp DEPS netpen::onboard)
+netpen_add_test(test_onboard_inspection_stage SOURCES test_inspection_stage.cpp DEPS netpen::onboard)

@@ -34,7 +34,7 @@ struct CoverageParams {
   int footprint_cols = 17;           // rays cast per frame: a grid of cols x rows pixels over the image
   int footprint_rows = 13;
   double pixels_per_mesh = 4.0;      // pixels across a mesh opening to resolve it
-  double resolve_threshold_m = 0.05; // a cell is seen when its finest resolvable mesh is at most this (m)
+  double resolve_threshold_m = 0.0275; // a cell is seen when its finest resolvable mesh is at most this (m): the nets' mesh
   double max_range_m = 6.0;          // rays farther than this see nothing (visibility)
   double band_margin_m = 0.5;        // the planned band: the mission's depth layers, extended by this above and below
   bool require_net_resolved = true;  // only frames whose inspection resolved the net count

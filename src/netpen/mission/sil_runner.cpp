@@ -10,9 +10,11 @@
 #include <random>
 #include <stdexcept>
 
+#include "netpen/findings/output.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/mission/dds_observer.hpp"
 #include "netpen/mission/fault_report.hpp"
+#include "netpen/mission/inspection_eval.hpp"
 #include "netpen/mission/mcap_observer.hpp"
 #include "netpen/mission/report.hpp"
 #include "netpen/mission/sim_environment.hpp"
@@ -46,7 +48,7 @@ double process_cpu_s() {
 // renderer tables, onboard stack, output files) read the CPU clock; the fine
 // ones record wall time only, and their CPU share is in `rest_cpu`, the process CPU time not
 // spent in a CPU-timed component.
-enum class Component { kSetup, kSensors, kEkf, kRender, kDetect, kLocalize, kMission, kControl, kPlant, kCount };
+enum class Component { kSetup, kSensors, kEkf, kRender, kDetect, kLocalize, kMission, kControl, kPlant, kInspect, kCount };
 
 Component component_of(onboard::Stage s) {
   switch (s) {
@@ -55,6 +57,7 @@ Component component_of(onboard::Stage s) {
     case onboard::Stage::kLocalize: return Component::kLocalize;
     case onboard::Stage::kMission: return Component::kMission;
     case onboard::Stage::kControl: return Component::kControl;
+    case onboard::Stage::kInspect: return Component::kInspect;
   }
   return Component::kEkf;
 }
@@ -96,6 +99,8 @@ class ComponentTimer final : public onboard::StageObserver {
     double cpu_start_ = 0.0;
   };
 
+  double cpu_s(Component c) const { return totals_[static_cast<std::size_t>(c)].cpu_s; }
+
   // A span that no scope can enclose (the set-up declares the objects the loop uses).
   void add(Component c, double wall_s, double cpu_s) {
     Totals& tot = totals_[static_cast<std::size_t>(c)];
@@ -104,11 +109,12 @@ class ComponentTimer final : public onboard::StageObserver {
   }
 
   static bool with_cpu(Component c) {
-    return c == Component::kSetup || c == Component::kRender || c == Component::kDetect || c == Component::kLocalize;
+    return c == Component::kSetup || c == Component::kRender || c == Component::kDetect || c == Component::kLocalize ||
+           c == Component::kInspect;
   }
   static const char* name(Component c) {
     static constexpr const char* kNames[] = {"setup",    "sensors", "ekf",     "render", "detect",
-                                             "localize", "mission", "control", "plant"};
+                                             "localize", "mission", "control", "plant",  "inspect"};
     return kNames[static_cast<std::size_t>(c)];
   }
 
@@ -372,6 +378,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       const bool dropped = in_dropout(sc.evaluation, t);
       if (dropped) frame.tags.clear();
       const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame);
+      stack.inspect(image, frame);  // the net inspection (profile `inspection:`; nothing when off)
       tags_in_view = static_cast<int>(frame.tags.size());
       const Pose3 X_WB = truth.X_WB();
       for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, X_WB, dropped, &image});
@@ -463,6 +470,27 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
                  {"components", timer.to_json(sim_time_s, cpu_s)}};
   // The contract's top-level names for the timing figures live inside `timing` so that the rest of
   // the summary stays byte-identical for a given seed.
+  if (const onboard::InspectionStage* insp = stack.inspection()) {
+    // The net inspection (profile `inspection:`): its onboard outputs, and (sim side) their
+    // evaluation against the world's damage truth, in the world's own net frame.
+    nlohmann::json j = findings::inspection_summary_json(insp->mapper());
+    const onboard::InspectionCounters& ic = insp->counters();
+    const inspect::InspectStats& is = insp->inspector().stats();
+    j["frames_offered"] = ic.frames;
+    j["frames_without_state"] = ic.frames_without_state;
+    j["frames_inspected"] = ic.frames_inspected;
+    j["frames_resolved"] = is.frames_resolved;
+    j["frames_rejected"] = is.frames_rejected;
+    j["hints_from_range"] = ic.hints_from_range;
+    s["inspection"] = j;
+    const NetFrame world_net(true_world.net.polygon_W_m, true_world.net.top_depth_m, true_world.net.bottom_depth_m);
+    const InspectionEvalParams ep;
+    s["inspection_eval"] = evaluate_inspection(insp->mapper(), world_net, true_world.net_damage, ep)
+                               .to_json(ep, insp->mapper().coverage().band_seen_fraction());
+    const double frames = static_cast<double>(std::max<std::int64_t>(1, ic.frames_inspected));
+    s["timing"]["inspect_cpu_ms_per_frame"] = 1e3 * timer.cpu_s(Component::kInspect) / frames;
+    if (write) findings::write_inspection_outputs(opt.out_dir, insp->mapper());
+  }
 
   result.samples = std::move(samples.samples);
   if (write) {

@@ -336,7 +336,29 @@ const ControlStep* Navigator::tick(Time now, const NavState* state_override) {
 
 NavigationStack::NavigationStack(const OnboardProfile& profile, const mapping::TagMap& map,
                                  std::unique_ptr<control::Controller> controller)
-    : front_end_(profile, map), navigator_(profile, std::move(controller)) {}
+    : front_end_(profile, map), navigator_(profile, std::move(controller)) {
+  if (profile.inspection.enabled) {
+    const auto& depths = profile.mission.depths_m;
+    inspection_ = std::make_unique<InspectionStage>(
+        profile.inspection, profile.cameras.at(static_cast<std::size_t>(profile.inspection.camera_index)), profile.net,
+        *std::min_element(depths.begin(), depths.end()), *std::max_element(depths.begin(), depths.end()));
+  }
+}
+
+NavigationStack::~NavigationStack() = default;
+
+void NavigationStack::inspect(const ImageFrame& image, const DetectionFrame& frame) {
+  if (!inspection_) return;
+  StageScope s(observer_, Stage::kInspect);
+  inspection_->add_frame(image, frame, navigator_.state());
+}
+
+std::optional<RigPoseMeasurement> NavigationStack::add_image(const ImageFrame& image) {
+  const DetectionFrame frame = detect(image);
+  std::optional<RigPoseMeasurement> pose = add_detections(frame);
+  inspect(image, frame);
+  return pose;
+}
 
 DetectionFrame NavigationStack::detect(const ImageFrame& image) {
   StageScope s(observer_, Stage::kDetect);

@@ -53,7 +53,7 @@
 namespace netpen::onboard {
 
 // The stages a StageObserver sees.
-enum class Stage { kEkf, kDetect, kLocalize, kMission, kControl };
+enum class Stage { kEkf, kDetect, kLocalize, kMission, kControl, kInspect };
 
 // Told when a stage starts and ends (e.g. to time it). Must not call back into the stack.
 class StageObserver {
@@ -221,6 +221,7 @@ class NavigationStack {
  public:
   NavigationStack(const OnboardProfile& profile, const mapping::TagMap& map,
                   std::unique_ptr<control::Controller> controller);
+  ~NavigationStack();
 
   void add_imu(const ImuSample& m) { navigator_.add_imu(m); }
   void add_depth(const DepthSample& m) { navigator_.add_depth(m); }
@@ -229,8 +230,14 @@ class NavigationStack {
   DetectionFrame detect(const ImageFrame& image);
   // Localizes the frame now and queues its pose (if any) for delivery; returns the pose.
   std::optional<RigPoseMeasurement> add_detections(const DetectionFrame& frame);
-  // detect + add_detections.
-  std::optional<RigPoseMeasurement> add_image(const ImageFrame& image) { return add_detections(detect(image)); }
+  // The net inspection of one frame (profile `inspection.enabled`; otherwise nothing): the inspector
+  // on the image, its detections placed with the EKF's current state (docs/inspection.md). It feeds
+  // nothing back into the navigation.
+  void inspect(const ImageFrame& image, const DetectionFrame& frame);
+  // detect + add_detections + inspect.
+  std::optional<RigPoseMeasurement> add_image(const ImageFrame& image);
+  // The inspection stage, or nullptr when the profile leaves it off.
+  const InspectionStage* inspection() const { return inspection_.get(); }
   const ControlStep* tick(Time now, const NavState* state_override = nullptr) {
     return navigator_.tick(now, state_override);
   }
@@ -247,6 +254,7 @@ class NavigationStack {
  private:
   VisionFrontEnd front_end_;
   Navigator navigator_;
+  std::unique_ptr<InspectionStage> inspection_;
   StageObserver* observer_ = nullptr;
 };
 

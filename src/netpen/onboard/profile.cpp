@@ -174,6 +174,7 @@ OnboardProfile parse_onboard_profile(const io::YamlNode& root, const std::filesy
   o.mission = planning::parse_mission_params(root.at("mission"), net);
   if (const auto n = root.find("stack")) o.stack = parse_stack_params(*n);
   if (const auto n = root.find("health")) o.health = parse_health_params(*n);
+  if (const auto n = root.find("inspection")) o.inspection = parse_inspection_settings(*n);
   if (o.stack.actuation == ActuationPath::kArduSubRc && o.health.thrusters.enabled) {
     root.at("stack").fail("actuation", "ardusub_rc leaves the stack no belief of the motor commands its thruster-health "
                                        "monitor compares with ESC telemetry; set health.thrusters.enabled: false");

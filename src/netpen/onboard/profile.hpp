@@ -42,6 +42,7 @@
 #include "netpen/mapping/localizer.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/model/vehicle_params.hpp"
+#include "netpen/onboard/inspection_stage.hpp"
 #include "netpen/onboard/sensor_health.hpp"
 #include "netpen/planning/mission_params.hpp"
 #include "netpen/vision/camera_model.hpp"
@@ -120,6 +121,7 @@ struct OnboardProfile {
   planning::MissionParams mission;
   StackParams stack;
   HealthParams health;                       // `health:` the stack's fault detection (sensor_health.hpp)
+  InspectionSettings inspection;             // `inspection:` the net inspection (inspection_stage.hpp), off by default
 };
 
 StackParams parse_stack_params(const io::YamlNode& node);

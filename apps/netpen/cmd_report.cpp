@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -19,7 +20,6 @@
 
 #include "commands.hpp"
 #include "netpen/io/atomic_file.hpp"
-#include "netpen/io/csv.hpp"
 
 namespace netpen::app {
 namespace {
@@ -78,6 +78,50 @@ json load_json(const fs::path& path, bool required) {
   } catch (const json::exception& e) {
     throw CommandError(path.string() + ": not valid JSON: " + e.what(), 2);
   }
+}
+
+// log.csv as `netpen run` writes it: a header and numeric rows, NaN where a value is undefined (no
+// estimate yet, no reference). A malformed row is an error naming the file and line.
+struct LogTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+LogTable read_log(const fs::path& path) {
+  LogTable t;
+  std::istringstream in(io::read_file(path));
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (t.header.empty()) {
+      t.header = cells;
+      continue;
+    }
+    if (cells.size() != t.header.size())
+      throw CommandError(path.string() + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) +
+                             " columns, the header has " + std::to_string(t.header.size()), 2);
+    std::vector<double> row;
+    for (const std::string& v : cells) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0')
+        throw CommandError(path.string() + ":" + std::to_string(n) + ": not a number: '" + v + "'", 2);
+      row.push_back(x);
+    }
+    t.rows.push_back(std::move(row));
+  }
+  return t;
 }
 
 // The coverage grid as an inline PNG (data URI), with the findings drawn over it in SVG.
@@ -295,12 +339,7 @@ std::string build_report(const fs::path& dir) {
       << "</td></tr></table>\n";
   }
   if (fs::exists(dir / "log.csv")) {
-    io::CsvTable log;
-    try {
-      log = io::read_csv(dir / "log.csv");
-    } catch (const std::runtime_error& e) {
-      throw CommandError(e.what(), 2);
-    }
+    const LogTable log = read_log(dir / "log.csv");
     const int ct = log.column("t_s"), cx = log.column("x_m"), cy = log.column("y_m"), cxe = log.column("x_est_m"),
               cye = log.column("y_est_m"), cex = log.column("err_x_m"), cez = log.column("err_z_m");
     if (ct >= 0 && cx >= 0 && cy >= 0) {

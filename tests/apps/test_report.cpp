@@ -80,7 +80,8 @@ fs::path make_run_folder() {
                             "fsm_final_state": "Done", "localization_rmse_m": 0.021,
                             "errors": {"x_m": {"mae": 0.01, "rmse": 0.012, "max": 0.03},
                                        "z_m": {"mae": 0.02, "rmse": 0.022, "max": 0.05}}})");
-  std::string log = "t_s,x_m,y_m,x_est_m,y_est_m,err_x_m,err_z_m\n";
+  // As `netpen run` writes it: NaN before the estimate exists.
+  std::string log = "t_s,x_m,y_m,x_est_m,y_est_m,err_x_m,err_z_m\n0,1,1.5,nan,nan,nan,nan\n";
   for (int i = 0; i <= 80; ++i)
     log += std::to_string(0.1 * i) + "," + std::to_string(1.0 + 0.1 * i) + ",1.5," + std::to_string(1.01 + 0.1 * i) +
            ",1.49,0.01,-0.02\n";

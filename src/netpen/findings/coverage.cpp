@@ -5,7 +5,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include "netpen/findings/placement.hpp"
 
 namespace netpen::findings {
 namespace {
@@ -28,30 +27,44 @@ bool inside(const Eigen::Vector2d& q, const Eigen::Vector2d* poly, int n) {
 
 }  // namespace
 
-std::vector<std::optional<FootprintSample>> footprint_samples(const vision::CameraModel& camera, const NetFrame& net,
-                                                              const Pose3& X_WC, const CoverageParams& params) {
+std::vector<Eigen::Vector3d> footprint_rays_C(const vision::CameraModel& camera, const CoverageParams& params) {
   const int cols = params.footprint_cols;
   const int rows = params.footprint_rows;
-  std::vector<std::optional<FootprintSample>> out(static_cast<std::size_t>(cols * rows));
+  std::vector<Eigen::Vector2d> px;
+  px.reserve(static_cast<std::size_t>(cols * rows));
   const double w = camera.width_px() - 1.0;
   const double h = camera.height_px() - 1.0;
-  const double f = 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const Eigen::Vector2d px(w * c / (cols - 1), h * r / (rows - 1));
-      const PixelRay ray = pixel_ray(camera, X_WC, px);
-      if (!ray.direction_W.allFinite()) continue;
-      const auto hit = net.intersect_ray(ray.origin_W_m, ray.direction_W, 1e-6);
-      if (!hit || hit->t > params.max_range_m || !(hit->cos_incidence > 0.0)) continue;
-      FootprintSample s;
-      s.arc_m = hit->at.arc_m;
-      s.depth_m = hit->at.depth_m;
-      s.range_m = hit->t;
-      s.resolvable_m = params.pixels_per_mesh * hit->t / f / hit->cos_incidence;
-      out[static_cast<std::size_t>(r * cols + c)] = s;
-    }
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) px.emplace_back(w * c / (cols - 1), h * r / (rows - 1));
+  std::vector<Eigen::Vector3d> rays;
+  rays.reserve(px.size());
+  for (const Eigen::Vector2d& q : px) rays.push_back(camera.ray_C(q));
+  return rays;
+}
+
+std::vector<std::optional<FootprintSample>> footprint_samples(const std::vector<Eigen::Vector3d>& rays_C, double f_px,
+                                                              const NetFrame& net, const Pose3& X_WC,
+                                                              const CoverageParams& params) {
+  std::vector<std::optional<FootprintSample>> out(rays_C.size());
+  for (std::size_t i = 0; i < rays_C.size(); ++i) {
+    const Eigen::Vector3d d = (X_WC.linear() * rays_C[i]).normalized();
+    if (!d.allFinite()) continue;
+    const auto hit = net.intersect_ray(X_WC.translation(), d, 1e-6);
+    if (!hit || hit->t > params.max_range_m || !(hit->cos_incidence > 0.0)) continue;
+    FootprintSample s;
+    s.arc_m = hit->at.arc_m;
+    s.depth_m = hit->at.depth_m;
+    s.range_m = hit->t;
+    s.resolvable_m = params.pixels_per_mesh * hit->t / f_px / hit->cos_incidence;
+    out[i] = s;
   }
   return out;
+}
+
+std::vector<std::optional<FootprintSample>> footprint_samples(const vision::CameraModel& camera, const NetFrame& net,
+                                                              const Pose3& X_WC, const CoverageParams& params) {
+  return footprint_samples(footprint_rays_C(camera, params), 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy),
+                           net, X_WC, params);
 }
 
 CoverageMap::CoverageMap(const NetFrame& net, const CoverageParams& params, double band_top_m, double band_bottom_m)
@@ -111,7 +124,12 @@ int CoverageMap::update_quad(const FootprintSample* const corners[4]) {
 
 int CoverageMap::add_frame(const vision::CameraModel& camera, const Pose3& X_WC) {
   ++frames_;
-  const auto s = footprint_samples(camera, net_, X_WC, params_);
+  if (rays_C_.empty() || rays_width_px_ != camera.width_px() || rays_height_px_ != camera.height_px()) {
+    rays_C_ = footprint_rays_C(camera, params_);
+    rays_width_px_ = camera.width_px();
+    rays_height_px_ = camera.height_px();
+  }
+  const auto s = footprint_samples(rays_C_, 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy), net_, X_WC, params_);
   const int cols = params_.footprint_cols;
   int changed = 0;
   for (int r = 0; r + 1 < params_.footprint_rows; ++r) {

@@ -30,6 +30,12 @@ struct FootprintSample {
 // beyond max_range_m.
 std::vector<std::optional<FootprintSample>> footprint_samples(const vision::CameraModel& camera, const NetFrame& net,
                                                               const Pose3& X_WC, const CoverageParams& params);
+// The unit rays in C of the footprint's pixel grid (row-major), which depend on the camera only.
+std::vector<Eigen::Vector3d> footprint_rays_C(const vision::CameraModel& camera, const CoverageParams& params);
+// The same samples from precomputed rays (focal length f_px for the resolvable size).
+std::vector<std::optional<FootprintSample>> footprint_samples(const std::vector<Eigen::Vector3d>& rays_C, double f_px,
+                                                              const NetFrame& net, const Pose3& X_WC,
+                                                              const CoverageParams& params);
 
 struct CoverageGap {
   int cells = 0;
@@ -57,7 +63,8 @@ class CoverageMap {
   // Throws std::invalid_argument for a band outside the net.
   CoverageMap(const NetFrame& net, const CoverageParams& params, double band_top_m, double band_bottom_m);
 
-  // Adds one frame's footprint; returns how many cells got a finer value.
+  // Adds one frame's footprint; returns how many cells got a finer value. The footprint's rays in C
+  // are computed for the first camera and kept (recomputed for a camera of another size).
   int add_frame(const vision::CameraModel& camera, const Pose3& X_WC);
 
   int arc_cells() const { return arc_cells_; }
@@ -88,6 +95,8 @@ class CoverageMap {
 
   NetFrame net_;
   CoverageParams params_;
+  std::vector<Eigen::Vector3d> rays_C_;  // the footprint grid's rays, for the camera below
+  int rays_width_px_ = 0, rays_height_px_ = 0;
   double band_top_m_ = 0.0;
   double band_bottom_m_ = 0.0;
   int arc_cells_ = 0;

@@ -181,13 +181,20 @@ void FindingMapper::add_fouling(const inspect::FrameInspection& in, const Camera
   const double cw = static_cast<double>(camera_.width_px()) / in.fouling_cols;
   const double ch = static_cast<double>(camera_.height_px()) / in.fouling_rows;
   const double f = 0.5 * (camera_.intrinsics().fx + camera_.intrinsics().fy);
+  if (fouling_rows_ != in.fouling_rows || fouling_cols_ != in.fouling_cols) {  // the cells' centre rays, once per grid
+    fouling_rays_C_.clear();
+    for (int r = 0; r < in.fouling_rows; ++r)
+      for (int c = 0; c < in.fouling_cols; ++c)
+        fouling_rays_C_.push_back(camera_.ray_C(Eigen::Vector2d((c + 0.5) * cw - 0.5, (r + 0.5) * ch - 0.5)));
+    fouling_rows_ = in.fouling_rows;
+    fouling_cols_ = in.fouling_cols;
+  }
   for (int r = 0; r < in.fouling_rows; ++r) {
     for (int c = 0; c < in.fouling_cols; ++c) {
       const float frac = in.fouling_fraction[static_cast<std::size_t>(r * in.fouling_cols + c)];
       if (!std::isfinite(frac) || frac < 0.0f || frac > 1.0f) continue;
-      const Eigen::Vector2d px((c + 0.5) * cw - 0.5, (r + 0.5) * ch - 0.5);
-      const PixelRay ray = pixel_ray(camera_, pose.X_WC, px);
-      const auto hit = net_.intersect_ray(ray.origin_W_m, ray.direction_W, 1e-6);
+      const Eigen::Vector3d d = (pose.X_WC.linear() * fouling_rays_C_[static_cast<std::size_t>(r * in.fouling_cols + c)]).normalized();
+      const auto hit = net_.intersect_ray(pose.X_WC.translation(), d, 1e-6);
       if (!hit || hit->t > params_.placement.max_range_m || hit->cos_incidence < params_.placement.min_cos_incidence)
         continue;
       const double mpp = hit->t / f / hit->cos_incidence;

@@ -121,6 +121,8 @@ class FindingMapper {
   MapperCounters counters_;
   int next_id_ = 1;
   Time last_stamp_ = 0;
+  std::vector<Eigen::Vector3d> fouling_rays_C_;  // centre rays of the last fouling grid's cells
+  int fouling_rows_ = 0, fouling_cols_ = 0;
 };
 
 // Crops the region of a detection (its outline's bounding box grown by crop_margin, at least

@@ -46,21 +46,26 @@ std::optional<Eigen::Matrix<double, 2, 8>> placement_jacobian(const vision::Came
                                                               int panel, const Pose3& X_WC, const Eigen::Vector2d& px,
                                                               const PlacementParams& params) {
   Eigen::Matrix<double, 2, 8> J;
+  // The pose columns reuse the pixel's ray in C (one undistortion); the pixel columns need their own.
+  const Eigen::Vector3d r_C = camera.ray_C(px);
   for (int k = 0; k < 8; ++k) {
     const double h = k < 3 ? params.jacobian_step_rad : (k < 6 ? params.jacobian_step_m : params.jacobian_step_px);
     std::optional<Eigen::Vector2d> side[2];
     for (int s = 0; s < 2; ++s) {
       const double sign = s == 0 ? 1.0 : -1.0;
-      Pose3 X = X_WC;
-      Eigen::Vector2d q = px;
+      PixelRay ray;
       if (k < 6) {
         Vector6d delta = Vector6d::Zero();
         delta(k) = sign * h;
-        X = perturb_camera_pose(X_WC, delta);
+        const Pose3 X = perturb_camera_pose(X_WC, delta);
+        ray.origin_W_m = X.translation();
+        ray.direction_W = (X.linear() * r_C).normalized();
       } else {
+        Eigen::Vector2d q = px;
         q(k - 6) += sign * h;
+        ray = pixel_ray(camera, X_WC, q);
       }
-      side[s] = panel_plane_coordinates(net, panel, pixel_ray(camera, X, q));
+      side[s] = panel_plane_coordinates(net, panel, ray);
       if (!side[s]) return std::nullopt;
     }
     J.col(k) = (*side[0] - *side[1]) / (2.0 * h);
@@ -113,11 +118,20 @@ PlacementResult place_detection(const vision::CameraModel& camera, const NetFram
   p.covariance = 0.5 * (p.covariance + p.covariance.transpose());
 
   // The outline on the hit panel's plane: Feret diameter and shoelace area.
+  // One batch undistortion for the whole outline; rays from the ideal pixels through K.
+  std::vector<Eigen::Vector2d> outline;
+  outline.reserve(detection.outline_px.size());
+  for (const Eigen::Vector2d& q : detection.outline_px)
+    if (q.allFinite()) outline.push_back(q);
+  const std::vector<Eigen::Vector2d> ideal = outline.empty() ? outline : camera.undistort_px(outline);
+  const auto& k = camera.intrinsics();
   std::vector<Eigen::Vector2d> pts;
-  pts.reserve(detection.outline_px.size());
-  for (const Eigen::Vector2d& q : detection.outline_px) {
-    if (!q.allFinite()) continue;
-    const auto c = panel_plane_coordinates(net, p.at.panel, pixel_ray(camera, pose.X_WC, q));
+  pts.reserve(ideal.size());
+  for (const Eigen::Vector2d& q : ideal) {
+    PixelRay ray;
+    ray.origin_W_m = pose.X_WC.translation();
+    ray.direction_W = (pose.X_WC.linear() * Eigen::Vector3d((q.x() - k.cx) / k.fx, (q.y() - k.cy) / k.fy, 1.0)).normalized();
+    const auto c = panel_plane_coordinates(net, p.at.panel, ray);
     if (c && c->allFinite()) pts.push_back(*c);
   }
   double feret2 = 0.0;

@@ -8,3 +8,7 @@ netpen_add_test(test_apps_fuzz SOURCES fuzz_cli.cpp)
 # `netpen report` and its page in headless Chromium, offline (unshare -n; skipped without chromium or root).
 netpen_add_test(test_apps_report SOURCES test_report.cpp DEPS netpen::findings nlohmann_json::nlohmann_json)
 add_dependencies(test_apps_report netpen)
+# `netpen inspect` end to end (real binary, synthetic net frames).
+netpen_add_test(test_apps_inspect_cli SOURCES test_inspect_cli.cpp DEPS netpen::core nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(test_apps_inspect_cli PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(test_apps_inspect_cli netpen)

@@ -29,6 +29,79 @@ int run(const std::string& cmd) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
+std::string& skip_reason() {
+  static std::string r;
+  return r;
+}
+
+// Opens DIR/report.html in headless Chromium with no network; checks that the page's load handler
+// ran, every image loaded (`images` of them) and no error was raised. Returns the DOM, or "" (with
+// skip_reason()) when chromium or `unshare -n` is not available.
+std::string open_in_chromium(const fs::path& dir, int images) {
+  if (run("command -v chromium > /dev/null 2>&1") != 0) {
+    skip_reason() = "chromium is not installed (apt-get install chromium)";
+    return "";
+  }
+  if (run("unshare -n true 2> /dev/null") != 0) {
+    skip_reason() = "'unshare -n' is refused here (needs root): no offline browser";
+    return "";
+  }
+  const fs::path dom = dir / "dom.html", err = dir / "chromium.log";
+  const std::string cmd = "unshare -n timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run "
+                          "--user-data-dir=" + (dir / "profile").string() +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
+                          (dir / "report.html").string() + " > " + dom.string() + " 2> " + err.string();
+  EXPECT_EQ(run(cmd), 0) << io::read_file(err);
+  const std::string page = io::read_file(dom);
+  const std::string log = io::read_file(err);
+  EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(page, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "the page's load handler never ran";
+  if (!m.empty()) {
+    EXPECT_EQ(m[1], m[2]) << "images that failed to load";
+    EXPECT_EQ(std::stoi(m[2]), images);
+  }
+  EXPECT_TRUE(std::regex_search(page, m, std::regex("data-errors=\"(\\d+)\"")));
+  if (!m.empty()) {
+    EXPECT_EQ(m[1], "0");
+  }
+  return page;
+}
+
+// Every file the page references exists beside it (inline data otherwise); returns how many.
+int referenced_files(const fs::path& dir, const std::string& html) {
+  const std::regex src_re("(?:src|href)=\"([^\"]*)\"");
+  int files = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src_re); it != std::sregex_iterator(); ++it) {
+    const std::string ref = (*it)[1];
+    if (ref.rfind("data:image/png;base64,", 0) == 0) continue;
+    EXPECT_EQ(ref.find("://"), std::string::npos) << "the page references a remote resource: " << ref;
+    EXPECT_TRUE(fs::exists(dir / ref)) << ref;
+    ++files;
+  }
+  return files;
+}
+
+// The numbers the page shows, finding by finding, against findings.json (at the page's rounding).
+void expect_numbers_match(const std::string& page, const nlohmann::json& findings) {
+  std::map<int, std::map<std::string, double>> shown;
+  const std::regex row_re("<tr data-finding-id=\"(\\d+)\">([\\s\\S]*?)</tr>");
+  const std::regex cell_re("<td data-field=\"(\\w+)\">([^<]*)</td>");
+  for (auto it = std::sregex_iterator(page.begin(), page.end(), row_re); it != std::sregex_iterator(); ++it) {
+    const std::string row = (*it)[2];
+    for (auto c = std::sregex_iterator(row.begin(), row.end(), cell_re); c != std::sregex_iterator(); ++c)
+      shown[std::stoi((*it)[1])][(*c)[1]] = std::stod((*c)[2]);
+  }
+  ASSERT_EQ(shown.size(), findings["findings"].size());
+  for (const auto& f : findings["findings"]) {
+    const auto& s = shown.at(f["id"].get<int>());
+    for (const char* key : {"arc_m", "depth_m", "sigma_arc_m", "sigma_depth_m", "size_m"})
+      EXPECT_NEAR(s.at(key), f[key].get<double>(), 0.0005 + 1e-12) << key;
+    EXPECT_EQ(s.at("panel"), f["panel"].get<double>());
+    EXPECT_EQ(s.at("sightings"), f["sightings"].get<double>());
+  }
+}
+
 // A 10 m square net, camera 1.5 m off panel 0 sweeping along it, two holes and a fouling patch.
 fs::path make_run_folder() {
   const fs::path dir = fs::temp_directory_path() / ("netpen_report_" + std::to_string(::getpid()));
@@ -96,56 +169,54 @@ TEST(Report, PageLoadsInHeadlessChromiumAndMatchesFindingsJson) {
   ASSERT_EQ(run(std::string(NETPEN_BINARY) + " report " + dir.string() + " > " + (dir / "report.out").string()), 0);
   const std::string html = io::read_file(dir / "report.html");
 
-  // Every image the page references exists (files relative to the page; inline data otherwise).
-  const std::regex src_re("(?:src|href)=\"([^\"]*)\"");
-  int files = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), src_re); it != std::sregex_iterator(); ++it) {
-    const std::string ref = (*it)[1];
-    if (ref.rfind("data:image/png;base64,", 0) == 0) continue;
-    EXPECT_EQ(ref.find("://"), std::string::npos) << "the page references a remote resource: " << ref;
-    EXPECT_TRUE(fs::exists(dir / ref)) << ref;
-    ++files;
-  }
-  EXPECT_EQ(files, 3);  // the three crops
+  EXPECT_EQ(referenced_files(dir, html), 3);  // the three crops
 
-  if (run("command -v chromium > /dev/null 2>&1") != 0) GTEST_SKIP() << "chromium is not installed (apt-get install chromium)";
-  if (run("unshare -n true 2> /dev/null") != 0) GTEST_SKIP() << "'unshare -n' is refused here (needs root): no offline browser";
-  const fs::path dom = dir / "dom.html", err = dir / "chromium.log";
-  const std::string cmd = "unshare -n timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run "
-                          "--user-data-dir=" + (dir / "profile").string() +
-                          " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
-                          (dir / "report.html").string() + " > " + dom.string() + " 2> " + err.string();
-  ASSERT_EQ(run(cmd), 0) << io::read_file(err);
-  const std::string page = io::read_file(dom);
-  const std::string log = io::read_file(err);
-  EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
+  const std::string page = open_in_chromium(dir, 3);
+  if (page.empty()) GTEST_SKIP() << skip_reason();
+
+  expect_numbers_match(page, findings);
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(page, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "the page's load handler never ran";
-  EXPECT_EQ(m[1], m[2]) << "images that failed to load";
-  EXPECT_EQ(std::stoi(m[2]), 3);
-  ASSERT_TRUE(std::regex_search(page, m, std::regex("data-errors=\"(\\d+)\"")));
-  EXPECT_EQ(m[1], "0");
-
-  // The numbers the page shows, finding by finding, against findings.json (at the page's rounding).
-  std::map<int, std::map<std::string, double>> shown;
-  const std::regex row_re("<tr data-finding-id=\"(\\d+)\">([\\s\\S]*?)</tr>");
-  const std::regex cell_re("<td data-field=\"(\\w+)\">([^<]*)</td>");
-  for (auto it = std::sregex_iterator(page.begin(), page.end(), row_re); it != std::sregex_iterator(); ++it) {
-    const std::string row = (*it)[2];
-    for (auto c = std::sregex_iterator(row.begin(), row.end(), cell_re); c != std::sregex_iterator(); ++c)
-      shown[std::stoi((*it)[1])][(*c)[1]] = std::stod((*c)[2]);
-  }
-  ASSERT_EQ(shown.size(), findings["findings"].size());
-  for (const auto& f : findings["findings"]) {
-    const auto& s = shown.at(f["id"].get<int>());
-    for (const char* key : {"arc_m", "depth_m", "sigma_arc_m", "sigma_depth_m", "size_m"})
-      EXPECT_NEAR(s.at(key), f[key].get<double>(), 0.0005 + 1e-12) << key;
-    EXPECT_EQ(s.at("panel"), f["panel"].get<double>());
-    EXPECT_EQ(s.at("sightings"), f["sightings"].get<double>());
-  }
   ASSERT_TRUE(std::regex_search(page, m, std::regex("<b data-field=\"count\">(\\d+)</b>")));
   EXPECT_EQ(std::stoul(m[1]), findings["findings"].size());
   fs::remove_all(dir);
+}
+
+// The real pipeline: a short tank-line run with the inspection on (true map: no survey), its
+// outputs, the report on them and the page in the browser, numbers against findings.json.
+TEST(Report, OfARealRunWithTheInspectionOn) {
+  const fs::path dir = fs::temp_directory_path() / ("netpen_report_run_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(run(std::string(NETPEN_BINARY) + " run --scenario tank-line --true-map --duration 8 --inspect --no-plots "
+                "--no-mcap --out " + dir.string() + " > " + (dir.string() + ".log") + " 2>&1"),
+            0)
+      << io::read_file(dir.string() + ".log");
+  for (const char* f : {"findings.json", "coverage.json", "findings.geojson", "summary.json", "log.csv"})
+    ASSERT_TRUE(fs::exists(dir / f)) << f;
+  const nlohmann::json summary = nlohmann::json::parse(io::read_file(dir / "summary.json"));
+  const nlohmann::json findings = nlohmann::json::parse(io::read_file(dir / "findings.json"));
+  const nlohmann::json coverage = nlohmann::json::parse(io::read_file(dir / "coverage.json"));
+  ASSERT_TRUE(summary.contains("inspection"));
+  ASSERT_TRUE(summary.contains("inspection_eval"));
+  EXPECT_EQ(summary["inspection"]["findings"], findings["findings"].size());
+  EXPECT_GT(summary["inspection"]["frames_inspected"].get<int>(), 100);
+  EXPECT_GT(coverage["band_seen_fraction"].get<double>(), 0.0);  // the pass saw part of the net
+  EXPECT_EQ(summary["inspection"]["band_seen_fraction"], coverage["band_seen_fraction"]);
+  ASSERT_EQ(run(std::string(NETPEN_BINARY) + " report " + dir.string() + " > /dev/null"), 0);
+  const std::string html = io::read_file(dir / "report.html");
+  int crops = 0;
+  for (const auto& f : findings["findings"]) crops += f["crop"].is_string() ? 1 : 0;
+  EXPECT_EQ(referenced_files(dir, html), crops);
+  EXPECT_NE(html.find("<svg id=\"track\""), std::string::npos);
+  const std::string page = open_in_chromium(dir, crops);
+  if (page.empty()) GTEST_SKIP() << skip_reason();
+  expect_numbers_match(page, findings);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(page, m, std::regex("<b data-field=\"count\">(\\d+)</b>")));
+  EXPECT_EQ(std::stoul(m[1]), findings["findings"].size());
+  ASSERT_TRUE(std::regex_search(page, m, std::regex("<b data-field=\"band_seen_fraction\">([0-9.]+)</b>")));
+  EXPECT_NEAR(std::stod(m[1]), 100.0 * coverage["band_seen_fraction"].get<double>(), 0.005 + 1e-9);
+  fs::remove_all(dir);
+  fs::remove(dir.string() + ".log");
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "netpen/core/net_frame.hpp"
+#include "netpen/core/polygon.hpp"
 #include "netpen/inspect/net_inspector.hpp"
 #include "netpen/sim/sensors/camera_renderer.hpp"
 #include "netpen/sim/sim_world.hpp"
@@ -49,16 +50,6 @@ inline Pose3 eval_look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& tar
   return make_pose(R, eye);
 }
 
-inline bool point_in_polygon_px(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& q) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const auto& a = poly[i];
-    const auto& b = poly[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
-  }
-  return in;
-}
 
 inline EvalResult run_eval(const EvalCase& c, const NetInspectorParams& params = {}) {
   sim::SimWorld sw = sim::load_sim_world(c.world);
@@ -148,8 +139,8 @@ inline EvalResult run_eval(const EvalCase& c, const NetInspectorParams& params =
     // centre lies in the detection's outline; any other detection is false.
     bool hit = false;
     for (const auto& d : f.detections) {
-      const bool on_truth = truth.size() >= 3 && (point_in_polygon_px(truth, d.centroid_px) ||
-                                                  (d.outline_px.size() >= 3 && point_in_polygon_px(d.outline_px, truth_centre)));
+      const bool on_truth = truth.size() >= 3 && (point_in_polygon(truth, d.centroid_px) ||
+                                                  (d.outline_px.size() >= 3 && point_in_polygon(d.outline_px, truth_centre)));
       if (on_truth) {
         if (!hit && d.kind == c.kind) ++out.kind_right;
         hit = true;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "netpen/core/polygon.hpp"
 #include "netpen/inspect/net_inspector.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "synthetic_net.hpp"
@@ -21,16 +22,6 @@ int count_kind(const FrameInspection& f, NetDamageKind k) {
   return n;
 }
 
-bool inside(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& q) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const auto& a = poly[i];
-    const auto& b = poly[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
-  }
-  return in;
-}
 
 TEST(NetInspector, IntactNetIsResolvedWithItsPitchAndNoDetections) {
   SyntheticNet net;
@@ -67,9 +58,9 @@ TEST(NetInspector, OneBrokenTwineIsATornTwineAtItsTwoMeshes) {
   const cv::Point2d a = net.opening_centre(19, 15), b = net.opening_centre(20, 15);
   EXPECT_NEAR(d.centroid_px.x(), 0.5 * (a.x + b.x), 0.3);
   EXPECT_NEAR(d.centroid_px.y(), 0.5 * (a.y + b.y), 0.3);
-  EXPECT_TRUE(inside(d.outline_px, {a.x, a.y}));
-  EXPECT_TRUE(inside(d.outline_px, {b.x, b.y}));
-  EXPECT_FALSE(inside(d.outline_px, {a.x, a.y - 12}));
+  EXPECT_TRUE(point_in_polygon(d.outline_px, {a.x, a.y}));
+  EXPECT_TRUE(point_in_polygon(d.outline_px, {b.x, b.y}));
+  EXPECT_FALSE(point_in_polygon(d.outline_px, {a.x, a.y - 12}));
   EXPECT_GT(d.score, 0.0);
   EXPECT_LE(d.score, 1.0);
 }
@@ -96,8 +87,8 @@ TEST(NetInspector, ClearedSegmentsInADiscAreOneHole) {
   EXPECT_LT(d.area_px2, 1.4 * 5027);
   EXPECT_NEAR(d.centroid_px.x(), 300, 6);
   EXPECT_NEAR(d.centroid_px.y(), 220, 6);
-  EXPECT_TRUE(inside(d.outline_px, {300, 220}));
-  EXPECT_FALSE(inside(d.outline_px, {300, 280}));
+  EXPECT_TRUE(point_in_polygon(d.outline_px, {300, 220}));
+  EXPECT_FALSE(point_in_polygon(d.outline_px, {300, 280}));
   EXPECT_DOUBLE_EQ(d.score, 1.0);
 }
 
@@ -112,8 +103,8 @@ TEST(NetInspector, FoulingPatchIsFoundWithItsCoverage) {
   EXPECT_NEAR(d.centroid_px.x(), 320, 20);
   EXPECT_NEAR(d.centroid_px.y(), 240, 20);
   EXPECT_GT(d.opening_ratio, 0.6);
-  EXPECT_TRUE(inside(d.outline_px, {320, 240}));
-  EXPECT_FALSE(inside(d.outline_px, {40, 40}));
+  EXPECT_TRUE(point_in_polygon(d.outline_px, {320, 240}));
+  EXPECT_FALSE(point_in_polygon(d.outline_px, {40, 40}));
   // The grid cell at the patch's centre is fouled: each 12 x 12 mesh keeps a 4 x 4 opening of the
   // clean 10 x 10, so 1 - 16 / 100 of its openness is gone; a far corner is clean.
   const auto at = [&](double x, double y) {

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
+
+#include "netpen/core/polygon.hpp"
 
 
 namespace netpen::findings {
@@ -11,19 +14,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Crossing-number test of a point in a (possibly non-convex) polygon.
-bool inside(const Eigen::Vector2d& q, const Eigen::Vector2d* poly, int n) {
-  bool in = false;
-  for (int i = 0, j = n - 1; i < n; j = i++) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d& b = poly[j];
-    if ((a.y() > q.y()) != (b.y() > q.y())) {
-      const double x = a.x() + (q.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (q.x() < x) in = !in;
-    }
-  }
-  return in;
-}
 
 }  // namespace
 
@@ -110,7 +100,7 @@ int CoverageMap::update_quad(const FootprintSample* const corners[4]) {
   for (int r = r0; r <= r1; ++r) {
     for (int c = c0; c <= c1; ++c) {
       const Eigen::Vector2d centre((c + 0.5) * cell_arc_m_, top + (r + 0.5) * cell_depth_m_);
-      if (!inside(centre, poly, 4)) continue;
+      if (!point_in_polygon(std::span<const Eigen::Vector2d>(poly, 4), centre)) continue;
       const int cw = ((c % arc_cells_) + arc_cells_) % arc_cells_;
       double& v = finest_[index(r, cw)];
       if (worst < v) {

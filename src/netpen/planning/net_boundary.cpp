@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "netpen/core/polygon.hpp"
 #include "netpen/io/world_io.hpp"
 
 namespace netpen::planning {
@@ -68,18 +69,7 @@ double distance_to_polygon(const Polygon2& polygon, const Eigen::Vector2d& p) {
   return d;
 }
 
-bool point_in_polygon(const Polygon2& polygon, const Eigen::Vector2d& p) {
-  bool inside = false;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d& a = polygon[i];
-    const Eigen::Vector2d& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
-  }
-  return inside;
-}
+bool point_in_polygon(const Polygon2& polygon, const Eigen::Vector2d& p) { return netpen::point_in_polygon(polygon, p); }
 
 NetBoundary NetBoundary::from_polygon(const Polygon2& polygon_W_m, double top_depth_m, double bottom_depth_m) {
   validate_depths(top_depth_m, bottom_depth_m);

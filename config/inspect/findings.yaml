@@ -12,7 +12,11 @@ merging:
   gate_mahalanobis: 3.0     # a sighting joins the nearest compatible finding within this Mahalanobis distance
   gate_min_sigma_m: 0.05    # added in quadrature to both axes of the gate's covariance
   confirm_sightings: 3      # frames that must see a finding ...
-  confirm_window_s: 3.0     # ... within this window to confirm it
+  confirm_window_s: 3.0     # ... within this window to confirm it,
+  confirm_min_detection_rate: 0.5 # ... in at least this fraction of the window's frames that looked at it (0 = off)
+  look_margin_px: 16.0      # a frame looks at a finding when its believed position projects this far inside the image
+  retract_below_rate: 0.2   # a confirmed finding seen in fewer than this fraction of its looks ...
+  retract_min_looks: 40     # ... once looked at this often, is retracted to a candidate (0 rate = never)
   candidate_timeout_s: 5.0  # unconfirmed candidates unseen this long are dropped
   crop_margin: 0.5          # crop = the outline's bounding box grown by this fraction per side
   crop_min_side_px: 32

@@ -109,4 +109,7 @@ inspection:
   findings: ../inspect/findings.yaml   # findings::FindingsParams
   mesh_pitch_m: 0.0275                 # believed twine pitch, centre to centre (the sites' 27.5 mm mesh): the inspector's hint
   tag_mask_scale: 1.4                  # each detected tag's quad grown by this about its centre is masked out
+  map_tag_margin_m: 0.05               # map tags are masked where the pose estimate puts them, grown by this more per side
+  net_mask_cell_px: 16                 # image cells whose centre ray misses the believed net are masked out; 0 = off
+  net_mask_margin_m: 0.05              # ... or meets it within this of its top or bottom depth
   camera_index: 0

@@ -186,8 +186,25 @@ TEST(Report, PageLoadsInHeadlessChromiumAndMatchesFindingsJson) {
 TEST(Report, OfARealRunWithTheInspectionOn) {
   const fs::path dir = fs::temp_directory_path() / ("netpen_report_run_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  ASSERT_EQ(run(std::string(NETPEN_BINARY) + " run --scenario tank-line --true-map --duration 8 --inspect --no-plots "
-                "--no-mcap --out " + dir.string() + " > " + (dir.string() + ".log") + " 2>&1"),
+  // The sea cage, started 1 m off the net at the 2 m layer so that the inspection resolves the net
+  // within seconds (the tank's 0.61 m net is mostly tags, which the inspection masks out).
+  std::string scenario = io::read_file(fs::path(NETPEN_CONFIG_DIR) / "scenarios" / "sea-cage.yaml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = scenario.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    scenario.replace(at, from.size(), to);
+  };
+  replace("onboard: ../onboard/", std::string("onboard: ") + NETPEN_CONFIG_DIR + "/onboard/");
+  replace("world: ../worlds/", std::string("world: ") + NETPEN_CONFIG_DIR + "/worlds/");
+  replace("initial_state: {position_m: [22.0, 0.0, 0.3]", "initial_state: {position_m: [24.0, 0.0, 2.0]");
+  const fs::path scenario_file = dir.string() + "-scenario.yaml";
+  {
+    std::ofstream out(scenario_file);
+    out << scenario;
+  }
+  ASSERT_EQ(run(std::string(NETPEN_BINARY) + " run --scenario " + scenario_file.string() +
+                " --true-map --duration 15 --inspect --no-plots --no-mcap --out " + dir.string() + " > " +
+                (dir.string() + ".log") + " 2>&1"),
             0)
       << io::read_file(dir.string() + ".log");
   for (const char* f : {"findings.json", "coverage.json", "findings.geojson", "summary.json", "log.csv"})
@@ -217,6 +234,7 @@ TEST(Report, OfARealRunWithTheInspectionOn) {
   EXPECT_NEAR(std::stod(m[1]), 100.0 * coverage["band_seen_fraction"].get<double>(), 0.005 + 1e-9);
   fs::remove_all(dir);
   fs::remove(dir.string() + ".log");
+  fs::remove(scenario_file);
 }
 
 }  // namespace

@@ -138,6 +138,82 @@ TEST(Merging, ConfirmationNeedsNSightingsWithinTheWindowAndCandidatesExpire) {
   EXPECT_EQ(m.findings()[0].id, 2);
 }
 
+// Damage stays where it is on the net; a detector's noise does not. A candidate seen in 3 of the
+// 60 frames of a 3 s window that had it in view is noise confirmed by chance; one seen in 2 of every
+// 3 such frames is damage. Frames that did not resolve the net, or in which the candidate's believed
+// position falls outside the image, are no looks.
+TEST(Merging, ConfirmationNeedsADetectionRateOverTheFramesThatLookedAtIt) {
+  for (const int every : {20, 3}) {
+    Pass s;
+    s.params.merging.confirm_sightings = 3;
+    s.params.merging.confirm_window_s = 3.0;
+    s.params.merging.candidate_timeout_s = 5.0;
+    s.params.merging.confirm_min_detection_rate = 0.5;
+    s.params.merging.retract_below_rate = 0.0;  // the confirmation rate alone (retraction: below)
+    FindingMapper m(s.params, s.cam, s.net, 2.0, 4.0);
+    const Eigen::Vector2d spot(5.0, 3.0);
+    for (int k = 0; k < 60; ++k) {
+      const bool seen = every == 3 ? k % 3 != 2 : k % every == 0;
+      m.add_frame(frame_seeing(s, Time{k} * kFrame, pose_at(5.0).X_WC,
+                               seen ? std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{{spot, NetDamageKind::kTornTwine}}
+                                    : std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{}),
+                  pose_at(5.0), cv::Mat());
+    }
+    ASSERT_EQ(m.findings().size(), 1u) << every;
+    const Finding& f = m.findings()[0];
+    EXPECT_EQ(f.sightings, every == 3 ? 40 : 3) << every;
+    // Every frame after the first sighting looked at it (the camera never moved).
+    EXPECT_EQ(f.looks, 60) << every;
+    EXPECT_EQ(f.confirmed, every == 3) << every;
+    if (every == 20) {
+      EXPECT_GE(m.counters().confirm_held_by_rate, 1);
+    }
+    // With the rates off, three sightings within the window confirm as before.
+    s.params.merging.confirm_min_detection_rate = 0.0;
+    s.params.merging.retract_below_rate = 0.0;
+    FindingMapper m0(s.params, s.cam, s.net, 2.0, 4.0);
+    for (int k = 0; k < 60; ++k)
+      m0.add_frame(frame_seeing(s, Time{k} * kFrame, pose_at(5.0).X_WC,
+                                k % every == 0 ? std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{{spot, NetDamageKind::kTornTwine}}
+                                               : std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{}),
+                   pose_at(5.0), cv::Mat());
+    EXPECT_TRUE(m0.findings()[0].confirmed) << every;  // at 20: 3 sightings span 2 s, inside the 3 s window
+  }
+  // A burst confirms; then looked at and never seen again, it is retracted once looked at
+  // retract_min_looks times with fewer than retract_below_rate of them seeing it.
+  {
+    Pass s;
+    s.params.merging.retract_below_rate = 0.2;
+    s.params.merging.retract_min_looks = 40;
+    FindingMapper m(s.params, s.cam, s.net, 2.0, 4.0);
+    const Eigen::Vector2d spot(5.0, 3.0);
+    int confirmed_frames = 0;
+    for (int k = 0; k < 60; ++k) {
+      m.add_frame(frame_seeing(s, Time{k} * kFrame, pose_at(5.0).X_WC,
+                               k < 5 ? std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{{spot, NetDamageKind::kHole}}
+                                     : std::vector<std::pair<Eigen::Vector2d, NetDamageKind>>{}),
+                  pose_at(5.0), cv::Mat());
+      confirmed_frames += m.findings().at(0).confirmed ? 1 : 0;
+    }
+    EXPECT_EQ(confirmed_frames, 39 - 2);  // confirmed at frame 2, retracted at the 40th look (frame 39)
+    EXPECT_FALSE(m.findings().at(0).confirmed);
+    EXPECT_EQ(m.findings().at(0).retractions, 1);
+    EXPECT_EQ(m.counters().retracted, 1);
+  }
+  // Frames that did not resolve the net, and frames looking elsewhere, are no looks.
+  Pass s;
+  FindingMapper m(s.params, s.cam, s.net, 2.0, 4.0);
+  const Eigen::Vector2d spot(5.0, 3.0);
+  m.add_frame(frame_seeing(s, 0, pose_at(5.0).X_WC, {{spot, NetDamageKind::kHole}}), pose_at(5.0), cv::Mat());
+  inspect::FrameInspection blind = frame_seeing(s, kFrame, pose_at(5.0).X_WC, {});
+  blind.net_resolved = false;
+  m.add_frame(blind, pose_at(5.0), cv::Mat());
+  m.add_frame(frame_seeing(s, 2 * kFrame, pose_at(9.0).X_WC, {}), pose_at(9.0), cv::Mat());  // 4 m along: out of view
+  m.add_frame(frame_seeing(s, 3 * kFrame, pose_at(5.0).X_WC, {}), pose_at(5.0), cv::Mat());
+  ASSERT_EQ(m.findings().size(), 1u);
+  EXPECT_EQ(m.findings()[0].looks, 2);
+}
+
 TEST(Merging, TheGateUsesTheCovariance) {
   // The same two sightings 0.3 m apart merge when the pose is uncertain (30 cm) and stay apart when
   // it is precise (1 cm).

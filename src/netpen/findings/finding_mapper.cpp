@@ -80,6 +80,54 @@ void FindingMapper::expire(Time now) {
   counters_.candidates_expired += static_cast<int>(before - findings_.size());
 }
 
+void FindingMapper::count_looks(const CameraPoseEstimate& pose, Time stamp) {
+  const Pose3 X_CW = pose.X_WC.inverse();
+  const double focal_px = 0.5 * (camera_.intrinsics().fx + camera_.intrinsics().fy);
+  for (Finding& f : findings_) {
+    bool look = f.last_seen == stamp;  // seen in this frame
+    if (!look) {
+      const Eigen::Vector3d p_C = X_CW * net_.point_W_m(f.arc_m, f.depth_m);
+      Eigen::Vector2d px;
+      // A hole or a tear is measured only when its opening is wholly in view (openings touching the
+      // border are not measured); fouling is graded cell by cell, so any part of it will do.
+      const double half_px = f.kind == NetDamageKind::kFouling || !(p_C.z() > 0.0)
+                                 ? 0.0
+                                 : 0.5 * f.size_max_m * focal_px / p_C.z();
+      look = p_C.z() > 0.0 && p_C.norm() <= params_.placement.max_range_m && camera_.project(p_C, &px) &&
+             camera_.in_image(px, params_.merging.look_margin_px + half_px);
+    }
+    if (!look) continue;
+    ++f.looks;
+    if (f.recent_looks.empty() || f.recent_looks.back() != stamp) f.recent_looks.push_back(stamp);
+  }
+}
+
+void FindingMapper::try_confirm(Finding& f, Time stamp) {
+  const MergingParams& m = params_.merging;
+  const Time window = from_seconds(m.confirm_window_s);
+  while (!f.recent.empty() && stamp - f.recent.front() > window) f.recent.pop_front();
+  while (!f.recent_looks.empty() && stamp - f.recent_looks.front() > window) f.recent_looks.pop_front();
+  // Seen in too few of the frames that looked at it, over its whole life: not damage (or no longer).
+  const bool rarely_seen = m.retract_below_rate > 0.0 && f.looks >= m.retract_min_looks &&
+                           static_cast<double>(f.sightings) < m.retract_below_rate * static_cast<double>(f.looks);
+  if (f.confirmed && rarely_seen) {
+    f.confirmed = false;
+    ++f.retractions;
+    ++counters_.retracted;
+    return;
+  }
+  if (rarely_seen) return;
+  if (f.confirmed || f.last_seen != stamp || static_cast<int>(f.recent.size()) < m.confirm_sightings) return;
+  const double looks = static_cast<double>(std::max(f.recent.size(), f.recent_looks.size()));
+  if (static_cast<double>(f.recent.size()) < m.confirm_min_detection_rate * looks) {
+    ++counters_.confirm_held_by_rate;
+    return;
+  }
+  f.confirmed = true;
+  f.confirmed_at = stamp;
+  ++counters_.confirmed;
+}
+
 void FindingMapper::add_sighting(const inspect::ImageDetection& d, const Placement& p, Time stamp, const cv::Mat& image) {
   const MergingParams& m = params_.merging;
   // The gate: nearest compatible finding in Mahalanobis distance, with a floor on each axis' sigma.
@@ -152,13 +200,6 @@ void FindingMapper::add_sighting(const inspect::ImageDetection& d, const Placeme
     f.recent.push_back(stamp);
   }
   f.last_seen = stamp;
-  const Time window = from_seconds(m.confirm_window_s);
-  while (!f.recent.empty() && stamp - f.recent.front() > window) f.recent.pop_front();
-  if (!f.confirmed && static_cast<int>(f.recent.size()) >= m.confirm_sightings) {
-    f.confirmed = true;
-    f.confirmed_at = stamp;
-    ++counters_.confirmed;
-  }
   const double quality = d.score / std::max(p.range_m, 0.1);
   if (!image.empty() && quality > f.crop.quality) {
     Eigen::Vector2i origin = Eigen::Vector2i::Zero();
@@ -235,6 +276,10 @@ void FindingMapper::add_frame(const inspect::FrameInspection& inspection, const 
     ++counters_.placed;
     add_sighting(d, *r.placement, stamp, image);
   }
+  // Which candidates this frame looked at, then which are now confirmed. A frame that did not
+  // resolve the net could not have seen damage: it is no look.
+  if (inspection.net_resolved) count_looks(pose, stamp);
+  for (Finding& f : findings_) try_confirm(f, stamp);
 }
 
 }  // namespace netpen::findings

@@ -2,7 +2,8 @@
 // Findings on the net (docs/inspection.md, "Findings"): each frame's detections are placed on the
 // believed net (placement.hpp), gated against the findings so far (Mahalanobis in arc/depth,
 // kind-compatible), fused into one finding with a covariance, confirmed after N sightings within T
-// seconds, and dropped as unconfirmed candidates when not seen for a while. Each finding keeps its
+// seconds in at least a given fraction of the frames that looked at it (the camera pose puts the
+// candidate in view), and dropped as unconfirmed candidates when not seen for a while. Each finding keeps its
 // best crop. The same frames feed the coverage map and the fouling per panel.
 //
 // Onboard: plain data in and out, no I/O, no clock (time is the frames' stamps).
@@ -48,6 +49,8 @@ struct Finding {
   double area_m2 = 0.0;                 // same weighting
   int sightings = 0;                    // frames that saw it
   int detections = 0;                   // detections merged (a frame may hold more than one)
+  int looks = 0;                        // resolved frames that looked at it (those that saw it included)
+  int retractions = 0;
   Time first_seen = 0;
   Time last_seen = 0;
   bool confirmed = false;
@@ -59,6 +62,7 @@ struct Finding {
 
   // internal bookkeeping
   std::deque<Time> recent;              // sighting stamps within the confirmation window
+  std::deque<Time> recent_looks;        // look stamps within the confirmation window
   double size_weight = 0.0;
 };
 
@@ -85,6 +89,8 @@ struct MapperCounters {
   int candidates_created = 0;
   int candidates_expired = 0;
   int confirmed = 0;
+  int confirm_held_by_rate = 0;       // sightings that met confirm_sightings but not confirm_min_detection_rate
+  int retracted = 0;                  // confirmed findings later retracted (seen in too few of their looks)
 };
 
 class FindingMapper {
@@ -111,6 +117,8 @@ class FindingMapper {
   void add_sighting(const inspect::ImageDetection& d, const Placement& p, Time stamp, const cv::Mat& image);
   void add_fouling(const inspect::FrameInspection& inspection, const CameraPoseEstimate& pose);
   void expire(Time now);
+  void count_looks(const CameraPoseEstimate& pose, Time stamp);
+  void try_confirm(Finding& f, Time stamp);
 
   FindingsParams params_;
   vision::CameraModel camera_;

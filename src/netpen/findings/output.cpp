@@ -32,6 +32,7 @@ json finding_json(const Finding& f, const std::string& crop) {
   j["area_m2"] = std::round(f.area_m2 * 1e6) / 1e6;
   j["sightings"] = f.sightings;
   j["detections"] = f.detections;
+  j["looks"] = f.looks;
   j["first_seen_s"] = r4(to_seconds(f.first_seen));
   j["last_seen_s"] = r4(to_seconds(f.last_seen));
   j["confirmed_s"] = r4(to_seconds(f.confirmed_at));
@@ -97,7 +98,9 @@ json findings_json(const FindingMapper& mapper, const std::vector<std::string>& 
                    {"merged", c.merged},
                    {"candidates_created", c.candidates_created},
                    {"candidates_expired", c.candidates_expired},
-                   {"confirmed", c.confirmed}};
+                   {"confirmed", c.confirmed},
+                   {"confirm_held_by_rate", c.confirm_held_by_rate},
+                   {"retracted", c.retracted}};
   return j;
 }
 
@@ -186,6 +189,8 @@ json inspection_summary_json(const FindingMapper& mapper) {
   j["detections"] = c.detections;
   j["placed"] = c.placed;
   j["candidates_expired"] = c.candidates_expired;
+  j["confirm_held_by_rate"] = c.confirm_held_by_rate;
+  j["retracted"] = c.retracted;
   return j;
 }
 

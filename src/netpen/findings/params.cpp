@@ -31,6 +31,14 @@ MergingParams parse_merging(const io::YamlNode& n) {
   p.gate_min_sigma_m = n.get_double("gate_min_sigma_m", d.gate_min_sigma_m, Range::non_negative());
   p.confirm_sightings = n.get_int("confirm_sightings", d.confirm_sightings, Range{1.0, 1000.0});
   p.confirm_window_s = n.get_double("confirm_window_s", d.confirm_window_s, Range::positive());
+  p.confirm_min_detection_rate =
+      n.get_double("confirm_min_detection_rate", d.confirm_min_detection_rate, Range{0.0, 1.0});
+  p.look_margin_px = n.get_double("look_margin_px", d.look_margin_px, Range{0.0, 4096.0});
+  p.retract_below_rate = n.get_double("retract_below_rate", d.retract_below_rate, Range{0.0, 1.0});
+  p.retract_min_looks = n.get_int("retract_min_looks", d.retract_min_looks, Range{1.0, 1e6});
+  if (p.retract_below_rate > 0.0 && p.confirm_min_detection_rate > 0.0 && p.retract_below_rate > p.confirm_min_detection_rate)
+    n.fail("retract_below_rate", "must not exceed confirm_min_detection_rate (" +
+                                     std::to_string(p.confirm_min_detection_rate) + ")");
   p.candidate_timeout_s = n.get_double("candidate_timeout_s", d.candidate_timeout_s, Range::positive());
   p.crop_margin = n.get_double("crop_margin", d.crop_margin, Range{0.0, 10.0});
   p.crop_min_side_px = n.get_int("crop_min_side_px", d.crop_min_side_px, Range{1.0, 4096.0});

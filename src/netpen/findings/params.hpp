@@ -23,6 +23,19 @@ struct MergingParams {
   double gate_min_sigma_m = 0.05;    // floor on each axis' sigma in the gate (a fused finding never gates tighter)
   int confirm_sightings = 3;         // sightings (frames) needed to confirm a finding ...
   double confirm_window_s = 3.0;     // ... within this window
+  // ... and in at least this fraction of the frames of that window that looked at it: frames whose
+  // inspection resolved the net and in which the candidate's believed net position projects at least
+  // look_margin_px (plus half its largest size seen, for a hole or a tear) inside the image, within
+  // placement.max_range_m. Damage stays where it is on the
+  // net; a detector's noise does not, so noise confirmed by chance at one place in 3 of 60 frames is
+  // not a finding. 0 = count sightings only.
+  double confirm_min_detection_rate = 0.5;
+  double look_margin_px = 16.0;
+  // A confirmed finding that has since been looked at at least retract_min_looks times and seen in
+  // fewer than retract_below_rate of those looks is retracted (back to a candidate): damage stays.
+  // 0 = never retract.
+  double retract_below_rate = 0.2;
+  int retract_min_looks = 40;
   double candidate_timeout_s = 5.0;  // an unconfirmed candidate not seen for this long is dropped
   double crop_margin = 0.5;          // crop = outline's bounding box grown by this fraction on each side
   int crop_min_side_px = 32;         // crops are at least this many pixels a side (clamped to the image)

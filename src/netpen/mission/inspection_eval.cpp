@@ -60,6 +60,8 @@ InspectionEval evaluate_inspection(const findings::FindingMapper& mapper, const 
     m.damage_id = truth[t].id;
     m.kind = truth[t].kind;
     m.size_m = truth[t].size_m;
+    m.arc_m = truth[t].arc_m;
+    m.depth_m = truth[t].depth_m;
     if (truth_to[t] >= 0) {
       const Placed& f = found[static_cast<std::size_t>(truth_to[t])];
       m.finding_id = f.id;
@@ -68,7 +70,9 @@ InspectionEval evaluate_inspection(const findings::FindingMapper& mapper, const 
     }
     ev.matches.push_back(m);
   }
-  for (bool u : used) ev.false_findings += u ? 0 : 1;
+  for (std::size_t k = 0; k < found.size(); ++k)
+    if (!used[k]) ev.false_finding_ids.push_back(found[k].id);
+  ev.false_findings = static_cast<int>(ev.false_finding_ids.size());
   const findings::CoverageMap& cov = mapper.coverage();
   int seen = 0;
   for (int r = 0; r < cov.depth_cells(); ++r)
@@ -122,6 +126,8 @@ nlohmann::json InspectionEval::to_json(const InspectionEvalParams& params, doubl
     list.push_back({{"damage_id", m.damage_id},
                     {"kind", to_string(m.kind)},
                     {"size_m", m.size_m},
+                    {"arc_m", m.arc_m},
+                    {"depth_m", m.depth_m},
                     {"finding_id", m.finding_id >= 0 ? json(m.finding_id) : json(nullptr)},
                     {"arc_error_m", m.finding_id >= 0 ? json(m.arc_error_m) : json(nullptr)},
                     {"depth_error_m", m.finding_id >= 0 ? json(m.depth_error_m) : json(nullptr)}});
@@ -135,6 +141,7 @@ nlohmann::json InspectionEval::to_json(const InspectionEvalParams& params, doubl
   j["truth_damage"] = matches.size();
   j["findings"] = findings;
   j["false_findings"] = false_findings;
+  j["false_finding_ids"] = false_finding_ids;
   j["seen_area_m2"] = seen_area_m2;
   j["false_per_100m2_seen"] = seen_area_m2 > 0.0 ? json(100.0 * false_findings / seen_area_m2) : json(nullptr);
   j["recall"] = recall;

@@ -23,6 +23,8 @@ struct DamageMatch {
   int damage_id = 0;
   NetDamageKind kind = NetDamageKind::kHole;
   double size_m = 0.0;
+  double arc_m = 0.0;            // the damage's place on the world net
+  double depth_m = 0.0;
   int finding_id = -1;           // -1: missed
   double arc_error_m = 0.0;      // finding - truth, along the world net
   double depth_error_m = 0.0;
@@ -32,6 +34,7 @@ struct InspectionEval {
   std::vector<DamageMatch> matches;  // one per truth damage
   int findings = 0;
   int false_findings = 0;           // confirmed findings matching no truth damage
+  std::vector<int> false_finding_ids;
   double seen_area_m2 = 0.0;        // net area the coverage map calls seen (believed net)
   nlohmann::json to_json(const InspectionEvalParams& params, double band_seen_fraction) const;
 };

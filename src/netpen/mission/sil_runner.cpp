@@ -482,6 +482,10 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
     j["frames_resolved"] = is.frames_resolved;
     j["frames_rejected"] = is.frames_rejected;
     j["hints_from_range"] = ic.hints_from_range;
+    j["frames_off_net"] = ic.frames_off_net;
+    j["map_tags_masked"] = ic.map_tags_masked;
+    j["net_mask_fraction"] =
+        ic.cells_tested > 0 ? static_cast<double>(ic.cells_masked_off_net) / static_cast<double>(ic.cells_tested) : 0.0;
     s["inspection"] = j;
     const NetFrame world_net(true_world.net.polygon_W_m, true_world.net.top_depth_m, true_world.net.bottom_depth_m);
     const InspectionEvalParams ep;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "netpen/control/load.hpp"
+#include "netpen/core/tag_geometry.hpp"
 #include "netpen/planning/net_boundary.hpp"
 
 namespace netpen::onboard {
@@ -339,9 +340,16 @@ NavigationStack::NavigationStack(const OnboardProfile& profile, const mapping::T
     : front_end_(profile, map), navigator_(profile, std::move(controller)) {
   if (profile.inspection.enabled) {
     const auto& depths = profile.mission.depths_m;
+    std::vector<std::array<Eigen::Vector3d, 4>> tags_W;
+    for (const mapping::MapTag& t : map.all_tags()) {
+      std::array<Eigen::Vector3d, 4> c;
+      for (int i = 0; i < 4; ++i) c[static_cast<std::size_t>(i)] = t.X_WT * tag_corner_in_tag(i, t.size_m);
+      tags_W.push_back(c);
+    }
     inspection_ = std::make_unique<InspectionStage>(
         profile.inspection, profile.cameras.at(static_cast<std::size_t>(profile.inspection.camera_index)), profile.net,
-        *std::min_element(depths.begin(), depths.end()), *std::max_element(depths.begin(), depths.end()));
+        *std::min_element(depths.begin(), depths.end()), *std::max_element(depths.begin(), depths.end()),
+        std::move(tags_W));
   }
 }
 

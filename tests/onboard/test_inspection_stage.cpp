@@ -57,16 +57,22 @@ TEST(InspectionStage, ProfileSectionIsStrict) {
   EXPECT_THROW(parse("findings: no-such-file.yaml\n"), io::ConfigError);
 }
 
-// The net mask against the closed form: a pinhole camera 2 m in front of a flat panel, looking
-// square at it with image rows along depth, sees depth z(v) = z_C + 2 (v - cy) / fy at row v. A
-// cell is off the net exactly when z at its centre row lies outside [top + margin, bottom - margin].
-TEST(InspectionStage, NetMaskLeavesOutWhatIsAboveOrBelowTheNet) {
+// A 640 x 480 pinhole camera, f = 400 px, principal point at the centre.
+vision::CameraIntrinsics pinhole_640x480() {
   vision::CameraIntrinsics k;
   k.width_px = 640;
   k.height_px = 480;
   k.fx = k.fy = 400.0;
   k.cx = 319.5;
   k.cy = 239.5;
+  return k;
+}
+
+// The net mask against the closed form: a pinhole camera 2 m in front of a flat panel, looking
+// square at it with image rows along depth, sees depth z(v) = z_C + 2 (v - cy) / fy at row v. A
+// cell is off the net exactly when z at its centre row lies outside [top + margin, bottom - margin].
+TEST(InspectionStage, NetMaskLeavesOutWhatIsAboveOrBelowTheNet) {
+  const vision::CameraIntrinsics k = pinhole_640x480();
   const vision::CameraModel camera(k);
   const Polygon2 square{{-5, -5}, {5, -5}, {5, 5}, {-5, 5}};
   const NetFrame net(square, 0.0, 3.0);
@@ -113,12 +119,7 @@ TEST(InspectionStage, NetMaskLeavesOutWhatIsAboveOrBelowTheNet) {
 
 // A map tag's mask: its corners grown about the centre, by the pinhole projection u = fx X/Z + cx.
 TEST(InspectionStage, MapTagsAreMaskedWhereThePoseEstimatePutsThem) {
-  vision::CameraIntrinsics k;
-  k.width_px = 640;
-  k.height_px = 480;
-  k.fx = k.fy = 400.0;
-  k.cx = 319.5;
-  k.cy = 239.5;
+  const vision::CameraIntrinsics k = pinhole_640x480();
   const vision::CameraModel camera(k);
   // A 0.16 m tag 2 m in front of the camera (C = W), 0.3 m to the right.
   std::array<Eigen::Vector3d, 4> corners;

@@ -43,7 +43,8 @@ bench: build
 	@for b in $(BUILD)/bench/bench_*; do echo "== $$b"; $$b; done
 
 asan:
-	@$(MAKE) test PRESET=asan TEST_TIMEOUT=3600
+	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(MAKE) test PRESET=asan TEST_TIMEOUT=3600
 
 tsan: deps
 	@cmake --preset tsan >/dev/null

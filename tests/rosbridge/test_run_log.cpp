@@ -116,7 +116,14 @@ TEST(McapRunLog, WritesTopicsAtTheirRates) {
     if (m.channel->topic == "/netpen/markers") {
       rm::visualization_msgs::MarkerArray ma;
       ASSERT_TRUE(rm::decode(m.data, ma));
-      EXPECT_EQ(ma.markers.size(), 4u);  // net lines, net panels, tag 7 plate and its id
+      ASSERT_EQ(ma.markers.size(), 4u);  // net lines, net panels, tag 7 plate and its id
+      // Per vertex of the 4-vertex net: top and bottom edges and a post (6 line points), two triangles.
+      EXPECT_EQ(ma.markers[0].type, rm::visualization_msgs::Marker::kLineList);
+      EXPECT_EQ(ma.markers[0].points.size(), 4u * 6u);
+      EXPECT_EQ(ma.markers[1].type, rm::visualization_msgs::Marker::kTriangleList);
+      EXPECT_EQ(ma.markers[1].points.size(), 4u * 6u);
+      EXPECT_EQ(ma.markers[2].ns, "tags");
+      EXPECT_EQ(ma.markers[3].text, "7");
     }
   });
   EXPECT_EQ(estimates_checked, 100);

@@ -178,8 +178,10 @@ void RosRunLog::write_static(Time t) {
   put("/tf_static", tf, t, /*latched=*/true);
 
   rm::visualization_msgs::MarkerArray ma;
-  auto marker = [&](const char* ns, int id, std::int32_t type) -> rm::visualization_msgs::Marker& {
-    rm::visualization_msgs::Marker& m = ma.markers.emplace_back();
+  // Each marker is built as a value and appended when complete: a reference into ma.markers would
+  // dangle as soon as the next marker is appended.
+  auto marker = [&](const char* ns, int id, std::int32_t type) {
+    rm::visualization_msgs::Marker m;
     m.header = header(t, "map");
     m.ns = ns;
     m.id = id;
@@ -197,10 +199,10 @@ void RosRunLog::write_static(Time t) {
       const auto& v = poly[i % poly.size()];
       return ros_point(ned_to_enu(Eigen::Vector3d(v.x(), v.y(), z)));
     };
-    auto& lines = marker("net", 0, rm::visualization_msgs::Marker::kLineList);
+    rm::visualization_msgs::Marker lines = marker("net", 0, rm::visualization_msgs::Marker::kLineList);
     lines.scale = {0.02, 0, 0};
     lines.color = rgba(0.1f, 0.8f, 0.3f, 1.0f);
-    auto& panels = marker("net", 1, rm::visualization_msgs::Marker::kTriangleList);
+    rm::visualization_msgs::Marker panels = marker("net", 1, rm::visualization_msgs::Marker::kTriangleList);
     panels.color = rgba(0.1f, 0.8f, 0.3f, 0.25f);
     for (std::size_t i = 0; i < poly.size(); ++i) {
       for (const double z : {top, bottom}) {
@@ -213,20 +215,24 @@ void RosRunLog::write_static(Time t) {
         panels.points.push_back(p);
       }
     }
+    ma.markers.push_back(std::move(lines));
+    ma.markers.push_back(std::move(panels));
   }
   if (scene_.map) {
     for (const mapping::MapTag& tag : scene_.map->all_tags()) {
       // The tag as a thin plate in its own frame (z = the tag's normal) and its id above it.
       const Pose3 X_ET = object_pose_ned_to_enu(tag.X_WT);
-      auto& plate = marker("tags", tag.id, rm::visualization_msgs::Marker::kCube);
+      rm::visualization_msgs::Marker plate = marker("tags", tag.id, rm::visualization_msgs::Marker::kCube);
       plate.pose = to_ros_pose(X_ET);
       plate.scale = {tag.size_m, tag.size_m, 0.005};
       plate.color = rgba(0.95f, 0.95f, 0.95f, 1.0f);
-      auto& text = marker("tag_ids", tag.id, rm::visualization_msgs::Marker::kTextViewFacing);
+      rm::visualization_msgs::Marker text = marker("tag_ids", tag.id, rm::visualization_msgs::Marker::kTextViewFacing);
       text.pose = to_ros_pose(make_pose(Eigen::Matrix3d::Identity(), X_ET.translation() + Eigen::Vector3d(0, 0, tag.size_m)));
       text.scale = {0, 0, 0.08};
       text.color = rgba(1.0f, 0.9f, 0.2f, 1.0f);
       text.text = std::to_string(tag.id);
+      ma.markers.push_back(std::move(plate));
+      ma.markers.push_back(std::move(text));
     }
   }
   if (!ma.markers.empty()) put("/netpen/markers", ma, t, /*latched=*/true);

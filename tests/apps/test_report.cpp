@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <map>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -70,10 +72,19 @@ std::string open_in_chromium(const fs::path& dir, int images) {
 
 // Every file the page references exists beside it (inline data otherwise); returns how many.
 int referenced_files(const fs::path& dir, const std::string& html) {
-  const std::regex src_re("(?:src|href)=\"([^\"]*)\"");
+  // A plain scan, not std::regex: libstdc++'s regex executor recurses once per character matched, and
+  // a base64 image of a few hundred kB overflows the stack (it did under ASan).
+  std::vector<std::string> refs;
+  for (const std::string attr : {"src=\"", "href=\""}) {
+    for (std::size_t at = html.find(attr); at != std::string::npos; at = html.find(attr, at + 1)) {
+      if (at > 0 && std::isalnum(static_cast<unsigned char>(html[at - 1]))) continue;  // e.g. data-src
+      const std::size_t begin = at + attr.size(), end = html.find('"', begin);
+      if (end == std::string::npos) break;
+      refs.push_back(html.substr(begin, end - begin));
+    }
+  }
   int files = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), src_re); it != std::sregex_iterator(); ++it) {
-    const std::string ref = (*it)[1];
+  for (const std::string& ref : refs) {
     if (ref.rfind("data:image/png;base64,", 0) == 0) continue;
     EXPECT_EQ(ref.find("://"), std::string::npos) << "the page references a remote resource: " << ref;
     EXPECT_TRUE(fs::exists(dir / ref)) << ref;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "netpen/io/atomic_file.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "netpen/tagslam/compare.hpp"
@@ -34,14 +35,32 @@ void print_run(const tagslam::RunResult& r, const std::string& out_dir) {
   std::printf("frames: %d, detections %d (ignored %d, remapped %d), keyframes %d; body priors %d, tags in bodies %d\n",
               r.frames, r.detections, r.detections_ignored, r.detections_remapped, r.report.keyframes,
               r.report.body_priors, r.report.tags_in_bodies);
-  for (int c : r.report.cameras_initialized_from_data) std::printf("camera %d: extrinsics calibrated from the data\n", c);
+  for (int c : r.report.cameras_initialized_from_data) {
+    const auto k = static_cast<std::size_t>(c);
+    if (k < r.report.camera_extrinsics_covariance.size() && r.report.camera_extrinsics_covariance[k]) {
+      const Eigen::Matrix<double, 6, 6>& C = *r.report.camera_extrinsics_covariance[k];
+      const Eigen::Vector3d sr = C.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+      const Eigen::Vector3d sp = C.diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt();
+      std::printf("camera %d: extrinsics calibrated from the data, 1-sigma rotation (%.3f, %.3f, %.3f) mrad, "
+                  "position (%.3f, %.3f, %.3f) mm (rig axes)\n",
+                  c, 1e3 * sr.x(), 1e3 * sr.y(), 1e3 * sr.z(), 1e3 * sp.x(), 1e3 * sp.y(), 1e3 * sp.z());
+    } else {
+      std::printf("camera %d: extrinsics calibrated from the data (no covariance estimate)\n", c);
+    }
+  }
   for (int c : r.report.cameras_unplaced) {
     std::fprintf(stderr, "netpen map: WARNING: camera %d: no pose in camera_poses.yaml and too few views agree on one: "
                          "its detections are not used\n", c);
   }
-  std::printf("observations: %d, rejected before the graph %d, after the solve %d, used %d; reprojection RMS %.3f px\n",
-              r.report.observations, r.report.observations_rejected_init, r.report.observations_rejected_solve,
-              r.report.observations_used, r.report.reprojection_rms_px);
+  std::printf("observations: %d, invalid %d (gates: Hamming, margin, size, lens), rejected before the graph %d, after "
+              "the solve %d, used %d; reprojection RMS %.3f px\n",
+              r.report.observations, r.report.observations_invalid, r.report.observations_rejected_init,
+              r.report.observations_rejected_solve, r.report.observations_used, r.report.reprojection_rms_px);
+  if (r.report.odometry_links > 0 || r.odometry_messages > 0) {
+    std::printf("odometry: %d links in the graph, %d keyframes placed by it, whitened residual RMS %.2f%s\n",
+                r.report.odometry_links, r.report.keyframes_initialized_by_odometry, r.report.odometry_residual_rms,
+                r.report.odometry_rejected ? " (REJECTED: the map was built without it)" : "");
+  }
   for (int id : r.report.suspect_prior_tags) {
     std::fprintf(stderr,
                  "netpen map: WARNING: tag %d is held by a pose prior but reprojects far worse than the map's tags: "
@@ -79,7 +98,9 @@ void register_tagslam_compare(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--config", o->config, "map builder parameters (one configuration for every case)")->check(CLI::ExistingFile);
-  cmd->add_option("--out-dir", o->out, "also write each case's poses.yaml, camera_poses.yaml, rig.tum into OUT/CASE");
+  cmd->add_option("--out-dir", o->out,
+                  "also write each case's poses.yaml, camera_poses.yaml, rig.tum and frames.csv (per common frame: "
+                  "position difference, each estimator's corner RMS) into OUT/CASE");
   cmd->callback([o]() {
     const mapping::MapBuilderParams base = mapping::load_map_builder_params(o->config);
     std::vector<tagslam::CaseComparison> rows;
@@ -93,7 +114,9 @@ void register_tagslam_compare(CLI::App& app) {
                        row.name.c_str(), id);
         }
         if (!o->out.empty()) {
-          tagslam::write_outputs(std::filesystem::path(o->out) / row.name, tagslam::load_project(c), row.run);
+          const std::filesystem::path d = std::filesystem::path(o->out) / row.name;
+          tagslam::write_outputs(d, tagslam::load_project(c), row.run);
+          io::write_file_atomic(d / "frames.csv", tagslam::format_frames_csv(row));
         }
       } catch (const std::exception& e) {
         std::fprintf(stderr, "netpen tagslam-compare: %s: %s\n", c.c_str(), e.what());
@@ -101,6 +124,8 @@ void register_tagslam_compare(CLI::App& app) {
       }
     }
     std::printf("%s", tagslam::format_comparison_table(rows).c_str());
+    std::printf("\nWhere the rig trajectories part (each estimator's poses against the frame's own corners):\n\n%s",
+                tagslam::format_frame_summary(rows).c_str());
     if (failed) throw CommandError("some cases failed (see above)");
   });
 }

@@ -79,6 +79,18 @@ int main(int argc, char** argv) {
           }
           break;
         }
+        case bag::MessageKind::kOdometry: {
+          bag::BagOdometry o;
+          if ((ok = bag::decode_odometry(m, o, error))) {
+            j["stamp_ns"] = o.stamp;
+            j["frame_id"] = o.frame_id;
+            j["child_frame_id"] = o.child_frame_id;
+            j["position"] = {o.p_frame_child_m.x(), o.p_frame_child_m.y(), o.p_frame_child_m.z()};
+            j["orientation"] = {o.q_frame_child.x(), o.q_frame_child.y(), o.q_frame_child.z(), o.q_frame_child.w()};
+            j["pose_covariance"] = o.pose_covariance;
+          }
+          break;
+        }
         case bag::MessageKind::kUnknown:
           error = "not a type netpen decodes: " + m.topic->type;
           break;

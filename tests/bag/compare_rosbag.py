@@ -2,7 +2,7 @@
 """netpen's decode of ROS 1 bags against python3-rosbag's, message by message (a ctest).
 
 compare_rosbag.py BAG_DUMP TAGSLAM_DIR WORK_DIR
-  For TagSLAM's test_1 and test_7 tag_detections.bag.bz2 (bunzip2'ed into WORK_DIR), the same bags
+  For TagSLAM's test_1, test_7 and test_22 tag_detections.bag.bz2 (test_22 with a T265's nav_msgs/Odometry) (bunzip2'ed into WORK_DIR), the same bags
   rewritten by rosbag with bz2 and lz4 chunks, and a bag of sensor_msgs Image / CompressedImage /
   CameraInfo / Imu / FluidPressure messages that rosbag writes here: every message netpen's bag_dump
   prints must equal rosbag's (receive time, header stamp, ids, corners: netpen corner k = message
@@ -13,6 +13,7 @@ Test-only: python3-rosbag, python3-roslz4 and python3-sensor-msgs (scripts/insta
 import bz2
 import hashlib
 import json
+import math
 import os
 import subprocess
 import sys
@@ -66,7 +67,26 @@ def expected(msg, t, topic):
         e.update(stamp_ns=ns(msg.header.stamp), gyro=[v.x, v.y, v.z], accel=[a.x, a.y, a.z])
     elif msg._type == "sensor_msgs/FluidPressure":
         e.update(stamp_ns=ns(msg.header.stamp), depth_m=(msg.fluid_pressure - 101325.0) / (1025.0 * 9.80665))
+    elif msg._type == "nav_msgs/Odometry":
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        n = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+        e.update(stamp_ns=ns(msg.header.stamp), frame_id=msg.header.frame_id, child_frame_id=msg.child_frame_id,
+                 position=[p.x, p.y, p.z], orientation=[q.x / n, q.y / n, q.z / n, q.w / n],
+                 pose_covariance=list(msg.pose.covariance))
     return e
+
+
+def close(g, r):
+    """Equal, but for the unit-quaternion normalisation (netpen's Eigen, rosbag's Python): 1e-15."""
+    if g.keys() != r.keys():
+        return False
+    for k in g:
+        if k == "orientation":
+            if any(abs(a - b) > 1e-15 for a, b in zip(g[k], r[k])):
+                return False
+        elif g[k] != r[k]:
+            return False
+    return True
 
 
 def compare(bag_path):
@@ -83,7 +103,7 @@ def compare(bag_path):
     got_s, ref_s = sorted(got, key=key), sorted(ref, key=key)
     bad = 0
     for i, (g, r) in enumerate(zip(got_s, ref_s)):
-        if g != r:
+        if not close(g, r):
             bad += 1
             if bad <= 3:
                 failures.append("%s: message %d differs:\n  netpen %s\n  rosbag %s" % (bag_path, i, g, r))
@@ -127,7 +147,7 @@ def sensor_bag(path, compression):
 
 
 total = 0
-for case in ("test_1", "test_7"):
+for case in ("test_1", "test_7", "test_22"):
     src = os.path.join(tagslam, case, "tag_detections.bag.bz2")
     plain = os.path.join(work, case + ".bag")
     with open(src, "rb") as f, open(plain, "wb") as o:

@@ -49,7 +49,7 @@ TEST(Ros2Bag, RealRosbag2FileListsAsItsMetadataSays) {
   std::vector<std::string> topics;
   for (const auto& t : b->topics())
     if (kind_of(t) != MessageKind::kUnknown) topics.push_back(t.topic);
-  EXPECT_EQ(topics.size(), 5u);  // Image, CompressedImage, CameraInfo, Imu, FluidPressure
+  EXPECT_EQ(topics.size(), 6u);  // Image, CompressedImage, CameraInfo, Imu, FluidPressure, Odometry
   b->read(topics, [&](const BagMessage& m) {
     std::string error;
     bool ok = false;
@@ -75,6 +75,16 @@ TEST(Ros2Bag, RealRosbag2FileListsAsItsMetadataSays) {
         ok = decode_depth(m, PressureToDepth{}, s, error);
         break;
       }
+      case MessageKind::kOdometry: {
+        BagOdometry o;
+        ok = decode_odometry(m, o, error);
+        if (ok) {
+          EXPECT_EQ(o.frame_id, "test_frame");
+          EXPECT_EQ(o.child_frame_id, "base_link");
+          EXPECT_NEAR(o.q_frame_child.norm(), 1.0, 1e-12);
+        }
+        break;
+      }
       default: break;
     }
     if (kind_of(*m.topic) == MessageKind::kImage) {
@@ -85,7 +95,7 @@ TEST(Ros2Bag, RealRosbag2FileListsAsItsMetadataSays) {
     EXPECT_TRUE(ok) << m.topic->topic << ": " << error;
     if (ok) ++decoded[kind_of(*m.topic)];
   });
-  EXPECT_EQ(decoded.size(), 4u);
+  EXPECT_EQ(decoded.size(), 5u);
   for (const auto& [k, n] : decoded) EXPECT_EQ(n, 2) << to_string(k);
 }
 

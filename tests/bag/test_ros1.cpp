@@ -36,6 +36,8 @@ TEST(Ros1Msgs, Md5sumsAreGenmsgs) {
   EXPECT_EQ(ros1::md5sum<ros1::sensor_msgs::Imu>(), "6a62c6daae103f4ff57a132d6f95cec2");
   EXPECT_EQ(ros1::md5sum<ros1::sensor_msgs::FluidPressure>(), "804dc5cea1c5306d6a2eb80b9833befe");
   EXPECT_EQ(ros1::md5sum<ros1::apriltag_msgs::ApriltagArrayStamped>(), "179c9ccf1becf89d2541dd94fbd5accd");
+  // As TagSLAM's test_22 bag (a RealSense T265's odometry) records it.
+  EXPECT_EQ(ros1::md5sum<ros1::nav_msgs::Odometry>(), "cd5e73d190d741a2f92e81eda573aca7");
   EXPECT_EQ(ros1::md5_text<ros1::std_msgs::Header>(), "uint32 seq\ntime stamp\nstring frame_id");
 }
 

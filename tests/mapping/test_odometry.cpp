@@ -11,6 +11,7 @@
 #include "netpen/core/angles.hpp"
 #include "netpen/mapping/internal/manifolds.hpp"
 #include "netpen/mapping/internal/net_panel.hpp"
+#include "netpen/mapping/internal/odometry_chain.hpp"
 #include "netpen/mapping/internal/prior_residuals.hpp"
 #include "netpen/mapping/map_builder.hpp"
 #include "synthetic.hpp"
@@ -439,6 +440,168 @@ TEST(NetPrior, HoldsASparseRingWhereDeadReckoningDrifts) {
   if (static_cast<int>(without.all_tags().size()) == c.tags) {
     EXPECT_GT(worst_without, 2.0 * worst_with);
   }
+}
+
+
+// ---- Pose odometry (a TagSLAM project's odom_topic: rig poses from an external odometry) -----------
+
+// A rig pose stream in an odometry frame O (not the map's) along the ring, each increment perturbed
+// by N(0, sigma) in rotation (rad, per axis) and position (m, per axis) and stamped with that sigma.
+std::vector<RigOdometrySample> ring_pose_odometry(const RingConfig& c, double duration_s, double hz, double sigma_rot,
+                                                  double sigma_pos, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Pose3 X_OW = make_pose(rotation_from_rpy(0.1, -0.2, 1.3), Eigen::Vector3d(5.0, -2.0, 0.5));
+  std::vector<RigOdometrySample> out;
+  Pose3 X = X_OW * rig_pose(c, 0.0);
+  for (int i = 0; i * (1.0 / hz) <= duration_s; ++i) {
+    const double t = i / hz;
+    RigOdometrySample s;
+    s.stamp = from_seconds(t);
+    if (i > 0) {
+      const Pose3 d = rig_pose(c, (i - 1) / hz).inverse() * rig_pose(c, t);
+      const Eigen::Vector3d w(n01(rng), n01(rng), n01(rng)), v(n01(rng), n01(rng), n01(rng));
+      const Pose3 noise = make_pose(Eigen::AngleAxisd(sigma_rot * w.norm(), w.normalized()).toRotationMatrix(),
+                                    sigma_pos * v);
+      X = X * d * noise;
+      s.rotation_sigma_rad = sigma_rot;
+      s.position_sigma_m = sigma_pos;
+    }
+    s.X_OG = X;
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(PoseOdometry, LinkIsTheRelativePoseWithTheIncrementsVariancesSummed) {
+  std::vector<RigOdometrySample> s(5);
+  for (int k = 0; k < 5; ++k) {
+    s[static_cast<std::size_t>(k)].stamp = from_seconds(0.1 * k);
+    s[static_cast<std::size_t>(k)].X_OG =
+        make_pose(rotation_from_rpy(0.01 * k, 0.0, 0.2 * k), Eigen::Vector3d(0.3 * k, 0.1 * k * k, 0.0));
+    s[static_cast<std::size_t>(k)].rotation_sigma_rad = 0.001 * (k + 1);
+    s[static_cast<std::size_t>(k)].position_sigma_m = 0.002;
+  }
+  const internal::PoseOdometry po(s, 1.0);
+  ASSERT_TRUE(po.usable());
+  // Between samples 1 and 4: X_1^-1 X_4, three increments (sigmas 3, 4, 5 mrad; 2 mm each).
+  const auto l = po.link(s[1].stamp, s[4].stamp);
+  ASSERT_TRUE(l && l->pose_sigma);
+  const Pose3 d = s[1].X_OG.inverse() * s[4].X_OG;
+  EXPECT_LT((l->d.dp - d.translation()).norm(), 1e-12);
+  EXPECT_LT(Eigen::AngleAxisd(l->d.dR.toRotationMatrix().transpose() * d.linear()).angle(), 1e-12);
+  EXPECT_NEAR(l->pose_sigma->first, std::sqrt(9e-6 + 16e-6 + 25e-6), 1e-15);
+  EXPECT_NEAR(l->pose_sigma->second, std::sqrt(3 * 4e-6), 1e-15);
+  EXPECT_NEAR(l->d.duration_s, 0.3, 1e-12);
+  // Inside one increment: interpolated (halfway: the translation's mean, slerp), a quarter of its variance each side.
+  const Time mid = from_seconds(0.15);
+  const auto X = po.pose_at(mid);
+  ASSERT_TRUE(X);
+  EXPECT_LT((X->translation() - 0.5 * (s[1].X_OG.translation() + s[2].X_OG.translation())).norm(), 1e-12);
+  const double a12 = Eigen::AngleAxisd(s[1].X_OG.linear().transpose() * s[2].X_OG.linear()).angle();
+  EXPECT_NEAR(Eigen::AngleAxisd(s[1].X_OG.linear().transpose() * X->linear()).angle(), a12 / 2, 1e-12);
+  const auto half = po.link(s[1].stamp, mid);
+  ASSERT_TRUE(half && half->pose_sigma);
+  EXPECT_NEAR(half->pose_sigma->first, std::sqrt(0.5 * 9e-6), 1e-15);
+  // Outside the stream, or backwards: no link.
+  EXPECT_FALSE(po.link(s[0].stamp - 1, s[2].stamp));
+  EXPECT_FALSE(po.link(s[3].stamp, s[2].stamp));
+  EXPECT_FALSE(po.covers(s[4].stamp + 1));
+}
+
+TEST(PoseOdometry, AGapInTheStreamBreaksTheLinksAcrossIt) {
+  std::vector<RigOdometrySample> s(4);
+  const double t[] = {0.0, 0.1, 1.5, 1.6};  // 1.4 s between the second and the third
+  for (std::size_t k = 0; k < 4; ++k) {
+    s[k].stamp = from_seconds(t[k]);
+    s[k].X_OG = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(t[k], 0, 0));
+    s[k].rotation_sigma_rad = 1e-3;
+    s[k].position_sigma_m = 1e-3;
+  }
+  // A sample with a non-finite pose or a zero sigma is dropped, not used.
+  RigOdometrySample bad = s[1];
+  bad.stamp = from_seconds(0.05);
+  bad.position_sigma_m = 0.0;
+  std::vector<RigOdometrySample> with_bad = {s[0], bad, s[1], s[2], s[3]};
+  const internal::PoseOdometry po(with_bad, 1.0);
+  EXPECT_TRUE(po.link(s[0].stamp, s[1].stamp));
+  EXPECT_TRUE(po.link(s[2].stamp, s[3].stamp));
+  EXPECT_FALSE(po.link(s[1].stamp, s[2].stamp));
+  EXPECT_FALSE(po.link(s[0].stamp, s[3].stamp));
+  EXPECT_FALSE(po.covers(from_seconds(0.8)));
+  EXPECT_TRUE(po.covers(s[2].stamp));
+  const internal::PoseOdometry wide(s, 2.0);
+  EXPECT_TRUE(wide.link(s[0].stamp, s[3].stamp));
+}
+
+TEST_F(OdometryTest, PoseOdometryMapsEveryTagAndPlacesTheFramesThatSeeNone) {
+  // The ring without a DVL, with a pose odometry at 20 Hz instead (0.5 mm and 0.2 mrad per increment).
+  constexpr double kSigmaRot = 2e-4, kSigmaPos = 5e-4, kHz = 20.0;
+  SurveyRecording rec = survey_->rec;
+  rec.dvl.clear();
+  rec.rig_odometry = ring_pose_odometry(survey_->config, survey_->duration_s, kHz, kSigmaRot, kSigmaPos, 21);
+  int frames_without_tags = 0;
+  for (const auto& f : rec.frames) frames_without_tags += f.tags.empty() ? 1 : 0;
+  ASSERT_GT(frames_without_tags, 100);
+  // Every epoch a keyframe (as TagSLAM keeps every frame).
+  MapBuilderParams p = params();
+  p.min_translation_m = 0;
+  p.min_rotation_deg = 0;
+  p.max_interval_s = 0;
+  MapBuildReport report;
+  const TagMap map = MapBuilder(p).build(rec, &report);
+  ASSERT_EQ(static_cast<int>(map.all_tags().size()), kSmallRing.tags);
+  EXPECT_EQ(report.tags_unreached, 0);
+  EXPECT_FALSE(report.odometry_rejected);
+  EXPECT_GT(report.keyframes_initialized_by_odometry, 0);
+  // Every frame is on the trajectory, those without a tag too.
+  EXPECT_EQ(static_cast<int>(report.keyframe_poses.size()), static_cast<int>(rec.frames.size()));
+  EXPECT_EQ(report.odometry_links, static_cast<int>(rec.frames.size()) - 1);
+  // Consistent: the whitened link residuals within their noise (below 1: the frames without a tag
+  // are free to absorb their links' noise, all but 6 components per stretch between two views).
+  EXPECT_GT(report.odometry_residual_rms, 0.0);
+  EXPECT_LT(report.odometry_residual_rms, 1.0);
+  // Bound, ignoring the loop closure: half a lap of increments (N) from tag 0 each way, position
+  // random walk sigma_p sqrt(N) and a heading walk sigma_r sqrt(N) acting over the ring's diameter,
+  // three sigmas per axis, sqrt(3) for the norm, plus 1 cm for the single view.
+  const double N = kHz * kPi / kSmallRing.rate;
+  const double sigma = std::hypot(kSigmaPos * std::sqrt(N), kSigmaRot * std::sqrt(N) * 2 * kSmallRing.tag_radius);
+  const double bound_m = 3.0 * std::sqrt(3.0) * sigma + 0.01;
+  double worst = 0;
+  for (const auto& t : map.all_tags()) {
+    const double e = (t.X_WT.translation() - survey_->truth.find(t.id)->X_WT.translation()).norm();
+    worst = std::max(worst, e);
+    EXPECT_LT(e, bound_m) << "tag " << t.id;
+  }
+  double worst_rig = 0;
+  for (const auto& [t, X] : report.keyframe_poses) {
+    worst_rig = std::max(worst_rig, (X.translation() - rig_pose(survey_->config, to_seconds(t)).translation()).norm());
+  }
+  EXPECT_LT(worst_rig, bound_m);
+  std::printf("pose odometry ring: worst tag error %.1f mm, worst rig %.1f mm, bound %.1f mm, residual RMS %.2f\n",
+              1000 * worst, 1000 * worst_rig, 1000 * bound_m, report.odometry_residual_rms);
+  // Disabled, the same recording maps only the reference tag's component (the frames without tags are dropped).
+  MapBuilderParams off = p;
+  off.odometry.enabled = false;
+  MapBuildReport r0;
+  EXPECT_EQ(MapBuilder(off).build(rec, &r0).all_tags().size(), 1u);
+  EXPECT_LT(r0.keyframe_poses.size(), rec.frames.size() - static_cast<std::size_t>(frames_without_tags) + 1);
+}
+
+TEST_F(OdometryTest, PoseOdometryThatDisagreesWithTheTagsIsRejected) {
+  // The odometry's translation 40 % long (a wrong scale): the lap cannot close; vision-only map.
+  SurveyRecording rec = survey_->rec;
+  rec.dvl.clear();
+  rec.rig_odometry = ring_pose_odometry(survey_->config, survey_->duration_s, 20.0, 2e-4, 5e-4, 22);
+  const Pose3 X0 = rec.rig_odometry.front().X_OG;
+  for (auto& s : rec.rig_odometry) {
+    const Pose3 rel = X0.inverse() * s.X_OG;
+    s.X_OG = X0 * make_pose(rel.linear(), 1.4 * rel.translation());
+  }
+  MapBuildReport report;
+  const TagMap map = MapBuilder(params()).build(rec, &report);
+  EXPECT_TRUE(report.odometry_rejected);
+  EXPECT_EQ(map.all_tags().size(), 1u);
 }
 
 }  // namespace

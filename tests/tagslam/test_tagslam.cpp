@@ -319,6 +319,141 @@ TEST(TagSlamBadInput, ABagWithoutTheNamedTopic) {
   EXPECT_NE(e.find("tagtopic"), std::string::npos) << e;
 }
 
+// test_22's rig body: a T265's odometry (odom_topic, T_body_odom, fixed noise), approximate sync.
+TEST(TagSlamOdometry, TheRigBodysOdometryIsReadAndPairedWithTheFrames) {
+  SKIP_WITHOUT_CASE("test_22");
+  const Project pr = load_project(cases_dir() / "test_22");
+  const BodySpec* rig = pr.body("rig");
+  ASSERT_NE(rig, nullptr);
+  ASSERT_TRUE(rig->odom);
+  EXPECT_EQ(rig->odom->topic, "/camera/odom/sample");
+  EXPECT_EQ(rig->odom->frame_id, "camera_pose_frame");
+  EXPECT_DOUBLE_EQ(rig->odom->translation_noise_m, 0.02);
+  EXPECT_DOUBLE_EQ(rig->odom->rotation_noise_rad, 0.02);
+  EXPECT_DOUBLE_EQ(rig->odom->acceleration_noise_min, 5.0);
+  EXPECT_DOUBLE_EQ(rig->odom->angular_acceleration_noise_max, 40.0);
+  // T_body_odom: position (0, 0.032, 0), the rotation vector of the file.
+  EXPECT_NEAR((rig->odom->T_body_odom.translation() - Eigen::Vector3d(0, 0.032, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(rig->odom->T_body_odom.linear()).angle(),
+              Eigen::Vector3d(1.21793871, -1.20341061, 1.21309601).norm(), 1e-9);
+  EXPECT_TRUE(pr.use_approximate_sync);
+  RunResult counts;
+  const mapping::SurveyRecording rec = project_recording(pr, cases_dir() / "test_22" / "tag_detections.bag.bz2", &counts);
+  // 115 messages (python3-rosbag counts the same), each paired with one of the 115 frames.
+  EXPECT_EQ(counts.odometry_messages, 115);
+  EXPECT_EQ(counts.odometry_paired, 115);
+  ASSERT_EQ(rec.rig_odometry.size(), 115u);
+  // Restamped to the frames, whose stamps they take in order.
+  std::vector<Time> frames;
+  for (const auto& f : rec.frames) frames.push_back(f.capture_stamp);
+  for (std::size_t k = 0; k < rec.rig_odometry.size(); ++k) EXPECT_EQ(rec.rig_odometry[k].stamp, frames[k]);
+  // The project's fixed noise on every increment.
+  EXPECT_DOUBLE_EQ(rec.rig_odometry[1].position_sigma_m, 0.02);
+  EXPECT_DOUBLE_EQ(rec.rig_odometry[1].rotation_sigma_rad, 0.02);
+  // Without approximate sync the messages keep their own stamps.
+  Project exact = pr;
+  exact.use_approximate_sync = false;
+  RunResult c2;
+  const mapping::SurveyRecording rec2 = project_recording(exact, cases_dir() / "test_22" / "tag_detections.bag.bz2", &c2);
+  ASSERT_EQ(rec2.rig_odometry.size(), 115u);
+  EXPECT_NE(rec2.rig_odometry[2].stamp, frames[2]);
+  // The same message, either way: the same pose.
+  EXPECT_LT((rec2.rig_odometry[0].X_OG.translation() - rec.rig_odometry[0].X_OG.translation()).norm(), 1e-12);
+}
+
+TEST(TagSlamBadInput, OdometryThatCannotBeRead) {
+  SKIP_WITHOUT_CASE("test_22");
+  const fs::path bag = cases_dir() / "test_22" / "tag_detections.bag.bz2";
+  const std::string y = io::read_file(cases_dir() / "test_22" / "tagslam.yaml");
+  // A topic the bag does not hold.
+  fs::path d = copy_case("test_22", "odom_topic");
+  std::string c = y;
+  c.replace(c.find("\"/camera/odom/sample\""), 21, "\"/no/odom\"");
+  write(d / "tagslam.yaml", c);
+  std::string e = run_error(d, bag);
+  EXPECT_NE(e.find("odom_topic: the bag"), std::string::npos) << e;
+  EXPECT_NE(e.find("has no topic /no/odom"), std::string::npos) << e;
+  // A topic of another type (the detections).
+  c = y;
+  c.replace(c.find("\"/camera/odom/sample\""), 21, "\"/detector/tags/left\"");
+  write(d / "tagslam.yaml", c);
+  e = run_error(d, bag);
+  EXPECT_NE(e.find("is apriltag_msgs/ApriltagArrayStamped, not nav_msgs/Odometry"), std::string::npos) << e;
+  // A child frame that is not the body's odom_frame_id.
+  c = y;
+  c.replace(c.find("\"camera_pose_frame\""), 19, "\"other_frame\"");
+  write(d / "tagslam.yaml", c);
+  e = run_error(d, bag);
+  EXPECT_NE(e.find("child_frame_id 'camera_pose_frame', not the body's odom_frame_id 'other_frame'"), std::string::npos)
+      << e;
+  // Odometry on a static body: file:line: key.
+  c = y;
+  const std::size_t at = c.find("     is_static: true");
+  c.insert(at, "     odom_topic: /camera/odom/sample\n");
+  write(d / "tagslam.yaml", c);
+  try {
+    load_project(d);
+    ADD_FAILURE() << "a static body with odometry was accepted";
+  } catch (const io::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("odom_topic: odometry on a static body"), std::string::npos) << err.what();
+  }
+}
+
+// camera_poses.yaml's R from the solver's covariance: (R^T R)^-1, columns back in [rotation, position]
+// order, is the covariance in the pose's own frame [dtheta, X_GC.R^T dp].
+TEST(TagSlamOutput, ExtrinsicsSqrtInformationInvertsToTheCovarianceInThePosesFrame) {
+  Eigen::Matrix<double, 6, 6> A;
+  for (int i = 0; i < 36; ++i) A(i / 6, i % 6) = std::sin(1.0 + i) * 1e-3;
+  const Eigen::Matrix<double, 6, 6> cov = A * A.transpose() + 1e-8 * Eigen::Matrix<double, 6, 6>::Identity();
+  const Pose3 X = make_pose(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(),
+                            Eigen::Vector3d(0.1, -0.2, 0.05));
+  const auto R = extrinsics_sqrt_information(cov, X);
+  ASSERT_TRUE(R);
+  Eigen::Matrix<double, 6, 6> S;  // back to [rotation, position] columns
+  S.leftCols<3>() = R->rightCols<3>();
+  S.rightCols<3>() = R->leftCols<3>();
+  const Eigen::Matrix<double, 6, 6> back = (S.transpose() * S).inverse();
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
+  J.bottomRightCorner<3, 3>() = X.linear().transpose();
+  EXPECT_LT((back - J * cov * J.transpose()).norm(), 1e-9 * cov.norm());
+  // Upper triangular in the [rotation, position] order, as an LLT factor.
+  EXPECT_LT(S.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 1e-12 * S.norm());
+  // Not positive definite: no R.
+  EXPECT_FALSE(extrinsics_sqrt_information(-cov, X));
+}
+
+// test_2's second camera is calibrated from the data: its extrinsics come with the solve's covariance,
+// written as R in camera_poses.yaml and read back as the prior the next run would take.
+TEST(TagSlamOutput, ACalibratedCameraIsWrittenWithItsEstimatedUncertainty) {
+  SKIP_WITHOUT_CASE("test_2");
+  const Project pr = load_project(cases_dir() / "test_2");
+  ASSERT_FALSE(pr.cameras[1].X_rig_cam);
+  const RunResult r = run_project(pr, case_bag(cases_dir() / "test_2"), tagslam_config());
+  ASSERT_GT(r.report.camera_extrinsics_covariance.size(), 1u);
+  ASSERT_TRUE(r.report.camera_extrinsics_covariance[1]);
+  const Eigen::Matrix<double, 6, 6>& C = *r.report.camera_extrinsics_covariance[1];
+  const double s_pos = std::sqrt(C.diagonal().tail<3>().maxCoeff()), s_rot = std::sqrt(C.diagonal().head<3>().maxCoeff());
+  std::printf("test_2 camera 1: 1-sigma position up to %.3f mm, rotation up to %.3f mrad\n", 1e3 * s_pos, 1e3 * s_rot);
+  // The extrinsics agree with TagSLAM's to 1.4 mm / 0.03 deg (the table): a sigma of that order, neither
+  // a placeholder nor zero.
+  EXPECT_GT(s_pos, 1e-5);
+  EXPECT_LT(s_pos, 5e-3);
+  EXPECT_GT(s_rot, 1e-5);
+  EXPECT_LT(s_rot, 5e-3);
+  const fs::path d = temp_dir("calibrated_out");
+  write_outputs(d, pr, r);
+  fs::copy_file(cases_dir() / "test_2" / "tagslam.yaml", d / "tagslam.yaml");
+  fs::copy_file(cases_dir() / "test_2" / "cameras.yaml", d / "cameras.yaml");
+  const Project again = load_project(d);
+  ASSERT_TRUE(again.cameras[1].X_rig_cam);
+  const Eigen::Matrix<double, 6, 6>& Rf = again.cameras[1].sqrt_information;
+  EXPECT_GT((Rf - Eigen::Matrix<double, 6, 6>::Identity() * 1e3).norm(), 1.0);
+  // Read back: the position sigma of the file's R is the estimate's (to the file's digits).
+  const Eigen::Matrix<double, 6, 6> cov_file = (Rf.transpose() * Rf).inverse();  // [position, rotation]
+  EXPECT_NEAR(std::sqrt(cov_file.topLeftCorner<3, 3>().trace()), std::sqrt(C.bottomRightCorner<3, 3>().trace()),
+              1e-3 * std::sqrt(C.bottomRightCorner<3, 3>().trace()));
+}
+
 TEST(TagSlamBadInput, CorruptOrTruncatedBags) {
   SKIP_WITHOUT_CASE("test_1");
   const fs::path d = temp_dir("corrupt");
@@ -394,7 +529,8 @@ TEST_P(TagSlamCase, MatchesTagSlam) {
   EXPECT_LE(r.position_rms_m, 3e-3);
   EXPECT_LE(r.angle_rms_deg, 0.3);
   EXPECT_TRUE(r.suspect_prior_tags.empty());
-  EXPECT_GT(r.rig_poses_compared, r.rig_poses_reference / 2);
+  // A rig pose at every frame TagSLAM has one for (test_22's frames without a tag through its odometry).
+  EXPECT_EQ(r.rig_poses_compared, r.rig_poses_reference);
   if (c.ate_goal) {
     EXPECT_LE(r.rig_ate_m, 5e-3);
   } else {

@@ -159,6 +159,25 @@ struct FluidPressure {
 };
 }  // namespace sensor_msgs
 
+namespace nav_msgs {
+// nav_msgs/Odometry (common_msgs); its nested geometry_msgs types have the same definitions in ROS 1
+// and ROS 2, so ros2msg's serve here (the md5 of a nested type hashes its fields, not its name).
+struct Odometry {
+  static constexpr std::string_view kTypeName = "nav_msgs/Odometry";
+  std_msgs::Header header;
+  std::string child_frame_id;
+  ros2msg::geometry_msgs::PoseWithCovariance pose;
+  ros2msg::geometry_msgs::TwistWithCovariance twist;
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    v("header", s.header);
+    v("child_frame_id", s.child_frame_id);
+    v("pose", s.pose);
+    v("twist", s.twist);
+  }
+};
+}  // namespace nav_msgs
+
 // apriltag_msgs as TagSLAM's bags carry it (github.com/versatran01/apriltag_ros, the ROS 1 package
 // TagSLAM's detector publishes; the definition text is inside every connection record of its bags).
 namespace apriltag_msgs {

@@ -83,6 +83,7 @@ constexpr KindName kKinds[] = {
     {MessageKind::kFluidPressure, r1::sensor_msgs::FluidPressure::kTypeName, r2::sensor_msgs::FluidPressure::kTypeName},
     {MessageKind::kTagDetections, r1::apriltag_msgs::ApriltagArrayStamped::kTypeName,
      r2::apriltag_msgs::AprilTagDetectionArray::kTypeName},
+    {MessageKind::kOdometry, r1::nav_msgs::Odometry::kTypeName, r2::nav_msgs::Odometry::kTypeName},
 };
 
 }  // namespace
@@ -102,6 +103,7 @@ const char* to_string(MessageKind kind) {
     case MessageKind::kImu: return "IMU";
     case MessageKind::kFluidPressure: return "pressure";
     case MessageKind::kTagDetections: return "tag detections";
+    case MessageKind::kOdometry: return "odometry";
     case MessageKind::kUnknown: break;
   }
   return "not decoded";
@@ -182,6 +184,32 @@ bool decode_depth(const BagMessage& m, const PressureToDepth& c, DepthSample& ou
     return false;
   }
   out.depth_m = (pa - c.surface_pressure_pa) / (c.water_density_kg_m3 * c.gravity_m_s2);
+  return true;
+}
+
+bool decode_odometry(const BagMessage& m, BagOdometry& out, std::string& error) {
+  out = {};
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  auto take = [&](const auto& o) {
+    out.stamp = stamp_of(o.header);
+    out.frame_id = o.header.frame_id;
+    out.child_frame_id = o.child_frame_id;
+    const auto& P = o.pose.pose;
+    q = Eigen::Quaterniond(P.orientation.w, P.orientation.x, P.orientation.y, P.orientation.z);
+    out.p_frame_child_m = {P.position.x, P.position.y, P.position.z};
+    out.pose_covariance = o.pose.covariance;
+  };
+  if (!decode_as<r1::nav_msgs::Odometry, r2::nav_msgs::Odometry>(m, error, take, take)) return false;
+  if (!q.coeffs().allFinite() || !out.p_frame_child_m.allFinite()) {
+    error = "topic " + m.topic->topic + ": odometry with a non-finite pose";
+    return false;
+  }
+  if (!(std::abs(q.norm() - 1.0) <= 1e-3)) {
+    error = "topic " + m.topic->topic + ": odometry orientation of norm " + std::to_string(q.norm()) +
+            " is not a unit quaternion";
+    return false;
+  }
+  out.q_frame_child = q.normalized();
   return true;
 }
 

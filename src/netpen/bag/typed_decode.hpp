@@ -8,6 +8,7 @@
 //   sensor_msgs/Imu                         sensor_msgs/msg/Imu                         -> ImuSample
 //   sensor_msgs/FluidPressure               sensor_msgs/msg/FluidPressure               -> DepthSample
 //   apriltag_msgs/ApriltagArrayStamped      apriltag_msgs/msg/AprilTagDetectionArray    -> DetectionFrame
+//   nav_msgs/Odometry                       nav_msgs/msg/Odometry                       -> BagOdometry
 //
 // Stamps: the message header's stamp (capture time), nanoseconds as recorded; DetectionFrame's
 // delivery_stamp is the bag's log time. Vectors stay in the message's own frame (header.frame_id): no
@@ -23,12 +24,15 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
 #include "netpen/bag/bag_source.hpp"
 #include "netpen/core/msgs.hpp"
 
 namespace netpen::bag {
 
-enum class MessageKind { kImage, kCompressedImage, kCameraInfo, kImu, kFluidPressure, kTagDetections, kUnknown };
+enum class MessageKind { kImage, kCompressedImage, kCameraInfo, kImu, kFluidPressure, kTagDetections, kOdometry, kUnknown };
 
 // What a topic's type decodes to; kUnknown for a type netpen does not read (or the wrong encoding).
 MessageKind kind_of(const TopicInfo& topic);
@@ -60,6 +64,16 @@ struct BagCameraInfo {
   std::array<double, 12> p{};  // row-major 3x4
 };
 
+// nav_msgs/Odometry: the pose of child_frame_id in frame_id (X_frame_child: orientation as a unit
+// quaternion, position m) with its covariance (row-major 6 x 6, [x y z rx ry rz], as the message).
+struct BagOdometry {
+  Time stamp = 0;
+  std::string frame_id, child_frame_id;
+  Eigen::Quaterniond q_frame_child = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p_frame_child_m = Eigen::Vector3d::Zero();
+  std::array<double, 36> pose_covariance{};
+};
+
 // Depth from absolute pressure: depth_m = (p - surface_pressure_pa) / (water_density * g).
 struct PressureToDepth {
   double surface_pressure_pa = 101325.0;
@@ -71,6 +85,8 @@ bool decode_image(const BagMessage& m, BagImage& out, std::string& error);
 bool decode_camera_info(const BagMessage& m, BagCameraInfo& out, std::string& error);
 bool decode_imu(const BagMessage& m, ImuSample& out, std::string& error);
 bool decode_depth(const BagMessage& m, const PressureToDepth& conversion, DepthSample& out, std::string& error);
+// Fails on a non-finite pose or an orientation whose norm is not within 1e-3 of 1 (normalised when it is).
+bool decode_odometry(const BagMessage& m, BagOdometry& out, std::string& error);
 // camera_index is left 0: the caller knows which camera a topic is.
 bool decode_detections(const BagMessage& m, DetectionFrame& out, std::string& error);
 

@@ -100,6 +100,7 @@ MapBuilderParams parse_map_builder_params(const io::YamlNode& node) {
     o.dvl_noise_density = odo->get_double("dvl_noise_density", o.dvl_noise_density, io::Range::positive());
     o.dvl_bias_m_s = odo->get_double("dvl_bias_m_s", o.dvl_bias_m_s, io::Range::non_negative());
     o.dvl_max_gap_s = odo->get_double("dvl_max_gap_s", o.dvl_max_gap_s, io::Range::positive());
+    o.pose_max_gap_s = odo->get_double("pose_max_gap_s", o.pose_max_gap_s, io::Range::positive());
     o.max_link_s = odo->get_double("max_link_s", o.max_link_s, io::Range::positive());
     o.relinearize_bias_rad_s =
         odo->get_double("relinearize_bias_rad_s", o.relinearize_bias_rad_s, io::Range::positive());
@@ -344,10 +345,17 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     return it == sizes.end() ? P.default_tag_size_m : it->second;
   };
 
-  // 1-2. Epochs and gated observations (internal/map_graph.hpp).
+  // Odometry: with a DVL stream (and the IMU), the gyro bias piecewise constant over segments tied
+  // by its random walk, stationary spans giving priors on their segments; else the recording's pose
+  // odometry, if any (internal/odometry_chain.hpp). With pose odometry, epochs it covers are kept
+  // even where no tag is seen: the chain places them.
+  const MapBuilderParams::Odometry& OP = P.odometry;
   internal::MapGraph g;
+  g.odo = internal::make_odometry_chain(rec, OP, use_odometry, &report);
+
+  // 1-2. Epochs and gated observations (internal/map_graph.hpp).
   internal::collect_observations(rec, P, size_of, &g, &report, cache);
-  if (g.epochs.empty()) throw std::runtime_error("map builder: the recording has no usable tag observations");
+  if (g.obs.empty()) throw std::runtime_error("map builder: the recording has no usable tag observations");
   if (P.reference_tag_id >= 0 && !g.tags.count(P.reference_tag_id)) {
     throw std::runtime_error("map builder: reference tag " + std::to_string(P.reference_tag_id) +
                              " is never observed in the recording");
@@ -373,11 +381,6 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   report.keyframes = static_cast<int>(g.kfs.size());
 
-  // Odometry: only with a DVL stream (and the IMU). The gyro bias is piecewise constant over
-  // segments tied by its random walk; stationary spans give priors on their segments
-  // (internal/odometry_chain.hpp).
-  const MapBuilderParams::Odometry& OP = P.odometry;
-  g.odo = internal::make_odometry_chain(rec, OP, use_odometry, &report);
   g.set_cameras(rec.cameras);
 
   // 4-5. Initial values and the consistency gate before the graph (internal/graph_init.hpp).
@@ -470,6 +473,7 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   std::unique_ptr<ceres::Covariance> cov;
   std::set<int> cov_ok;
+  std::vector<std::size_t> cams_cov;
   if (P.compute_covariance) {
     ceres::Covariance::Options copt;
     copt.num_threads = P.num_threads;
@@ -481,8 +485,29 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       blocks.emplace_back(g.tags[id].q.data(), g.tags[id].q.data());
       blocks.emplace_back(g.tags[id].p.data(), g.tags[id].p.data());
     }
+    // The extrinsics the solve estimated: their joint 6x6 block.
+    for (std::size_t c = 1; c < g.cam_q.size(); ++c) {
+      if (!problem->HasParameterBlock(g.cam_q[c].data()) || problem->IsParameterBlockConstant(g.cam_q[c].data()) ||
+          problem->IsParameterBlockConstant(g.cam_p[c].data())) {
+        continue;
+      }
+      cams_cov.push_back(c);
+      blocks.emplace_back(g.cam_q[c].data(), g.cam_q[c].data());
+      blocks.emplace_back(g.cam_q[c].data(), g.cam_p[c].data());
+      blocks.emplace_back(g.cam_p[c].data(), g.cam_p[c].data());
+    }
     if (!blocks.empty() && cov->Compute(blocks, problem.get())) {
       for (const auto& [id, r] : rms) cov_ok.insert(id);
+      report.camera_extrinsics_covariance.assign(g.cam_q.size(), std::nullopt);
+      for (std::size_t c : cams_cov) {
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qp, pp;
+        cov->GetCovarianceBlockInTangentSpace(g.cam_q[c].data(), g.cam_q[c].data(), qq.data());
+        cov->GetCovarianceBlockInTangentSpace(g.cam_q[c].data(), g.cam_p[c].data(), qp.data());
+        cov->GetCovarianceBlockInTangentSpace(g.cam_p[c].data(), g.cam_p[c].data(), pp.data());
+        Eigen::Matrix<double, 6, 6> C;
+        C << qq, qp, qp.transpose(), pp;
+        if (C.allFinite()) report.camera_extrinsics_covariance[c] = C;
+      }
     }
   }
   double total_sq = 0;
@@ -570,6 +595,8 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     // Only keyframes in the final graph: a placed keyframe whose views were all gated out was not solved.
     bool solved = false;
     for (int oi : ep.obs) solved = solved || g.obs[static_cast<std::size_t>(oi)].keep;
+    // ...or one held by pose-odometry links alone (map_problem.hpp).
+    solved = solved || (g.odo.pose && report.odometry_links > 0 && ep.known);
     if (ep.known && solved) report.keyframe_poses.emplace_back(ep.stamp, internal::pose_of(ep.x));
   }
   if (report_out) *report_out = std::move(report);

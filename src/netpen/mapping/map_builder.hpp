@@ -103,6 +103,9 @@ struct MapBuilderParams {
     double dvl_noise_density = 1.8e-3;      // m/s/sqrt(Hz) (white velocity noise: 5 mm/s at 8 Hz)
     double dvl_bias_m_s = 2.0e-3;           // per-axis systematic velocity error (scale, alignment)
     double dvl_max_gap_s = 1.0;             // no link across a DVL (or IMU) gap longer than this
+    // Pose odometry (the recording's rig_odometry, used when there is no DVL chain): no link across
+    // a gap in its stream longer than this; its links carry their own sigmas (recording.hpp).
+    double pose_max_gap_s = 1.0;
     double max_link_s = 600.0;              // keyframes further apart are not linked
     double relinearize_bias_rad_s = 1.0e-4; // re-integrate at the solved bias while it moves more than this
     int max_relinearizations = 3;
@@ -236,6 +239,10 @@ struct MapBuildReport {
   double final_cost = 0.0;
   std::vector<TagReport> tags;          // by id
   std::vector<Pose3> camera_extrinsics; // final X_GC per camera
+  // Per camera, for extrinsics the solve estimated (cameras 1..N-1 with optimize_extrinsics) and
+  // ceres::Covariance could compute: the 6x6 covariance in [rotation (right perturbation, rad),
+  // position (m, rig frame)] order; nullopt otherwise (camera 0, held cameras, compute_covariance off).
+  std::vector<std::optional<Eigen::Matrix<double, 6, 6>>> camera_extrinsics_covariance;
   std::vector<std::pair<Time, Pose3>> keyframe_poses;  // X_WG at each keyframe
   std::string summary;                  // Ceres' brief report
   // Priors (MapBuilderParams::bodies): whether they set the gauge, the alignment's support, and per

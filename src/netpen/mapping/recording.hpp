@@ -40,6 +40,17 @@ namespace netpen::mapping {
 
 inline constexpr int kRecordingFormatVersion = 2;
 
+// A rig pose from an external odometry (a moving body's nav_msgs/Odometry, TagSLAM's odom_topic):
+// X_OG, the rig G in the odometry's own frame O (arbitrary: only increments are used), and the 1-sigma
+// of the increment from the previous sample (rotation rad, position m; isotropic, in the rig frame at the
+// previous sample). The first sample's sigmas are not used.
+struct RigOdometrySample {
+  Time stamp = 0;
+  Pose3 X_OG = Pose3::Identity();
+  double rotation_sigma_rad = 0.0;
+  double position_sigma_m = 0.0;
+};
+
 struct SurveyRecording {
   int format_version = kRecordingFormatVersion;
   std::vector<vision::CameraModel> cameras;  // index = DetectionFrame::camera_index
@@ -47,6 +58,9 @@ struct SurveyRecording {
   std::vector<ImuSample> imu;                 // in stamp order
   std::vector<DepthSample> depth;             // in stamp order
   std::vector<DvlSample> dvl;                 // in stamp order; rig frame (see above); may be empty
+  // In stamp order; may be empty. Held in memory only (a TagSLAM project's odometry topic): the
+  // recording folder has no file for it, and write_recording does not save it.
+  std::vector<RigOdometrySample> rig_odometry;
   // Optional, one per frame (empty string: no image) or empty; paths relative to the folder.
   std::vector<std::string> image_paths;
   // Optional setup facts (see above); empty / unset when the recording does not state them.

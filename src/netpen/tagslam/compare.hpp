@@ -12,6 +12,17 @@
 
 namespace netpen::tagslam {
 
+// One rig pose both netpen and TagSLAM have: how far apart, and how well each explains the frame's
+// own detections (corner RMS in distorted pixels through that estimator's rig pose, tag map and
+// camera extrinsics; NaN where no tag of the frame is in that map).
+struct FrameComparison {
+  Time stamp = 0;
+  int detections = 0;
+  double position_diff_m = 0.0;
+  double netpen_rms_px = 0.0;
+  double reference_rms_px = 0.0;
+};
+
 struct CaseComparison {
   std::string name;
   int tags_mapped = 0;          // by netpen
@@ -24,6 +35,7 @@ struct CaseComparison {
   double camera_position_max_m = 0.0, camera_angle_max_deg = 0.0;  // extrinsics vs reference_cams.yaml
   int rig_poses_compared = 0, rig_poses_reference = 0;
   double rig_ate_m = 0.0;       // position RMS over common stamps
+  std::vector<FrameComparison> frames;  // per common stamp
   double reprojection_rms_px = 0.0;
   double wall_s = 0.0;          // read + build + trajectory
   std::vector<int> suspect_prior_tags;
@@ -35,5 +47,10 @@ std::filesystem::path case_bag(const std::filesystem::path& dir);
 CaseComparison compare_case(const std::filesystem::path& dir, const mapping::MapBuilderParams& base);
 // Markdown table (header + one row per case).
 std::string format_comparison_table(const std::vector<CaseComparison>& rows);
+// Where the trajectories part: per case, the common frames more than diff_m apart and the corner
+// RMS of each estimator's poses over those frames (a markdown table).
+std::string format_frame_summary(const std::vector<CaseComparison>& rows, double diff_m = 0.01);
+// frames.csv: stamp_ns,detections,position_diff_m,netpen_rms_px,reference_rms_px.
+std::string format_frames_csv(const CaseComparison& c);
 
 }  // namespace netpen::tagslam

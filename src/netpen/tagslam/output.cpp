@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include "netpen/core/frames.hpp"
@@ -104,6 +105,25 @@ std::string format_poses_yaml(const Project& pr, const RunResult& r) {
   return os.str();
 }
 
+std::optional<Eigen::Matrix<double, 6, 6>> extrinsics_sqrt_information(const Eigen::Matrix<double, 6, 6>& cov,
+                                                                       const Pose3& X_GC) {
+  // The solver's tangent [dtheta (right), dp (rig frame)] to the pose's own frame [dtheta, R^T dp].
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
+  J.bottomRightCorner<3, 3>() = X_GC.linear().transpose();
+  const Eigen::Matrix<double, 6, 6> C = J * cov * J.transpose();
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt_c(C);
+  if (llt_c.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> info = llt_c.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(0.5 * (info + info.transpose()));
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> S = llt.matrixU();  // S^T S = info, [rotation, position]
+  Eigen::Matrix<double, 6, 6> R;
+  R.leftCols<3>() = S.rightCols<3>();  // the file's [position, rotation] columns
+  R.rightCols<3>() = S.leftCols<3>();
+  if (!R.allFinite()) return std::nullopt;
+  return R;
+}
+
 std::string format_camera_poses_yaml(const Project& pr, const RunResult& r) {
   std::ostringstream os;
   for (std::size_t c = 0; c < pr.cameras.size() && c < r.X_rig_cam.size(); ++c) {
@@ -111,9 +131,13 @@ std::string format_camera_poses_yaml(const Project& pr, const RunResult& r) {
     os << cs.name << ":\n";
     pose(os, "  ", r.X_rig_cam[c], nullptr, nullptr);
     // R: camera 0 (held) and cameras with a stated pose keep the file's; a camera calibrated from
-    // the data gets TagSLAM's 1e6 (1 um / 1 urad) only once netpen estimates its covariance; until
-    // then 1e3 (1 mm / 1 mrad), an honest order of the initial consensus.
+    // the data gets the square root of its estimated information (Sigma = (R^T R)^-1, in the file's
+    // [position, rotation] order and the pose's own frame, as the prior reader takes it); without an
+    // estimate (the covariance failed) 1e3, 1 mm / 1 mrad, the order of the initial consensus.
     Eigen::Matrix<double, 6, 6> R = cs.X_rig_cam ? cs.sqrt_information : Eigen::Matrix<double, 6, 6>::Identity() * 1e3;
+    if (!cs.X_rig_cam && c < r.report.camera_extrinsics_covariance.size() && r.report.camera_extrinsics_covariance[c]) {
+      if (const auto S = extrinsics_sqrt_information(*r.report.camera_extrinsics_covariance[c], r.X_rig_cam[c])) R = *S;
+    }
     os << "    R:\n      [ ";
     for (int k = 0; k < 36; ++k) {
       os << num(R(k / 6, k % 6)) << (k == 35 ? " ]\n" : (k % 6 == 5 ? ",\n        " : ", "));

@@ -66,12 +66,49 @@ std::vector<int> id_list(const YamlNode& n) {
   return ids;
 }
 
-// Keys a TagSLAM body may carry that netpen reads without using (a moving body's odometry).
-const std::set<std::string> kBodyNoteKeys = {
-    "odom_topic", "odom_frame_id", "odom_acceleration", "odom_angular_acceleration",
-    "odom_acceleration_noise_min", "odom_acceleration_noise_max", "odom_angular_acceleration_noise_min",
-    "odom_angular_acceleration_noise_max", "odom_translation_noise", "odom_rotation_noise", "T_body_odom",
-    "fake_odom_translation_noise", "fake_odom_rotation_noise", "max_hamming_distance"};
+// Keys a TagSLAM body may carry that netpen reads without using.
+const std::set<std::string> kBodyNoteKeys = {"fake_odom_translation_noise", "fake_odom_rotation_noise",
+                                             "publish_covariance"};
+
+// A moving body's odometry keys (TagSLAM's names and defaults: body.cpp reads the acceleration
+// bounds from the old key names first, max = 10 x min).
+std::optional<OdomSpec> parse_odom(const YamlNode& n, bool is_static) {
+  const auto topic = n.find("odom_topic");
+  static const char* const kKeys[] = {"odom_frame_id", "odom_acceleration", "odom_angular_acceleration",
+                                      "odom_acceleration_noise_min", "odom_acceleration_noise_max",
+                                      "odom_angular_acceleration_noise_min", "odom_angular_acceleration_noise_max",
+                                      "odom_translation_noise", "odom_rotation_noise", "T_body_odom"};
+  if (!topic || topic->raw().IsNull() || (topic->raw().IsScalar() && topic->as_string().empty())) {
+    for (const char* k : kKeys) {
+      if (n.has(k)) n.mark_used(k);
+    }
+    if (topic) n.mark_used("odom_topic");
+    return std::nullopt;
+  }
+  if (is_static) n.fail("odom_topic", "odometry on a static body (only a moving body has odometry)");
+  OdomSpec o;
+  o.topic = n.get_string("odom_topic");
+  o.line = topic->line();
+  o.frame_id = n.get_string("odom_frame_id", "");
+  if (const auto t = n.find("T_body_odom")) o.T_body_odom = parse_noisy_pose(*t, 1.0, 1.0).X;
+  o.translation_noise_m = n.get_double("odom_translation_noise", -1.0, Range::closed(-1e9, 1e9));
+  o.rotation_noise_rad = n.get_double("odom_rotation_noise", -1.0, Range::closed(-1e9, 1e9));
+  const double a_old = n.get_double("odom_acceleration", 5.0, Range::positive());
+  const double w_old = n.get_double("odom_angular_acceleration", 5.0, Range::positive());
+  o.acceleration_noise_min = n.get_double("odom_acceleration_noise_min", a_old, Range::positive());
+  o.angular_acceleration_noise_min = n.get_double("odom_angular_acceleration_noise_min", w_old, Range::positive());
+  o.acceleration_noise_max =
+      n.get_double("odom_acceleration_noise_max", 10.0 * o.acceleration_noise_min, Range::positive());
+  o.angular_acceleration_noise_max =
+      n.get_double("odom_angular_acceleration_noise_max", 10.0 * o.angular_acceleration_noise_min, Range::positive());
+  if (o.acceleration_noise_max < o.acceleration_noise_min) {
+    n.fail("odom_acceleration_noise_max", "below odom_acceleration_noise_min");
+  }
+  if (o.angular_acceleration_noise_max < o.angular_acceleration_noise_min) {
+    n.fail("odom_angular_acceleration_noise_max", "below odom_angular_acceleration_noise_min");
+  }
+  return o;
+}
 
 BodySpec parse_body(const YamlNode& entry, const Project& pr, std::vector<std::string>& notes) {
   if (!entry.is_map() || entry.keys().size() != 1) entry.fail("a body is a map with one key, its name");
@@ -87,10 +124,11 @@ BodySpec parse_body(const YamlNode& entry, const Project& pr, std::vector<std::s
     b.pose = parse_noisy_pose(*p, pr.default_position_noise_m, pr.default_rotation_noise_rad);
   }
   if (const auto ig = n.find("ignore_tags")) b.ignore_tags = id_list(*ig);
+  b.odom = parse_odom(n, b.is_static);
+  b.max_hamming_distance = n.get_int("max_hamming_distance", 2, Range::closed(0, 1000));
   for (const std::string& k : n.keys()) {
     if (kBodyNoteKeys.count(k)) {
       n.mark_used(k);
-      if (k == "odom_topic") notes.push_back(where(n, k) + ": odometry is not read (netpen builds from the tags)");
       if (k == "fake_odom_translation_noise") {
         notes.push_back(where(n, k) + ": fake odometry is not used (keyframes are solved, not chained)");
       }
@@ -155,6 +193,9 @@ void parse_tagslam_yaml(const std::filesystem::path& path, Project& pr) {
   if (!root.is_map()) root.fail("expected TagSLAM's tagslam.yaml (a map with `bodies:`)");
   if (const auto tp = root.find("tagslam_parameters")) {
     // TagSLAM's optimiser settings: netpen's own (config/mapping/map-builder.yaml) apply instead.
+    // use_approximate_sync decides how odometry pairs with the detections.
+    pr.use_approximate_sync = tp->get_bool("use_approximate_sync", false);
+    pr.max_hamming_distance = tp->get_int("max_hamming_distance", 100, Range::closed(0, 1000));
     for (const std::string& k : tp->keys()) tp->mark_used(k);
     if (tp->has("amnesia")) root.mark_used("amnesia");
   }

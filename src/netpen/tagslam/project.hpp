@@ -44,6 +44,24 @@ struct BoardSpec {
   double tag_position_noise_m = 0.0;
 };
 
+// A moving body's odometry (TagSLAM's odom_* keys): nav_msgs/Odometry of child frame frame_id on
+// topic; the body's increment between two frames is T_body_odom * O_a^-1 O_b * T_body_odom^-1.
+// Noise per increment: translation_noise_m and rotation_noise_rad (1-sigma) if both > 0, else
+// TagSLAM's adaptive rule: the deviation of the increment from constant velocity, clamped to
+// [min, max] * dt^2 of the (angular) acceleration bounds.
+struct OdomSpec {
+  std::string topic;
+  std::string frame_id;                       // the messages' child_frame_id; empty: any
+  Pose3 T_body_odom = Pose3::Identity();
+  double translation_noise_m = -1.0;          // <= 0: adaptive
+  double rotation_noise_rad = -1.0;
+  double acceleration_noise_min = 5.0;        // m/s^2
+  double acceleration_noise_max = 50.0;
+  double angular_acceleration_noise_min = 5.0;  // rad/s^2
+  double angular_acceleration_noise_max = 50.0;
+  int line = 0;                               // of odom_topic in tagslam.yaml
+};
+
 struct BodySpec {
   std::string name;
   int line = 0;                      // in tagslam.yaml
@@ -54,6 +72,8 @@ struct BodySpec {
   std::vector<TagSpec> tags;         // stated tags, then the board's generated ones
   std::optional<BoardSpec> board;
   std::vector<int> ignore_tags;
+  std::optional<OdomSpec> odom;      // a moving body with an odom_topic
+  int max_hamming_distance = 2;      // detections of its tags with more bit errors are dropped (TagSLAM's default)
 };
 
 struct CameraSpec {
@@ -88,7 +108,13 @@ struct Project {
   std::vector<CameraSpec> cameras;
   std::vector<Squash> squash;
   std::vector<Remap> remaps;
-  // Features of the file that netpen reads but does not use (odometry topics, measurements, ...),
+  // tagslam_parameters.use_approximate_sync: the detections and the odometry are paired by nearest
+  // stamp (else only equal stamps pair; netpen interpolates the odometry at a frame's stamp).
+  bool use_approximate_sync = false;
+  // tagslam_parameters.max_hamming_distance (TagSLAM's default 100): no detection above it is used;
+  // each body's own max_hamming_distance (default 2) applies to its tags.
+  int max_hamming_distance = 100;
+  // Features of the file that netpen reads but does not use (fake odometry, measurements, ...),
   // each "file:line: key: what netpen does with it", for the caller to print.
   std::vector<std::string> notes;
 

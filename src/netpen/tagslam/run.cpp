@@ -3,6 +3,7 @@
 #include <bzlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -76,10 +77,135 @@ bool is_bzip2(const std::filesystem::path& p) {
   return f && m[0] == 'B' && m[1] == 'Z' && m[2] == 'h';
 }
 
+// The rig's odometry: its moving body's odom_topic, as rig poses X_OG = O T_body_odom^-1 (so that
+// X_OG(a)^-1 X_OG(b) = T O_a^-1 O_b T^-1, TagSLAM's body increment), paired with the frames
+// (approximate sync: each frame the nearest unused message in stamp order, restamped to the frame,
+// as TagSLAM's approximate synchroniser pairs them; else the messages at their own stamps, which
+// the builder interpolates at each frame), each increment with TagSLAM's noise (OdomSpec).
+void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesystem::path& bag_path,
+                       mapping::SurveyRecording& rec, RunResult* out, double max_pair_s) {
+  const BodySpec* rig = pr.cameras.empty() ? nullptr : pr.body(pr.cameras.front().rig_body);
+  for (const BodySpec& bd : pr.bodies) {
+    if (bd.odom && &bd != rig) {
+      out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(bd.odom->line) + ": bodies." + bd.name +
+                           ".odom_topic: not read (netpen uses the odometry of the camera rig only)");
+    }
+  }
+  if (!rig || !rig->odom) return;
+  const OdomSpec& os = *rig->odom;
+  const std::string where = pr.tagslam_yaml.string() + ":" + std::to_string(os.line) + ": bodies." + rig->name +
+                            ".odom_topic";
+  const bag::TopicInfo* topic = nullptr;
+  for (const auto& t : b.topics()) {
+    if (t.topic == os.topic) topic = &t;
+  }
+  if (!topic) throw std::runtime_error(where + ": the bag " + bag_path.string() + " has no topic " + os.topic);
+  if (bag::kind_of(*topic) != bag::MessageKind::kOdometry) {
+    throw std::runtime_error(where + ": topic " + os.topic + " is " + topic->type + ", not nav_msgs/Odometry");
+  }
+  std::vector<std::pair<Time, Pose3>> odo;
+  std::vector<std::string> bad;
+  b.read({os.topic}, [&](const bag::BagMessage& m) {
+    bag::BagOdometry o;
+    std::string error;
+    if (!bag::decode_odometry(m, o, error)) {
+      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": " + error);
+      return;
+    }
+    if (!os.frame_id.empty() && o.child_frame_id != os.frame_id) {
+      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": child_frame_id '" + o.child_frame_id +
+                    "', not the body's odom_frame_id '" + os.frame_id + "'");
+      return;
+    }
+    odo.emplace_back(o.stamp, make_pose(o.q_frame_child.toRotationMatrix(), o.p_frame_child_m));
+  });
+  if (!bad.empty() || !b.problems().empty()) {
+    std::string msg = bag_path.string() + ": " + std::to_string(bad.size() + b.problems().size()) +
+                      " problem(s) reading the odometry (" + where + "):";
+    for (const auto& p : b.problems()) msg += "\n  " + p;
+    for (const auto& x : bad) msg += "\n  " + x;
+    throw std::runtime_error(msg);
+  }
+  std::stable_sort(odo.begin(), odo.end(), [](const auto& a, const auto& c) { return a.first < c.first; });
+  out->odometry_messages = static_cast<int>(odo.size());
+  std::vector<std::pair<Time, Pose3>> seq;  // (stamp, O) in the order the increments are taken
+  std::string pairing;
+  if (pr.use_approximate_sync) {
+    std::vector<Time> stamps;
+    for (const auto& f : rec.frames) stamps.push_back(f.capture_stamp);
+    std::sort(stamps.begin(), stamps.end());
+    stamps.erase(std::unique(stamps.begin(), stamps.end()), stamps.end());
+    const Time max_pair = from_seconds(max_pair_s);
+    auto gap = [](Time a, Time c) { return a > c ? a - c : c - a; };
+    // One message per frame, each within the window of its frame in order: the two streams were
+    // paired upstream (TagSLAM's test_22: "approx-synced to 4 Hz with detector", the odometry 0.2-0.4 s
+    // behind its frame), and TagSLAM's graph holds exactly those pairs (its rig increments equal the
+    // odometry's, paired in order, to 1e-4 rad in most steps); take them as they are.
+    bool one_to_one = odo.size() == stamps.size();
+    for (std::size_t k = 0; one_to_one && k < stamps.size(); ++k) one_to_one = gap(odo[k].first, stamps[k]) <= max_pair;
+    if (one_to_one) {
+      for (std::size_t k = 0; k < stamps.size(); ++k) seq.emplace_back(stamps[k], odo[k].second);
+      pairing = "one message per frame, paired in order";
+    } else {
+      // Otherwise each frame the nearest unused message after the last one paired, within the window.
+      std::size_t j = 0;
+      for (Time t : stamps) {
+        while (j + 1 < odo.size() && gap(odo[j + 1].first, t) <= gap(odo[j].first, t)) ++j;
+        if (j >= odo.size()) break;
+        if (gap(odo[j].first, t) <= max_pair) {
+          seq.emplace_back(t, odo[j].second);
+          ++j;
+        } else if (odo[j].first < t) {
+          ++j;  // too old for this frame, and for every later one
+        }
+      }
+      pairing = "each frame the nearest unused message";
+    }
+    out->odometry_paired = static_cast<int>(seq.size());
+  } else {
+    seq = odo;
+  }
+  const Pose3 T_inv = os.T_body_odom.inverse();
+  const bool fixed = os.translation_noise_m > 0 && os.rotation_noise_rad > 0;
+  Eigen::Vector3d v_prev = Eigen::Vector3d::Zero(), w_prev = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    mapping::RigOdometrySample s;
+    s.stamp = seq[k].first;
+    s.X_OG = seq[k].second * T_inv;
+    if (k > 0) {
+      if (fixed) {
+        s.rotation_sigma_rad = os.rotation_noise_rad;
+        s.position_sigma_m = os.translation_noise_m;
+      } else {
+        // TagSLAM's adaptive noise: how far the increment departs from the last one's constant
+        // velocity, within [min, max] * dt^2 of the acceleration bounds.
+        const Pose3 d = rec.rig_odometry.back().X_OG.inverse() * s.X_OG;
+        const double dt = std::max(to_seconds(s.stamp - rec.rig_odometry.back().stamp), 1e-3);
+        const Eigen::AngleAxisd aa(d.linear());
+        const Eigen::Vector3d dx = d.translation(), da = aa.angle() * aa.axis();
+        const double dpos = (dx - v_prev * dt).norm(), dang = (da - w_prev * dt).norm();
+        v_prev = dx / dt;
+        w_prev = da / dt;
+        s.position_sigma_m = std::clamp(dpos, os.acceleration_noise_min * dt * dt, os.acceleration_noise_max * dt * dt);
+        s.rotation_sigma_rad =
+            std::clamp(dang, os.angular_acceleration_noise_min * dt * dt, os.angular_acceleration_noise_max * dt * dt);
+      }
+    }
+    rec.rig_odometry.push_back(s);
+  }
+  out->notes.push_back(where + ": " + std::to_string(odo.size()) + " odometry message(s) read" +
+                       (pr.use_approximate_sync ? ", " + std::to_string(seq.size()) + " paired with a frame (approximate sync: " +
+                                                      pairing + ")"
+                                                : " (at their own stamps, interpolated at each frame)") +
+                       (fixed ? "" : "; adaptive noise from the acceleration bounds"));
+}
+
 }  // namespace
 
 mapping::MapBuilderParams project_params(const Project& pr, mapping::MapBuilderParams P, std::vector<std::string>* notes) {
   P.reference_tag_id = -1;
+  // The Hamming limits are TagSLAM's, applied per body by project_recording.
+  P.max_hamming = pr.max_hamming_distance;
   P.use_gravity_prior = false;  // no IMU in a TagSLAM project
   P.use_depth_prior = false;
   P.tag_sizes_m.clear();
@@ -145,7 +271,8 @@ mapping::MapBuilderParams project_params(const Project& pr, mapping::MapBuilderP
   return P;
 }
 
-mapping::SurveyRecording project_recording(const Project& pr, const std::filesystem::path& bag_path, RunResult* out) {
+mapping::SurveyRecording project_recording(const Project& pr, const std::filesystem::path& bag_path, RunResult* out,
+                                          double odometry_max_pair_s) {
   std::optional<TempBag> tmp;
   std::filesystem::path path = bag_path;
   if (is_bzip2(bag_path)) {
@@ -212,6 +339,11 @@ mapping::SurveyRecording project_recording(const Project& pr, const std::filesys
         ++out->detections_ignored;
         continue;
       }
+      // TagSLAM's Hamming limits: the project's, and the owning body's for its tags.
+      if (t.hamming > pr.max_hamming_distance || t.hamming > owner->max_hamming_distance) {
+        ++out->detections_over_hamming;
+        continue;
+      }
       for (int k = 0; k < 4; ++k) {
         t.corners_undistorted_px[static_cast<std::size_t>(k)] = cam.model.undistort_px(t.corners_px[static_cast<std::size_t>(k)]);
       }
@@ -220,6 +352,11 @@ mapping::SurveyRecording project_recording(const Project& pr, const std::filesys
     f.tags = std::move(kept);
   }
   out->frames = static_cast<int>(rec.frames.size());
+  read_rig_odometry(pr, *b, bag_path, rec, out, odometry_max_pair_s);
+  if (out->detections_over_hamming > 0) {
+    out->notes.push_back(std::to_string(out->detections_over_hamming) +
+                         " detection(s) dropped over the Hamming limit (max_hamming_distance: the project's, its body's)");
+  }
   if (out->detections_ignored > 0) {
     out->notes.push_back(std::to_string(out->detections_ignored) +
                          " detection(s) ignored (ignore_tags, squash, a tag on no body or on a moving body)");
@@ -231,7 +368,7 @@ RunResult run_project(const Project& pr, const std::filesystem::path& bag, const
   RunResult r;
   r.notes = pr.notes;
   const auto t0 = std::chrono::steady_clock::now();
-  const mapping::SurveyRecording rec = project_recording(pr, bag, &r);
+  mapping::SurveyRecording rec = project_recording(pr, bag, &r, base.odometry.pose_max_gap_s);
   const mapping::MapBuilderParams P = project_params(pr, base, &r.notes);
   const auto t1 = std::chrono::steady_clock::now();
   r.map = mapping::MapBuilder(P).build(rec, &r.report);
@@ -243,6 +380,7 @@ RunResult run_project(const Project& pr, const std::filesystem::path& bag, const
   }
   for (const auto& [name, X] : r.report.body_poses) r.X_E_body.emplace_back(name, object_pose_ned_to_enu(X));
   const auto t2 = std::chrono::steady_clock::now();
+  r.recording = std::move(rec);
   r.read_s = std::chrono::duration<double>(t1 - t0).count();
   r.build_s = std::chrono::duration<double>(t2 - t1).count();
   return r;

@@ -29,7 +29,11 @@ struct RunResult {
   int detections = 0;
   int detections_ignored = 0;           // ignore_tags, squash, tags on no body or on a moving body
   int detections_remapped = 0;          // tag_id_remap
+  int detections_over_hamming = 0;      // above max_hamming_distance (the project's or the tag's body's)
+  int odometry_messages = 0;            // the rig body's odom_topic
+  int odometry_paired = 0;              // ...paired with a frame (approximate sync)
   double read_s = 0.0, build_s = 0.0;
+  mapping::SurveyRecording recording;   // what the map was built from (project_recording)
   std::vector<std::string> notes;       // what netpen did differently from TagSLAM, for the user
 };
 
@@ -40,9 +44,13 @@ mapping::MapBuilderParams project_params(const Project& project, mapping::MapBui
                                          std::vector<std::string>* notes);
 
 // The detections of the project's cameras from the bag (a recording without IMU, depth or DVL),
-// after tag_id_remap, squash and ignore_tags. Throws std::runtime_error naming the bag (a topic the
-// bag does not hold, problems reading it, corrupt chunks).
-mapping::SurveyRecording project_recording(const Project& project, const std::filesystem::path& bag, RunResult* counts);
+// after tag_id_remap, squash and ignore_tags, and the rig body's odometry (its odom_topic) as the
+// recording's rig_odometry: with use_approximate_sync each frame takes the nearest unused message
+// within odometry_max_pair_s, restamped to the frame (TagSLAM's pairing); else the messages keep
+// their stamps. Throws std::runtime_error naming the bag (a topic the bag does not hold, a topic of
+// the wrong type, problems reading it, corrupt chunks, an odometry child frame not the body's).
+mapping::SurveyRecording project_recording(const Project& project, const std::filesystem::path& bag, RunResult* counts,
+                                           double odometry_max_pair_s = 1.0);
 
 // Reads, builds, localizes every stamp for the trajectory. Throws std::runtime_error.
 RunResult run_project(const Project& project, const std::filesystem::path& bag, const mapping::MapBuilderParams& base);

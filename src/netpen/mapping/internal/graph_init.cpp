@@ -13,6 +13,7 @@
 #include "netpen/mapping/internal/map_problem.hpp"
 #include "netpen/mapping/internal/preintegration.hpp"
 #include "netpen/mapping/internal/rig_pose_solver.hpp"
+#include "netpen/mapping/internal/rig_residual.hpp"
 #include "netpen/mapping/internal/sensor_priors.hpp"
 
 namespace netpen::mapping::internal {
@@ -62,7 +63,7 @@ class GraphInitialiser {
     // Incrementally: every init_solve_every placements the graph placed so far is solved, so the
     // chain goes on from re-estimated poses and biases (a chain run on a wrong bias for the whole
     // survey bends so far that the batch lands in a folded minimum).
-    while (g.odo.dr && K > 0) {
+    while (g.odo.active() && K > 0) {
       if (!place_by_odometry()) break;
     }
 
@@ -74,16 +75,8 @@ class GraphInitialiser {
       for (int e : g.kfs) {
         Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
         if (!ep.known || e == g.anchor_epoch) continue;
-        std::vector<RigObs> ros;
-        for (int oj : ep.obs) {
-          const Obs& k = g.obs[static_cast<std::size_t>(oj)];
-          const TagVar& tk = g.tags[k.ro.id];
-          if (!tk.known) continue;
-          RigObs r = k.ro;
-          r.X_WT = pose_of(tk.q, tk.p);
-          ros.push_back(r);
-        }
-        if (g.odo.dr && ros.size() < 2) continue;  // as above: the chain holds it
+        std::vector<RigObs> ros = placed_tag_views(ep);
+        if (g.odo.active() && ros.size() < 2) continue;  // as above: the chain holds it
         RigSolveOptions o = rig_options_for(ep);
         if (!o.previous) o.previous = pose_of(ep.x);
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
@@ -128,6 +121,19 @@ class GraphInitialiser {
     std::copy(q.begin(), q.end(), ep.x.begin());
     for (int i = 0; i < 3; ++i) ep.x[4 + static_cast<std::size_t>(i)] = T.translation()[i];
     ++report->keyframes_initialized;
+  }
+  // The keyframe's views of placed tags, each with the tag's current pose.
+  std::vector<RigObs> placed_tag_views(const Epoch& ep) {
+    std::vector<RigObs> ros;
+    for (int oj : ep.obs) {
+      const Obs& k = g.obs[static_cast<std::size_t>(oj)];
+      const TagVar& tk = g.tags[k.ro.id];
+      if (!tk.known) continue;
+      RigObs r = k.ro;
+      r.X_WT = pose_of(tk.q, tk.p);
+      ros.push_back(r);
+    }
+    return ros;
   }
   // The rig-pose options for one keyframe: its IMU gravity hint, if it has one, gates the tilt.
   RigSolveOptions rig_options_for(const Epoch& ep) const {
@@ -192,19 +198,11 @@ class GraphInitialiser {
         push_tag(o.ro.id);
       } else {
         // Place the keyframe from every placed tag it sees, robustly, with IMU gravity for flips.
-        std::vector<RigObs> ros;
-        for (int oj : ep.obs) {
-          const Obs& k = g.obs[static_cast<std::size_t>(oj)];
-          const TagVar& tk = g.tags[k.ro.id];
-          if (!tk.known) continue;
-          RigObs r = k.ro;
-          r.X_WT = pose_of(tk.q, tk.p);
-          ros.push_back(r);
-        }
+        std::vector<RigObs> ros = placed_tag_views(ep);
         // With odometry, a keyframe that sees a single placed tag waits for the dead-reckoning chain:
         // one small tag's planar flip, taken wrongly, would turn everything chained after it.
         // (The first keyframe of all, placed from the reference tag, has no chain to wait for.)
-        if (g.odo.dr && ros.size() < 2 && report->keyframes_initialized > 0) continue;
+        if (g.odo.active() && ros.size() < 2 && report->keyframes_initialized > 0) continue;
         const RigSolveResult r = solve_rig_pose(ros, *g.cameras, rig_options_for(ep));
         if (!r.ok) continue;  // retried when another of its tags is placed
         // The depth sensor vetoes a placement far from its reading (a misread id seen alone).
@@ -273,7 +271,7 @@ class GraphInitialiser {
     struct Cand {
       std::size_t i;
       Pose3 T;
-      double sigma;
+      double sigma;  // position, per axis (m)
       double quality;
     };
     // Fronts: (placed keyframe, direction).
@@ -283,18 +281,24 @@ class GraphInitialiser {
       if (i + 1 < K && !known_at_kf(i + 1)) fronts.emplace_back(i, +1);
       if (i > 0 && !known_at_kf(i - 1)) fronts.emplace_back(i, -1);
     }
+    // Position sigma of a chain of links: dead reckoning's grows with the summed time and distance;
+    // pose odometry's links carry their own (variances add).
+    auto chain_sigma = [&](double T_s, double d_m, double var_pose) {
+      return g.odo.dr ? link_sigmas(OP, T_s, d_m, extra_bias).second : std::sqrt(var_pose);
+    };
+    auto pose_var = [](const OdometryLink& l) { return l.pose_sigma ? l.pose_sigma->second * l.pose_sigma->second : 0.0; };
     double min_sigma = std::numeric_limits<double>::infinity();
     for (const auto& [i0, dir] : fronts) {
       if (const auto st = chain_step(i0, dir, pose_of(g.epochs[static_cast<std::size_t>(g.kfs[i0])].x))) {
-        min_sigma = std::min(
-            min_sigma, link_sigmas(OP, st->second->d.duration_s, st->second->d.distance_m, extra_bias).second);
+        min_sigma = std::min(min_sigma, chain_sigma(st->second->d.duration_s, st->second->d.distance_m,
+                                                    pose_var(*st->second)));
       }
     }
     if (!std::isfinite(min_sigma)) return false;
     std::vector<Cand> cands;
     for (const auto& [i0, dir] : fronts) {
       Pose3 T = pose_of(g.epochs[static_cast<std::size_t>(g.kfs[i0])].x);
-      double T_s = 0, d_m = 0;
+      double T_s = 0, d_m = 0, var_pose = 0;
       for (std::size_t i = i0;;) {
         if ((dir < 0 && i == 0) || (dir > 0 && i + 1 >= K)) break;
         const std::size_t j = dir > 0 ? i + 1 : i - 1;
@@ -304,7 +308,8 @@ class GraphInitialiser {
         T = st->first;
         T_s += st->second->d.duration_s;
         d_m += st->second->d.distance_m;
-        const double sigma = link_sigmas(OP, T_s, d_m, extra_bias).second;
+        var_pose += pose_var(*st->second);
+        const double sigma = chain_sigma(T_s, d_m, var_pose);
         if (sigma > 2.0 * min_sigma) break;
         double q = -1;
         for (int oi : g.epochs[static_cast<std::size_t>(g.kfs[j])].obs) {
@@ -361,6 +366,41 @@ class GraphInitialiser {
         if (r.ok && depth_ok) {
           T_place = r.X_WG;
           closure = true;
+        }
+      }
+    }
+    // Pose odometry, not a closure: vision from the placed tags in view, the chain deciding the planar
+    // flip, where its position is within three sigmas of the chain's (per axis, so sqrt(3) of that in
+    // norm); the rotation is left to vision. Such an odometry's steps are loose and its rotation the
+    // weaker part (TagSLAM's test_22: a T265 at 2 cm / 0.02 rad a step, 0.07-0.11 rad off the tags in
+    // one step in a tenth of its steps), and a keyframe started on the chain tens of pixels off its own
+    // views would have them dropped by the gate below. A dead-reckoning chain keeps its pose: its short
+    // links are tight, and a far single tag's view is not.
+    if (!closure && g.odo.pose) {
+      const Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
+      const std::vector<RigObs> ros = placed_tag_views(ep);
+      if (!ros.empty()) {
+        RigSolveOptions o = rig_options_for(ep);
+        o.previous = best->T;
+        o.prev_max_rotation_rad = kPi;
+        const RigSolveResult r = solve_rig_pose(ros, *g.cameras, o);
+        const double k3 = 3.0 * std::sqrt(3.0);
+        const bool near_chain = r.ok && (r.X_WG.translation() - best->T.translation()).norm() < k3 * best->sigma;
+        const bool depth_ok =
+            !ep.depth_m || std::abs(r.X_WG.translation().z() + (r.X_WG.linear() * P.depth_sensor_in_rig_m).z() -
+                                    *ep.depth_m) < kInitMaxDepthError_m;
+        if (near_chain && depth_ok) {
+          T_place = r.X_WG;
+        } else {
+          // Vision's position is too far from the chain's (a far single tag fixes its own depth and
+          // the rotation about the line of sight poorly): the chain's position, vision's rotation.
+          std::vector<RigCornersResidual> res;
+          for (const RigObs& ro : ros) res.push_back(make_rig_residual(ro, (*g.cameras)[static_cast<std::size_t>(ro.camera)]));
+          RigSolveOptions ho = o;
+          ho.hold_position = true;
+          ho.compute_covariance = false;
+          const RigSolveResult rr = refine_rig_pose(res, std::vector<bool>(res.size(), true), best->T, ho);
+          if (rr.ok) T_place = rr.X_WG;
         }
       }
     }

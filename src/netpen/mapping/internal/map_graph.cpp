@@ -142,12 +142,13 @@ void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,
       obs.push_back(o);
     }
   }
-  // Drop epochs without usable observations.
+  // Drop epochs without usable observations (but those the pose odometry covers).
   {
+    const PoseOdometry* po = g->odo.pose ? &*g->odo.pose : nullptr;
     std::vector<Epoch> kept;
     std::vector<int> remap(epochs.size(), -1);
     for (std::size_t e = 0; e < epochs.size(); ++e) {
-      if (epochs[e].obs.empty()) continue;
+      if (epochs[e].obs.empty() && !(po && po->covers(epochs[e].stamp))) continue;
       remap[e] = static_cast<int>(kept.size());
       kept.push_back(std::move(epochs[e]));
     }

@@ -102,7 +102,7 @@ struct PreparedObsCache {
 // Steps 1-2 of the builder: one epoch per capture stamp (frames in stamp order, stable), the
 // observations that pass the gates (camera index, id, Hamming, decision margin, lens, min_tag_size_px)
 // prepared with both IPPE candidates, quality = min edge * min(ambiguity ratio, 10); epochs without
-// a usable observation dropped. Counts frames, observations, observations_invalid, epochs in report.
+// a usable observation dropped unless g->odo.pose covers their stamp (set g->odo first). Counts frames, observations, observations_invalid, epochs in report.
 // size_of gives each tag's edge.
 // cache (optional): prepared observations are looked up there first and stored there.
 void collect_observations(const SurveyRecording& rec, const MapBuilderParams& P,

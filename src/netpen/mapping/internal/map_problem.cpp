@@ -106,7 +106,37 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     }
   }
   if (odometry_out) odometry_out->clear();
-  if (g.odo.dr) {
+  if (g.odo.pose) {
+    // Pose odometry: every placed keyframe is in the problem (those without a usable view are held
+    // by their links alone), linked to the next placed one.
+    std::vector<int> placed;
+    for (int e : g.kfs) {
+      if (g.epochs[static_cast<std::size_t>(e)].known) placed.push_back(e);
+    }
+    for (std::size_t k = 0; k + 1 < placed.size(); ++k) {
+      const int a = placed[k], b = placed[k + 1];
+      const std::optional<OdometryLink>& l = g.link_between(a, b);
+      if (!l || !l->pose_sigma) continue;
+      Epoch& ea = g.epochs[static_cast<std::size_t>(a)];
+      Epoch& eb = g.epochs[static_cast<std::size_t>(b)];
+      for (int e : {a, b}) {
+        Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
+        if (!problem->HasParameterBlock(ep.x.data())) {
+          problem->AddParameterBlock(ep.x.data(), 7, pose_manifold(e));
+          ordering->AddElementToGroup(ep.x.data(), 0);
+        }
+      }
+      auto* r = new RelativePoseResidual;
+      r->dR = l->d.dR;
+      r->dp = l->d.dp;
+      r->inv_sigma_rot = 1.0 / l->pose_sigma->first;
+      r->inv_sigma_pos = 1.0 / l->pose_sigma->second;
+      const ceres::ResidualBlockId id = problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<RelativePoseResidual, 6, 7, 7>(r), nullptr, ea.x.data(), eb.x.data());
+      if (odometry_out) odometry_out->push_back(id);
+      ++gs.odometry_links;
+    }
+  } else if (g.odo.dr) {
     // Beyond the white noise and the in-link random walk, a piecewise-constant bias misses how far
     // the true bias wanders from its segment's mean (~ rw^2 L / 3).
     const double wander = g.odo.nseg > 1 ? OP.gyro_bias_random_walk * std::sqrt(g.odo.seg_len_s / 3.0) : 0.0;
@@ -259,7 +289,8 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
     problem->SetParameterBlockConstant(g.tags[P.reference_tag_id].q.data());
     problem->SetParameterBlockConstant(g.tags[P.reference_tag_id].p.data());
   } else {
-    if (!epochs_in.count(g.anchor_epoch)) {
+    if (!epochs_in.count(g.anchor_epoch) &&
+        !problem->HasParameterBlock(g.epochs[static_cast<std::size_t>(g.anchor_epoch)].x.data())) {
       throw std::runtime_error("map builder: the anchoring first keyframe has no consistent observation");
     }
     if (!any_gravity && !any_depth) {

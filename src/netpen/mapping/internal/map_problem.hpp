@@ -6,7 +6,8 @@
 // problem its gravity and depth priors (prior_residuals.hpp), the odometry links between
 // consecutive keyframes of the problem (whatever their gap in time: an epoch only exists where tags
 // are seen) with their segments' biases, the bias priors and the random walk between segments
-// (odometry_residual.hpp), the net-plane priors of the tags on the net (each associated with the
+// (odometry_residual.hpp) — with pose odometry instead, a RelativePoseResidual between every two
+// consecutive placed keyframes, those without a usable view included —, the net-plane priors of the tags on the net (each associated with the
 // panel nearest its current estimate). Gauge: the reference tag held constant, else g.anchor_epoch's x, y
 // and yaw held, its tilt and z free where gravity and depth priors observe them (GaugePosePlus); the extrinsics are constant unless P.optimize_extrinsics (camera 0 always). Solver: sparse normal
 // Cholesky with odometry links, else (dense or sparse) Schur with the rig poses eliminated first.

@@ -16,14 +16,86 @@ Eigen::Vector3d OdometryChain::bias_of(int k) const {
   return Eigen::Vector3d(b[0], b[1], b[2]);
 }
 
+PoseOdometry::PoseOdometry(const std::vector<RigOdometrySample>& samples, double max_gap_s)
+    : max_gap_(from_seconds(max_gap_s)) {
+  for (const RigOdometrySample& x : samples) {
+    if (!x.X_OG.matrix().allFinite()) continue;
+    if (!s_.empty()) {
+      if (x.stamp <= s_.back().stamp) continue;
+      if (!(x.rotation_sigma_rad > 0 && std::isfinite(x.rotation_sigma_rad) && x.position_sigma_m > 0 &&
+            std::isfinite(x.position_sigma_m))) {
+        continue;
+      }
+    }
+    s_.push_back(x);
+  }
+}
+
+std::size_t PoseOdometry::upper(Time t) const {
+  return static_cast<std::size_t>(
+      std::upper_bound(s_.begin(), s_.end(), t, [](Time v, const RigOdometrySample& x) { return v < x.stamp; }) -
+      s_.begin());
+}
+
+bool PoseOdometry::covers(Time t) const {
+  if (s_.empty() || t < s_.front().stamp || t > s_.back().stamp) return false;
+  const std::size_t j = upper(t);
+  if (j == 0) return false;
+  if (s_[j - 1].stamp == t) return true;
+  return j < s_.size() && s_[j].stamp - s_[j - 1].stamp <= max_gap_;
+}
+
+std::optional<Pose3> PoseOdometry::pose_at(Time t) const {
+  if (!covers(t)) return std::nullopt;
+  const std::size_t j = upper(t);
+  const RigOdometrySample& a = s_[j - 1];
+  if (a.stamp == t) return a.X_OG;
+  const RigOdometrySample& b = s_[j];
+  const double u = static_cast<double>(t - a.stamp) / static_cast<double>(b.stamp - a.stamp);
+  const Eigen::Quaterniond qa(a.X_OG.linear()), qb(b.X_OG.linear());
+  return make_pose(qa.slerp(u, qb).toRotationMatrix(),
+                   (1.0 - u) * a.X_OG.translation() + u * b.X_OG.translation());
+}
+
+std::optional<OdometryLink> PoseOdometry::link(Time ta, Time tb) const {
+  if (!(ta < tb)) return std::nullopt;
+  const auto Xa = pose_at(ta), Xb = pose_at(tb);
+  if (!Xa || !Xb) return std::nullopt;
+  // No link across a gap: every increment between the two stamps within max_gap.
+  const std::size_t ja = upper(ta), jb = upper(tb);
+  double var_rot = 0, var_pos = 0;
+  for (std::size_t j = std::max<std::size_t>(ja, 1); j < s_.size() && j <= jb; ++j) {
+    const RigOdometrySample& p = s_[j - 1];
+    const RigOdometrySample& x = s_[j];
+    // The part of increment (p, x] inside (ta, tb].
+    const Time lo = std::max(p.stamp, ta), hi = std::min(x.stamp, tb);
+    if (hi <= lo) continue;
+    if (x.stamp - p.stamp > max_gap_) return std::nullopt;
+    const double f = static_cast<double>(hi - lo) / static_cast<double>(x.stamp - p.stamp);
+    var_rot += f * x.rotation_sigma_rad * x.rotation_sigma_rad;
+    var_pos += f * x.position_sigma_m * x.position_sigma_m;
+  }
+  if (!(var_rot > 0 && var_pos > 0)) return std::nullopt;
+  const Pose3 d = Xa->inverse() * *Xb;
+  OdometryLink l;
+  l.d.dR = Eigen::Quaterniond(d.linear());
+  l.d.dp = d.translation();
+  l.d.duration_s = to_seconds(tb - ta);
+  l.d.distance_m = d.translation().norm();
+  l.pose_sigma = std::make_pair(std::sqrt(var_rot), std::sqrt(var_pos));
+  return l;
+}
+
 const std::optional<OdometryLink>& OdometryChain::link(int ea, int eb, Time ta, Time tb) {
   auto it = link_cache.find({ea, eb});
   if (it != link_cache.end()) return it->second;
   std::optional<OdometryLink> l;
-  if (dr && to_seconds(tb - ta) <= max_link_s) {
+  if (pose && !dr && to_seconds(tb - ta) <= max_link_s) {
+    l = pose->link(ta, tb);
+  } else if (dr && to_seconds(tb - ta) <= max_link_s) {
     const int k = seg_of(ta + (tb - ta) / 2);
     if (auto d = dr->integrate(ta, tb, b_lin[static_cast<std::size_t>(k)])) {
-      l = OdometryLink{*d, k, b_lin[static_cast<std::size_t>(k)]};
+      l = OdometryLink{*d, k, b_lin[static_cast<std::size_t>(k)], std::nullopt};
     }
   }
   return link_cache.emplace(std::make_pair(ea, eb), std::move(l)).first->second;
@@ -47,6 +119,10 @@ OdometryChain make_odometry_chain(const SurveyRecording& rec, const MapBuilderPa
   if (use_odometry && OP.enabled && !rec.dvl.empty()) {
     dr.emplace(rec.imu, rec.dvl, OP.dvl_max_gap_s);
     if (!dr->usable()) dr.reset();
+  }
+  if (!dr && use_odometry && OP.enabled && !rec.rig_odometry.empty()) {
+    oc.pose.emplace(rec.rig_odometry, OP.pose_max_gap_s);
+    if (!oc.pose->usable()) oc.pose.reset();
   }
   if (dr) {
     oc.seg_t0 = rec.imu.front().stamp;

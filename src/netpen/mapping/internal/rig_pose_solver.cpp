@@ -64,6 +64,7 @@ RefineOut refine(const std::vector<RigCornersResidual>& res, const std::vector<b
     if (!use[i]) continue;
     blocks.push_back(problem.AddResidualBlock(new Cost(new RigCornersResidual(res[i])), loss.get(), q.data(), p.data()));
   }
+  if (opt.hold_position && !blocks.empty()) problem.SetParameterBlockConstant(p.data());
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (!summary.IsSolutionUsable()) return out;

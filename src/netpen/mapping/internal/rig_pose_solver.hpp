@@ -43,6 +43,9 @@ struct RigSolveOptions {
   // if the other's chi2 (sum of squared corner errors / sigma^2) is larger by this; otherwise no pose.
   double min_flip_chi2_gap = 16.0;
   bool compute_covariance = true;
+  // refine_rig_pose only: hold the starting position, solve the rotation alone (a position known
+  // better than the views give it; the covariance is then not computed).
+  bool hold_position = false;
 };
 
 struct RigSolveResult {

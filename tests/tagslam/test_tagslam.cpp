@@ -434,7 +434,7 @@ TEST(TagSlamOutput, ACalibratedCameraIsWrittenWithItsEstimatedUncertainty) {
   const Eigen::Matrix<double, 6, 6>& C = *r.report.camera_extrinsics_covariance[1];
   const double s_pos = std::sqrt(C.diagonal().tail<3>().maxCoeff()), s_rot = std::sqrt(C.diagonal().head<3>().maxCoeff());
   std::printf("test_2 camera 1: 1-sigma position up to %.3f mm, rotation up to %.3f mrad\n", 1e3 * s_pos, 1e3 * s_rot);
-  // The extrinsics agree with TagSLAM's to 1.4 mm / 0.03 deg (the table): a sigma of that order, neither
+  // The extrinsics agree with TagSLAM's to 1.7 mm / 0.04 deg (the table): a sigma below that, neither
   // a placeholder nor zero.
   EXPECT_GT(s_pos, 1e-5);
   EXPECT_LT(s_pos, 5e-3);
@@ -539,7 +539,7 @@ TEST_P(TagSlamCase, MatchesTagSlam) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, TagSlamCase,
-                         ::testing::Values(CaseGoal{"test_1", false}, CaseGoal{"test_2", true}, CaseGoal{"test_7", false},
+                         ::testing::Values(CaseGoal{"test_1", true}, CaseGoal{"test_2", true}, CaseGoal{"test_7", false},
                                            CaseGoal{"test_16", true}, CaseGoal{"test_17", true},
                                            CaseGoal{"test_22", false}),
                          [](const auto& info) { return std::string(info.param.name); });

@@ -114,6 +114,8 @@ struct Project {
   // tagslam_parameters.max_hamming_distance (TagSLAM's default 100): no detection above it is used;
   // each body's own max_hamming_distance (default 2) applies to its tags.
   int max_hamming_distance = 100;
+  // tagslam_parameters.pixel_noise (TagSLAM's default 1.0): the corners' 1-sigma, which the map builder takes.
+  double pixel_noise_px = 1.0;
   // Features of the file that netpen reads but does not use (fake odometry, measurements, ...),
   // each "file:line: key: what netpen does with it", for the caller to print.
   std::vector<std::string> notes;

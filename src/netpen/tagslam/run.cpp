@@ -204,8 +204,9 @@ void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesyst
 
 mapping::MapBuilderParams project_params(const Project& pr, mapping::MapBuilderParams P, std::vector<std::string>* notes) {
   P.reference_tag_id = -1;
-  // The Hamming limits are TagSLAM's, applied per body by project_recording.
+  // The Hamming limits are TagSLAM's, applied per body by project_recording; the corner noise is the project's.
   P.max_hamming = pr.max_hamming_distance;
+  P.corner_sigma_px = pr.pixel_noise_px;
   P.use_gravity_prior = false;  // no IMU in a TagSLAM project
   P.use_depth_prior = false;
   P.tag_sizes_m.clear();

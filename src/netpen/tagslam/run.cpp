@@ -79,9 +79,10 @@ bool is_bzip2(const std::filesystem::path& p) {
 
 // The rig's odometry: its moving body's odom_topic, as rig poses X_OG = O T_body_odom^-1 (so that
 // X_OG(a)^-1 X_OG(b) = T O_a^-1 O_b T^-1, TagSLAM's body increment), paired with the frames
-// (approximate sync: each frame the nearest unused message in stamp order, restamped to the frame,
-// as TagSLAM's approximate synchroniser pairs them; else the messages at their own stamps, which
-// the builder interpolates at each frame), each increment with TagSLAM's noise (OdomSpec).
+// (approximate sync: one message per frame within the window, in order, is taken as paired
+// upstream; otherwise each frame takes the nearest unused message; either way restamped to the
+// frame. Without it the messages keep their own stamps and the builder interpolates at each
+// frame), each increment with TagSLAM's noise (OdomSpec).
 void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesystem::path& bag_path,
                        mapping::SurveyRecording& rec, RunResult* out, double max_pair_s) {
   const BodySpec* rig = pr.cameras.empty() ? nullptr : pr.body(pr.cameras.front().rig_body);

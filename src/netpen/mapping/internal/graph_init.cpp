@@ -369,13 +369,13 @@ class GraphInitialiser {
         }
       }
     }
-    // Pose odometry, not a closure: vision from the placed tags in view, the chain deciding the planar
-    // flip, where its position is within three sigmas of the chain's (per axis, so sqrt(3) of that in
-    // norm); the rotation is left to vision. Such an odometry's steps are loose and its rotation the
-    // weaker part (TagSLAM's test_22: a T265 at 2 cm / 0.02 rad a step, 0.07-0.11 rad off the tags in
-    // one step in a tenth of its steps), and a keyframe started on the chain tens of pixels off its own
-    // views would have them dropped by the gate below. A dead-reckoning chain keeps its pose: its short
-    // links are tight, and a far single tag's view is not.
+    // Pose odometry, not a closure: vision's pose from the placed tags in view (the chain deciding the
+    // planar flip) where its position is within three sigmas of the chain's (per axis, so sqrt(3) of
+    // that in norm), else the chain's position with vision's rotation. Such an odometry's steps are
+    // loose and its rotation the weaker part (TagSLAM's test_22: a T265 at 2 cm / 0.02 rad a step,
+    // 0.07-0.11 rad off the tags in a tenth of its steps), and a keyframe started on the chain tens of
+    // pixels off its own views would have them dropped by the gate below. A dead-reckoning chain keeps
+    // its pose: its short links are tight, and a far single tag's view is not.
     if (!closure && g.odo.pose) {
       const Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
       const std::vector<RigObs> ros = placed_tag_views(ep);

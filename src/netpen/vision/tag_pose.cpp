@@ -11,6 +11,7 @@
 #include "netpen/core/angles.hpp"
 #include "netpen/core/tag_geometry.hpp"
 #include "netpen/io/yaml_node.hpp"
+#include "netpen/vision/internal/pose_refine.hpp"
 
 namespace netpen::vision {
 
@@ -59,17 +60,18 @@ std::vector<TagPoseSolution> solve_ippe(const std::vector<cv::Point3d>& object, 
 }
 
 // Levenberg-Marquardt on one solution, to the least-squares reprojection optimum that IPPE's
-// homography-based solution only approximates under noise. Kept only if it lowers the error.
+// homography-based solution only approximates under noise (internal/pose_refine.hpp: the optimum
+// of cv::solvePnPRefineLM, at a tenth of its cost). Kept only if it lowers the error.
 void polish(const std::vector<cv::Point3d>& object, const std::vector<cv::Point2d>& image,
             const TagObservation& obs, double size_m, const cv::Matx33d& K, TagPoseSolution* best) {
-  const Eigen::AngleAxisd aa(best->X_CT.linear());
-  const Eigen::Vector3d rv = aa.angle() * aa.axis();
-  cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
-  const Eigen::Vector3d& t = best->X_CT.translation();
-  cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
-  cv::solvePnPRefineLM(object, image, K, cv::noArray(), rvec, tvec);
-  TagPoseSolution s;
-  s.X_CT = pose_from_rt(rvec, tvec);
+  std::array<Eigen::Vector3d, 4> p_T;
+  std::array<Eigen::Vector2d, 4> u_px;
+  for (std::size_t i = 0; i < 4; ++i) {
+    p_T[i] = Eigen::Vector3d(object[i].x, object[i].y, object[i].z);
+    u_px[i] = Eigen::Vector2d(image[i].x, image[i].y);
+  }
+  TagPoseSolution s = *best;
+  if (!internal::refine_pose_lm(p_T, u_px, internal::PinholeK{K(0, 0), K(1, 1), K(0, 2), K(1, 2)}, &s.X_CT)) return;
   s.reprojection_rms_px = rms_px(s.X_CT, obs, size_m, K);
   if (s.X_CT.matrix().allFinite() && s.reprojection_rms_px <= best->reprojection_rms_px) *best = s;
 }
@@ -186,27 +188,33 @@ TagPoseResult estimate_tag_pose(const TagObservation& obs, double size_m, const 
   std::vector<TagPoseSolution> sols;
   try {
     sols = solve_ippe(object, image, obs, size_m, K);
-    polish_all(object, image, obs, size_m, K, &sols);
     // OpenCV 4.6's IPPE breaks down on exactly mirror-symmetric quads (a square tilted about one of
     // its own axes with the optical axis in its symmetry plane: errors of px to tens of px), and
     // returns one NaN solution for an exactly fronto-parallel one. Real corners are never exact,
     // simulated ones can be; a 1e-4 px jitter, far below any detection noise, moves the input off the
-    // degenerate set, and the result is then judged on the original corners. A sound solution, once
-    // polished, explains the corners to about their noise, so the retry runs only when fewer than two
-    // solutions came back or the polished fit is off by more than kIppeBreakdownFraction of the tag's
-    // shortest side (1 px on a 20 px tag). It used to run whenever the fit was above 1e-3 px, i.e. on
-    // every call with noisy corners, doubling the cost without changing the answer.
+    // degenerate set, and the result is then judged on the original corners. A sound IPPE solution
+    // explains the corners to about their noise, so the retry runs only when fewer than two solutions
+    // came back or IPPE's best fit is off by more than kIppeBreakdownFraction of the tag's shortest
+    // side (1 px on a 20 px tag). This is judged before the polish: from a broken-down start the
+    // polish may still reach the true pose, but the second solution would then be no mirror of it.
     constexpr double kIppeBreakdownFraction = 0.05;
     constexpr double kJitterPx = 1e-4;  // 1e-6 left a 40 deg, 31 px view at 2.8 px (test)
-    if (sols.size() < 2 || sols[0].reprojection_rms_px > std::max(1e-3, kIppeBreakdownFraction * res.min_side_px)) {
+    const double breakdown_px = std::max(1e-3, kIppeBreakdownFraction * res.min_side_px);
+    const bool broke_down = sols.size() < 2 || sols[0].reprojection_rms_px > breakdown_px;
+    polish_all(object, image, obs, size_m, K, &sols);
+    if (broke_down) {
       std::vector<cv::Point2d> jittered = image;
       for (std::size_t i = 0; i < jittered.size(); ++i) {
         jittered[i] += cv::Point2d(i % 2 ? kJitterPx : -kJitterPx, i / 2 ? kJitterPx : -kJitterPx) * (1.0 + 0.37 * static_cast<double>(i));
       }
       auto retry = solve_ippe(object, jittered, obs, size_m, K);
+      // A retry whose IPPE did not break down gives a sound pair (its fit is judged on the
+      // original corners); it is taken unless the first attempt's polished best is clearly better.
+      const bool retry_sound = retry.size() == 2 && retry[0].reprojection_rms_px <= breakdown_px;
       polish_all(object, image, obs, size_m, K, &retry);
-      if (!retry.empty() && (sols.empty() || retry.size() > sols.size() ||
-                             retry[0].reprojection_rms_px < sols[0].reprojection_rms_px)) {
+      if (!retry.empty() &&
+          (sols.empty() || retry.size() > sols.size() || retry[0].reprojection_rms_px < sols[0].reprojection_rms_px ||
+           (retry_sound && retry[0].reprojection_rms_px <= sols[0].reprojection_rms_px + kJitterPx))) {
         sols = std::move(retry);
       }
     }

@@ -1,6 +1,7 @@
 // netpen map --tagslam-project DIR (in cmd_map.cpp) and netpen tagslam-compare CASE_DIR...: a TagSLAM
 // project through netpen's map builder (tagslam/run.hpp), and TagSLAM's regression cases against
 // TagSLAM's own results (tagslam/compare.hpp, docs/tagslam.md).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -60,6 +61,17 @@ void print_run(const tagslam::RunResult& r, const std::string& out_dir) {
     std::printf("odometry: %d links in the graph, %d keyframes placed by it, whitened residual RMS %.2f%s\n",
                 r.report.odometry_links, r.report.keyframes_initialized_by_odometry, r.report.odometry_residual_rms,
                 r.report.odometry_rejected ? " (REJECTED: the map was built without it)" : "");
+  }
+  // Surveyed measurements: TagSLAM's distance / coordinate diagnostics, measured against estimated.
+  for (const auto& m : r.report.measurements) {
+    if (m.used) {
+      const double d = m.estimated_m - m.measured_m;
+      std::printf("measurement %s (%s): measured %.4f m, estimated %.4f m, difference %+.2f mm (%.1f sigma)\n",
+                  m.name.c_str(), m.distance ? "distance" : "coordinate", m.measured_m, m.estimated_m, 1e3 * d,
+                  std::abs(d) / m.sigma_m);
+    } else {
+      std::fprintf(stderr, "netpen map: note: measurement %s is not used: %s\n", m.name.c_str(), m.why_unused.c_str());
+    }
   }
   for (int id : r.report.suspect_prior_tags) {
     std::fprintf(stderr,

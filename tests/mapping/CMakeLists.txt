@@ -8,3 +8,4 @@ netpen_add_test(test_mapping_residuals SOURCES test_residuals.cpp DEPS netpen::m
 netpen_add_test(test_mapping_preintegration SOURCES test_preintegration.cpp DEPS netpen::mapping)
 netpen_add_test(test_mapping_keyframes SOURCES test_keyframes.cpp DEPS netpen::mapping)
 netpen_add_test(test_mapping_body_priors SOURCES test_body_priors.cpp DEPS netpen::mapping)
+netpen_add_test(test_mapping_marginal_covariance SOURCES test_marginal_covariance.cpp DEPS netpen::mapping)

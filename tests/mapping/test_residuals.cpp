@@ -14,6 +14,7 @@
 #include "netpen/core/pose.hpp"
 #include "netpen/core/tag_geometry.hpp"
 #include "netpen/mapping/internal/manifolds.hpp"
+#include "netpen/mapping/internal/measurement_residuals.hpp"
 #include "netpen/mapping/internal/odometry_residual.hpp"
 #include "netpen/mapping/internal/prior_residuals.hpp"
 #include "netpen/mapping/internal/rig_residual.hpp"
@@ -130,6 +131,75 @@ TEST(Residuals, TagCornersValueAndJacobians) {
   // Turned around (the camera looks away from the tag): the step is rejected.
   const auto xb = pose_block(s.X_WG * make_pose(rot(0, 0, 3.14159), Eigen::Vector3d::Zero()));
   EXPECT_FALSE(f(xb.data(), qt.data(), pt.data(), qc.data(), pc.data(), r));
+}
+
+// The analytic cost against Ceres' automatic derivatives of the same expression: equal residuals
+// and ambient Jacobians, at the scene and at random parameters, quaternions off the unit sphere
+// included (the formulas, not only the rotations, are differentiated alike); and against central
+// differences.
+TEST(Residuals, TagCornersAnalyticCostMatchesAutodiff) {
+  const Scene s;
+  TagCornersResidual f;
+  for (int i = 0; i < 4; ++i) f.p_tag[static_cast<std::size_t>(i)] = tag_corner_in_tag(i, s.size_m);
+  f.u_meas = s.u_meas;
+  f.W = s.W;
+  f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
+  const ceres::AutoDiffCostFunction<TagCornersResidual, 8, 7, 4, 3, 4, 3> autodiff(new TagCornersResidual(f));
+  const TagCornersCost analytic(f);
+  std::vector<double> x = pose_block(s.X_WG);
+  std::vector<double> qt = q_block(s.X_WT.linear()), pt = v_block(s.X_WT.translation());
+  std::vector<double> qc = q_block(s.X_GC.linear()), pc = v_block(s.X_GC.translation());
+  expect_jacobians_match(analytic, {x, qt, pt, qc, pc}, 1e-7, 1e-5);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::vector<double>> params = {x, qt, pt, qc, pc};
+    if (trial > 0) {
+      // Small random changes of every coordinate (quaternion norms then 1 +- a few 1e-2).
+      for (auto& b : params) {
+        for (double& v : b) v += 0.02 * n(rng);
+      }
+    }
+    const double* ptrs[5] = {params[0].data(), params[1].data(), params[2].data(), params[3].data(), params[4].data()};
+    std::array<std::vector<double>, 5> ja, jb;
+    double* pa[5];
+    double* pb[5];
+    const int sizes[5] = {7, 4, 3, 4, 3};
+    for (int b = 0; b < 5; ++b) {
+      ja[static_cast<std::size_t>(b)].assign(static_cast<std::size_t>(8 * sizes[b]), 0.0);
+      jb[static_cast<std::size_t>(b)].assign(static_cast<std::size_t>(8 * sizes[b]), 0.0);
+      pa[b] = ja[static_cast<std::size_t>(b)].data();
+      pb[b] = jb[static_cast<std::size_t>(b)].data();
+    }
+    double ra[8], rb[8];
+    const bool oka = autodiff.Evaluate(ptrs, ra, pa);
+    const bool okb = analytic.Evaluate(ptrs, rb, pb);
+    ASSERT_EQ(oka, okb) << "trial " << trial;
+    if (!oka) continue;
+    ++compared;
+    for (int i = 0; i < 8; ++i) EXPECT_NEAR(rb[i], ra[i], 1e-9 * (1.0 + std::abs(ra[i]))) << "trial " << trial;
+    for (int b = 0; b < 5; ++b) {
+      double scale = 1.0;
+      for (double v : ja[static_cast<std::size_t>(b)]) scale = std::max(scale, std::abs(v));
+      for (std::size_t k = 0; k < ja[static_cast<std::size_t>(b)].size(); ++k) {
+        EXPECT_NEAR(jb[static_cast<std::size_t>(b)][k], ja[static_cast<std::size_t>(b)][k], 1e-10 * scale)
+            << "trial " << trial << " block " << b << " entry " << k;
+      }
+    }
+    // Residuals only (no Jacobians requested), and a subset of the Jacobians.
+    double rc[8];
+    ASSERT_TRUE(analytic.Evaluate(ptrs, rc, nullptr));
+    double* some[5] = {nullptr, pb[1], nullptr, nullptr, pb[4]};
+    ASSERT_TRUE(analytic.Evaluate(ptrs, rc, some));
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(rc[i], rb[i]);
+  }
+  EXPECT_GT(compared, 190);
+  // Turned around: rejected by both.
+  const auto xb = pose_block(s.X_WG * make_pose(rot(0, 0, 3.14159), Eigen::Vector3d::Zero()));
+  const double* back[5] = {xb.data(), qt.data(), pt.data(), qc.data(), pc.data()};
+  double r[8];
+  EXPECT_FALSE(analytic.Evaluate(back, r, nullptr));
 }
 
 TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
@@ -289,6 +359,41 @@ TEST(Residuals, GravityDepthNetPriorsValuesAndJacobians) {
   for (int i = 1; i < 4; ++i) EXPECT_NEAR(r[i], 0.0, 1e-12);
   const ceres::AutoDiffCostFunction<NetPlaneResidual, 4, 4, 3> ncost(new NetPlaneResidual(n));
   expect_jacobians_match(ncost, {q_block(R_face_x * rot(0.1, -0.2, 0.3)), pn}, 1e-7, 1e-5);
+}
+
+// Surveyed measurements: values against Eigen poses, Jacobians against central differences.
+TEST(Residuals, DistanceAndCoordinateMeasurementsValuesAndJacobians) {
+  const Pose3 X_WA = make_pose(rot(0.3, -0.2, 1.1), Eigen::Vector3d(1.0, -2.0, 0.5));
+  const Pose3 X_WB = make_pose(rot(-0.1, 0.4, -0.7), Eigen::Vector3d(1.8, -1.1, 0.9));
+  PointDistanceResidual d;
+  d.p_Ta = Eigen::Vector3d(-0.08, 0.08, 0.0);
+  d.p_Tb = Eigen::Vector3d(0.05, -0.05, 0.0);
+  d.distance_m = 1.2;
+  d.inv_sigma = 1.0 / 0.002;
+  const auto qa = q_block(X_WA.linear()), pa = v_block(X_WA.translation());
+  const auto qb = q_block(X_WB.linear()), pb = v_block(X_WB.translation());
+  double r = 0;
+  ASSERT_TRUE(d(qa.data(), pa.data(), qb.data(), pb.data(), &r));
+  const double expected_d = ((X_WB * d.p_Tb - X_WA * d.p_Ta).norm() - 1.2) / 0.002;
+  EXPECT_NEAR(r, expected_d, 1e-9);
+  EXPECT_GT(std::abs(r), 10.0);  // not a trivially zero residual
+  expect_jacobians_match(ceres::AutoDiffCostFunction<PointDistanceResidual, 1, 4, 3, 4, 3>(new PointDistanceResidual(d)),
+                         {qa, pa, qb, pb}, 1e-7, 1e-5);
+  // Two coincident points: no derivative of the norm; the step is rejected.
+  PointDistanceResidual same = d;
+  same.p_Tb = d.p_Ta;
+  EXPECT_FALSE(same(qa.data(), pa.data(), qa.data(), pa.data(), &r));
+
+  PointCoordinateResidual c;
+  c.p_T = Eigen::Vector3d(0.08, 0.08, 0.0);
+  c.direction_W = Eigen::Vector3d(0.6, 0.0, -0.8);
+  c.value_m = 0.1;
+  c.inv_sigma = 1.0 / 0.001;
+  ASSERT_TRUE(c(qa.data(), pa.data(), &r));
+  EXPECT_NEAR(r, (c.direction_W.dot(X_WA * c.p_T) - 0.1) / 0.001, 1e-9);
+  EXPECT_GT(std::abs(r), 10.0);
+  expect_jacobians_match(ceres::AutoDiffCostFunction<PointCoordinateResidual, 1, 4, 3>(new PointCoordinateResidual(c)),
+                         {qa, pa}, 1e-7, 1e-5);
 }
 
 }  // namespace

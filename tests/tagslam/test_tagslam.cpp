@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "netpen/core/frames.hpp"
+#include "netpen/core/tag_geometry.hpp"
 #include "netpen/io/atomic_file.hpp"
 #include "netpen/io/yaml_node.hpp"
 #include "netpen/mapping/map_builder.hpp"
@@ -188,6 +189,100 @@ TEST(TagSlamProject, ParamsCarryPriorsBoardsAndCalibration) {
   EXPECT_EQ(P.uncalibrated_cameras, std::vector<int>{1});
   EXPECT_TRUE(P.optimize_extrinsics);
   EXPECT_EQ(P.reference_tag_id, -1);
+}
+
+const char* kMeasurements = R"(distance_measurements:
+  - d_2_5:
+      tag1: 2
+      corner1: 0
+      tag2: 5
+      corner2: -1
+      distance: 0.5
+      noise: 0.001
+coordinate_measurements:
+  - z_of_10:
+      tag: 10
+      corner: 2
+      length: 1.25
+      noise: 0.002
+      direction: [0, 0, 1]
+plane_measurements:
+  - wall:
+      tags: [11, 12]
+      distance: 0.3
+      noise: 0.003
+      direction: [1, 0, 0]
+)";
+
+// TagSLAM's measurements: read with their corners in TagSLAM's numbering, and carried into the map
+// builder with the points in the tag frame and the directions in netpen's NED map frame.
+TEST(TagSlamProject, DistanceCoordinateAndPlaneMeasurementsAreRead) {
+  const Project pr = load_project(write_project("measurements", tagslam_yaml() + kMeasurements));
+  ASSERT_EQ(pr.distances.size(), 1u);
+  EXPECT_EQ(pr.distances[0].name, "d_2_5");
+  EXPECT_EQ(pr.distances[0].a.tag, 2);
+  EXPECT_EQ(pr.distances[0].b.corner, -1);
+  EXPECT_DOUBLE_EQ(pr.distances[0].noise_m, 0.001);
+  ASSERT_EQ(pr.coordinates.size(), 3u);  // one coordinate, and the plane's two tags
+  EXPECT_EQ(pr.coordinates[0].point.tag, 10);
+  EXPECT_EQ(pr.coordinates[1].name, "wall_tag_11");
+  EXPECT_EQ(pr.coordinates[2].point.tag, 12);
+  EXPECT_EQ(pr.coordinates[2].point.corner, -1);  // a plane measures the tags' centres
+  EXPECT_DOUBLE_EQ(pr.coordinates[2].length_m, 0.3);
+  // TagSLAM's corner c is netpen's corner 3 - c (core/tag_geometry.hpp), the centre the origin.
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_TRUE(tag_point_in_tag({2, c}, 0.2).isApprox(tag_corner_in_tag(3 - c, 0.2))) << c;
+  }
+  EXPECT_TRUE(tag_point_in_tag({2, -1}, 0.2).isZero());
+
+  const mapping::MapBuilderParams P = project_params(pr, mapping::MapBuilderParams{}, nullptr);
+  ASSERT_EQ(P.distance_measurements.size(), 1u);
+  EXPECT_TRUE(P.distance_measurements[0].p_Ta.isApprox(tag_corner_in_tag(3, 0.2)));  // tag 2 is 0.2 m
+  EXPECT_TRUE(P.distance_measurements[0].p_Tb.isZero());
+  ASSERT_EQ(P.coordinate_measurements.size(), 3u);
+  EXPECT_TRUE(P.coordinate_measurements[0].p_T.isApprox(tag_corner_in_tag(1, 0.1)));  // the board's 0.1 m tags
+  EXPECT_TRUE(P.coordinate_measurements[0].direction_W.isApprox(Eigen::Vector3d(0, 0, -1)));  // ENU up is NED -z
+  EXPECT_TRUE(P.coordinate_measurements[1].direction_W.isApprox(Eigen::Vector3d(0, 1, 0)));   // east is NED y
+  EXPECT_DOUBLE_EQ(P.coordinate_measurements[1].value_m, 0.3);
+}
+
+TEST(TagSlamProject, BadMeasurementsGiveFileLineKeyErrors) {
+  auto err = [](const std::string& name, const std::string& from, const std::string& to) {
+    std::string m = kMeasurements;
+    m.replace(m.find(from), from.size(), to);
+    return error_of(write_project(name, tagslam_yaml() + m));
+  };
+  std::string e = err("m_dir", "direction: [0, 0, 1]", "direction: [0, 0.5, 1]");
+  EXPECT_NE(e.find("coordinate_measurements[0].z_of_10.direction: must be a unit vector"), std::string::npos) << e;
+  e = err("m_noise", "noise: 0.001", "noise: 0");
+  EXPECT_NE(e.find("distance_measurements[0].d_2_5.noise"), std::string::npos) << e;
+  e = err("m_corner", "corner: 2", "corner: 4");
+  EXPECT_NE(e.find("z_of_10.corner"), std::string::npos) << e;
+  e = err("m_same", "tag2: 5\n      corner2: -1", "tag2: 2\n      corner2: 0");
+  EXPECT_NE(e.find("d_2_5.corner2: the same point as tag1/corner1"), std::string::npos) << e;
+  e = err("m_key", "corner2: -1", "corner2: -1\n      tag_2: 0");
+  EXPECT_NE(e.find("tag_2"), std::string::npos) << e;  // an unknown key
+  e = err("m_missing", "      length: 1.25\n", "");
+  EXPECT_NE(e.find("z_of_10.length"), std::string::npos) << e;
+  e = err("m_plane", "tags: [11, 12]", "tags: []");
+  EXPECT_NE(e.find("wall.tags: expected a non-empty list"), std::string::npos) << e;
+  // A tag on the moving rig body cannot be measured (TagSLAM's rule).
+  std::string y = tagslam_yaml();
+  y.replace(y.find("     ignore_tags: [7]"), 21, "     ignore_tags: [7]\n     tags:\n       - id: 30\n         size: 0.1");
+  std::string m = kMeasurements;
+  m.replace(m.find("tag2: 5"), 7, "tag2: 30");
+  e = error_of(write_project("m_moving", y + m));
+  EXPECT_NE(e.find("d_2_5.tag2: tag 30 is on body 'rig', which moves"), std::string::npos) << e;
+  // A tag on no body (no default body): ignored with a note, as TagSLAM does.
+  y = tagslam_yaml();
+  y.replace(y.find("default_body: lab\n"), 18, "");
+  m = kMeasurements;
+  m.replace(m.find("tag2: 5"), 7, "tag2: 77");
+  const Project pr = load_project(write_project("m_nobody", y + m));
+  EXPECT_TRUE(pr.distances.empty());
+  bool noted = false;
+  for (const auto& n : pr.notes) noted = noted || n.find("tag 77 is on no body: this measurement is ignored") != std::string::npos;
+  EXPECT_TRUE(noted);
 }
 
 TEST(TagSlamProject, BadProjectsGiveFileLineKeyErrors) {
@@ -401,6 +496,39 @@ TEST(TagSlamBadInput, OdometryThatCannotBeRead) {
 
 // camera_poses.yaml's R from the solver's covariance: (R^T R)^-1, columns back in [rotation, position]
 // order, is the covariance in the pose's own frame [dtheta, X_GC.R^T dp].
+// Surveyed measurements on test_16's lab tags, set 5 mm off netpen's own map from the views alone and
+// with a sigma far below what the views give: the map takes them up; and every tag stays mapped.
+TEST(TagSlamMeasurements, ASurveyedDistanceAndCoordinatePullTheMap) {
+  SKIP_WITHOUT_CASE("test_16");
+  const fs::path bag = cases_dir() / "test_16" / "tag_detections.bag.bz2";
+  const RunResult plain = run_project(load_project(cases_dir() / "test_16"), bag, tagslam_config());
+  const mapping::MapTag* t0 = plain.map.find(0);
+  const mapping::MapTag* t4 = plain.map.find(4);
+  ASSERT_TRUE(t0 && t4);
+  const double d0 = (t4->X_WT.translation() - t0->X_WT.translation()).norm();
+  const double up0 = -t4->X_WT.translation().z();  // TagSLAM's E is ENU: up is -z of netpen's NED map
+  const fs::path d = copy_case("test_16", "measured");
+  char extra[512];
+  std::snprintf(extra, sizeof extra,
+                "distance_measurements:\n  - d_0_4:\n      tag1: 0\n      corner1: -1\n      tag2: 4\n      corner2: -1\n"
+                "      distance: %.6f\n      noise: 0.00005\n"
+                "coordinate_measurements:\n  - up_4:\n      tag: 4\n      corner: -1\n      length: %.6f\n"
+                "      noise: 0.00005\n      direction: [0, 0, 1]\n",
+                d0 + 0.005, up0 + 0.005);
+  write(d / "tagslam.yaml", io::read_file(d / "tagslam.yaml") + extra);
+  const RunResult r = run_project(load_project(d), bag, tagslam_config());
+  ASSERT_EQ(r.report.measurements.size(), 2u);
+  for (const auto& m : r.report.measurements) {
+    EXPECT_TRUE(m.used) << m.name << ": " << m.why_unused;
+    EXPECT_NEAR(m.estimated_m, m.measured_m, 5e-4) << m.name;
+  }
+  EXPECT_EQ(r.report.measurements[0].name, "d_0_4");
+  EXPECT_FALSE(r.report.measurements[1].distance);
+  EXPECT_EQ(r.map.tag_count(), plain.map.tag_count());
+  const double d1 = (r.map.find(4)->X_WT.translation() - r.map.find(0)->X_WT.translation()).norm();
+  EXPECT_GT(d1 - d0, 0.0045);  // moved by the measurement, not by chance
+}
+
 TEST(TagSlamOutput, ExtrinsicsSqrtInformationInvertsToTheCovarianceInThePosesFrame) {
   Eigen::Matrix<double, 6, 6> A;
   for (int i = 0; i < 36; ++i) A(i / 6, i % 6) = std::sin(1.0 + i) * 1e-3;

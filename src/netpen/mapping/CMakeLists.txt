@@ -8,5 +8,5 @@ netpen_add_library(mapping
           internal/robust_loss.cpp internal/rig_pose_solver.cpp internal/pose_uncertainty.cpp internal/net_panel.cpp
           internal/preintegration.cpp internal/sensor_priors.cpp internal/odometry_chain.cpp
           internal/map_graph.cpp internal/keyframes.cpp internal/map_problem.cpp internal/graph_init.cpp
-          internal/body_priors.cpp
+          internal/body_priors.cpp internal/marginal_covariance.cpp internal/tag_residual.cpp
   DEPS netpen::vision netpen::io Ceres::ceres)

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <ceres/covariance.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -21,6 +20,7 @@
 #include "netpen/mapping/internal/keyframes.hpp"
 #include "netpen/mapping/internal/map_graph.hpp"
 #include "netpen/mapping/internal/map_problem.hpp"
+#include "netpen/mapping/internal/marginal_covariance.hpp"
 #include "netpen/mapping/internal/odometry_chain.hpp"
 #include "netpen/mapping/internal/sensor_priors.hpp"
 #include "netpen/mapping/internal/rig_observation.hpp"
@@ -191,6 +191,20 @@ MapBuilder::MapBuilder(MapBuilderParams params) : params_(std::move(params)) {
   }
   for (int c : params_.uncalibrated_cameras) {
     if (c <= 0) throw std::invalid_argument("MapBuilder: camera 0 defines the rig and cannot be uncalibrated");
+  }
+  for (const auto& m : params_.distance_measurements) {
+    if (!(m.distance_m > 0) || !std::isfinite(m.distance_m) || !(m.sigma_m > 0) || !std::isfinite(m.sigma_m) ||
+        !m.p_Ta.allFinite() || !m.p_Tb.allFinite() || m.tag_a < 0 || m.tag_b < 0) {
+      throw std::invalid_argument("MapBuilder: distance measurement " + m.name +
+                                  ": tags, points, a distance > 0 and a sigma > 0 are required");
+    }
+  }
+  for (const auto& m : params_.coordinate_measurements) {
+    if (!std::isfinite(m.value_m) || !(m.sigma_m > 0) || !std::isfinite(m.sigma_m) || !m.p_T.allFinite() ||
+        m.tag < 0 || !(std::abs(m.direction_W.norm() - 1.0) < 1e-6)) {
+      throw std::invalid_argument("MapBuilder: coordinate measurement " + m.name +
+                                  ": a tag, a point, a unit direction and a sigma > 0 are required");
+    }
   }
 }
 
@@ -458,6 +472,47 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
     report.odometry_residual_rms = res.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(res.size()));
   }
 
+  // Surveyed measurements: each one's final estimate, or why it was not used.
+  {
+    const bool frame = internal::measurement_frame_defined(g, P);
+    auto mapped = [&](int id) {
+      const auto it = g.tags.find(id);
+      return it != g.tags.end() && problem->HasParameterBlock(it->second.q.data());
+    };
+    auto point_W = [&](int id, const Eigen::Vector3d& p_T) -> Eigen::Vector3d {
+      const internal::TagVar& tv = g.tags.at(id);
+      return internal::pose_of(tv.q, tv.p) * p_T;
+    };
+    for (const auto& m : P.distance_measurements) {
+      MapBuildReport::MeasurementReport mr;
+      mr.name = m.name;
+      mr.measured_m = m.distance_m;
+      mr.sigma_m = m.sigma_m;
+      mr.used = mapped(m.tag_a) && mapped(m.tag_b);
+      if (mr.used) {
+        mr.estimated_m = (point_W(m.tag_b, m.p_Tb) - point_W(m.tag_a, m.p_Ta)).norm();
+      } else {
+        mr.why_unused = "tag " + std::to_string(mapped(m.tag_a) ? m.tag_b : m.tag_a) + " is not mapped";
+      }
+      report.measurements.push_back(mr);
+    }
+    for (const auto& m : P.coordinate_measurements) {
+      MapBuildReport::MeasurementReport mr;
+      mr.name = m.name;
+      mr.distance = false;
+      mr.measured_m = m.value_m;
+      mr.sigma_m = m.sigma_m;
+      mr.used = frame && mapped(m.tag);
+      if (mr.used) {
+        mr.estimated_m = m.direction_W.dot(point_W(m.tag, m.p_T));
+      } else {
+        mr.why_unused = !frame ? "the map frame is the first keyframe's (no pose prior or reference tag)"
+                               : "tag " + std::to_string(m.tag) + " is not mapped";
+      }
+      report.measurements.push_back(mr);
+    }
+  }
+
   // 8. Map, covariance, report.
   TagMap map;
   map.bodies.push_back(MapBody{"map", true, {}});
@@ -471,19 +526,17 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
       rms[o.ro.id].second += 4;
     }
   }
-  std::unique_ptr<ceres::Covariance> cov;
+  // The tags' and the estimated extrinsics' covariance, the rig poses (and the rest) marginalised
+  // (internal/marginal_covariance.hpp: what ceres::Covariance gives, at a fraction of its cost).
+  internal::MarginalCovariance cov;
   std::set<int> cov_ok;
   std::vector<std::size_t> cams_cov;
   if (P.compute_covariance) {
-    ceres::Covariance::Options copt;
-    copt.num_threads = P.num_threads;
-    copt.apply_loss_function = true;
-    cov = std::make_unique<ceres::Covariance>(copt);
-    std::vector<std::pair<const double*, const double*>> blocks;
+    std::vector<const double*> blocks;
     for (const auto& [id, r] : rms) {
       if (id == P.reference_tag_id) continue;
-      blocks.emplace_back(g.tags[id].q.data(), g.tags[id].q.data());
-      blocks.emplace_back(g.tags[id].p.data(), g.tags[id].p.data());
+      blocks.push_back(g.tags[id].q.data());
+      blocks.push_back(g.tags[id].p.data());
     }
     // The extrinsics the solve estimated: their joint 6x6 block.
     for (std::size_t c = 1; c < g.cam_q.size(); ++c) {
@@ -492,20 +545,18 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
         continue;
       }
       cams_cov.push_back(c);
-      blocks.emplace_back(g.cam_q[c].data(), g.cam_q[c].data());
-      blocks.emplace_back(g.cam_q[c].data(), g.cam_p[c].data());
-      blocks.emplace_back(g.cam_p[c].data(), g.cam_p[c].data());
+      blocks.push_back(g.cam_q[c].data());
+      blocks.push_back(g.cam_p[c].data());
     }
-    if (!blocks.empty() && cov->Compute(blocks, problem.get())) {
+    internal::MarginalCovarianceOptions copt;
+    if (!blocks.empty()) cov = internal::marginal_covariance(*problem, blocks, copt);
+    if (cov.ok()) {
       for (const auto& [id, r] : rms) cov_ok.insert(id);
       report.camera_extrinsics_covariance.assign(g.cam_q.size(), std::nullopt);
       for (std::size_t c : cams_cov) {
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> qq, qp, pp;
-        cov->GetCovarianceBlockInTangentSpace(g.cam_q[c].data(), g.cam_q[c].data(), qq.data());
-        cov->GetCovarianceBlockInTangentSpace(g.cam_q[c].data(), g.cam_p[c].data(), qp.data());
-        cov->GetCovarianceBlockInTangentSpace(g.cam_p[c].data(), g.cam_p[c].data(), pp.data());
         Eigen::Matrix<double, 6, 6> C;
-        C << qq, qp, qp.transpose(), pp;
+        C << cov.block(g.cam_q[c].data(), g.cam_q[c].data()), cov.block(g.cam_q[c].data(), g.cam_p[c].data()),
+            cov.block(g.cam_p[c].data(), g.cam_q[c].data()), cov.block(g.cam_p[c].data(), g.cam_p[c].data());
         if (C.allFinite()) report.camera_extrinsics_covariance[c] = C;
       }
     }
@@ -533,11 +584,8 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
         mt.position_sigma_m.setZero();
         mt.has_sigma = true;
       } else if (cov_ok.count(id)) {
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cq, cp;
-        cov->GetCovarianceBlockInTangentSpace(tv.q.data(), tv.q.data(), cq.data());
-        cov->GetCovarianceBlockInTangentSpace(tv.p.data(), tv.p.data(), cp.data());
-        mt.rotation_sigma_rad = cq.diagonal().cwiseMax(0.0).cwiseSqrt();
-        mt.position_sigma_m = cp.diagonal().cwiseMax(0.0).cwiseSqrt();
+        mt.rotation_sigma_rad = cov.block(tv.q.data(), tv.q.data()).diagonal().cwiseMax(0.0).cwiseSqrt();
+        mt.position_sigma_m = cov.block(tv.p.data(), tv.p.data()).diagonal().cwiseMax(0.0).cwiseSqrt();
         mt.has_sigma = true;
       } else {
         ++report.tags_without_covariance;  // no estimate: the file gets no noise keys for it
@@ -592,12 +640,11 @@ TagMap MapBuilder::build_once(const SurveyRecording& rec, MapBuildReport* report
   }
   for (int e : g.kfs) {
     const internal::Epoch& ep = g.epochs[static_cast<std::size_t>(e)];
-    // Only keyframes in the final graph: a placed keyframe whose views were all gated out was not solved.
-    bool solved = false;
-    for (int oi : ep.obs) solved = solved || g.obs[static_cast<std::size_t>(oi)].keep;
-    // ...or one held by pose-odometry links alone (map_problem.hpp).
-    solved = solved || (g.odo.pose && report.odometry_links > 0 && ep.known);
-    if (ep.known && solved) report.keyframe_poses.emplace_back(ep.stamp, internal::pose_of(ep.x));
+    // Only keyframes in the final problem (by a kept view, or by odometry links alone): a placed
+    // keyframe whose views were all gated out, and that no link holds, was not solved.
+    if (ep.known && problem->HasParameterBlock(ep.x.data())) {
+      report.keyframe_poses.emplace_back(ep.stamp, internal::pose_of(ep.x));
+    }
   }
   if (report_out) *report_out = std::move(report);
   return map;

@@ -27,7 +27,7 @@
 //     step 4, keyframes and tags that no co-visibility reaches. A final consistency check of the
 //     odometry residuals falls back to the vision-only map when the chain disagrees with the tags.
 //  7. Post-solve gate: observations with corner RMS above `reject_px` are removed, solve again.
-//  8. Report per tag: observations used, reprojection RMS; tag covariance via ceres::Covariance.
+//  8. Report per tag: observations used, reprojection RMS; tag covariance (internal/marginal_covariance.hpp: the rig poses marginalised; ceres::Covariance's quantity).
 // No I/O, no threads beyond Ceres' own (num_threads), no clock.
 #include <optional>
 #include <string>
@@ -168,6 +168,26 @@ struct MapBuilderParams {
   // built unanchored (first keyframe), moved onto the priors by the best-supported alignment, and
   // solved with every keyframe free; reference_tag_id must then be < 0.
   std::vector<StaticBody> bodies;
+  // Surveyed measurements on tag points (TagSLAM's distance / coordinate / plane measurements;
+  // internal/measurement_residuals.hpp): points in their tag's frame, 1-sigma in metres, each a
+  // residual of the final solve (not of the initialisation). A coordinate is in the map frame, so
+  // it is used only when that frame is set by the priors or a reference tag (not by the first
+  // keyframe); a measurement of a tag that is not mapped is reported unused.
+  struct DistanceMeasurement {
+    std::string name;
+    int tag_a = -1, tag_b = -1;
+    Eigen::Vector3d p_Ta = Eigen::Vector3d::Zero(), p_Tb = Eigen::Vector3d::Zero();
+    double distance_m = 0, sigma_m = 0;
+  };
+  struct CoordinateMeasurement {
+    std::string name;
+    int tag = -1;
+    Eigen::Vector3d p_T = Eigen::Vector3d::Zero();
+    Eigen::Vector3d direction_W = Eigen::Vector3d::UnitZ();  // unit, map frame (NED)
+    double value_m = 0, sigma_m = 0;
+  };
+  std::vector<DistanceMeasurement> distance_measurements;
+  std::vector<CoordinateMeasurement> coordinate_measurements;
   // Camera extrinsics prior (TagSLAM's camera_poses.yaml): X_GC with a square-root information
   // matrix S ([rotation, position] order). Cameras 1..N-1 with a prior are optimised under it (with
   // optimize_extrinsics); camera 0 is held at its X_GC as always.
@@ -234,7 +254,8 @@ struct MapBuildReport {
   int tags_unreached = 0;               // seen but never connected to the anchor
   double reprojection_rms_px = 0.0;
   int tags_without_covariance = 0;      // mapped tags (not the reference) without a covariance estimate:
-                                        // compute_covariance off, or ceres::Covariance failed (rank-deficient)
+                                        // compute_covariance off, or the marginal covariance failed
+                                        // (rank-deficient, or over 1000 tags: internal/marginal_covariance.hpp)
   int solver_iterations = 0;
   double final_cost = 0.0;
   std::vector<TagReport> tags;          // by id
@@ -254,6 +275,17 @@ struct MapBuildReport {
   int prior_alignment_support = 0;       // prior tags agreeing with the chosen alignment
   std::vector<int> suspect_prior_tags;
   std::vector<std::pair<std::string, Pose3>> body_poses;  // X_WB of each static body in the graph
+  // Each surveyed measurement (MapBuilderParams::distance_measurements, then coordinate_measurements):
+  // measured and final estimated value; unused ones with why.
+  struct MeasurementReport {
+    std::string name;
+    bool distance = true;     // else a coordinate
+    double measured_m = 0, sigma_m = 0;
+    double estimated_m = 0;   // valid when used
+    bool used = false;
+    std::string why_unused;   // a tag not mapped; a coordinate without a map frame
+  };
+  std::vector<MeasurementReport> measurements;
   std::vector<int> cameras_initialized_from_data;         // uncalibrated cameras placed by consensus
   std::vector<int> cameras_unplaced;                      // uncalibrated cameras that could not be placed
 };

@@ -188,6 +188,105 @@ BodySpec parse_body(const YamlNode& entry, const Project& pr, std::vector<std::s
   return b;
 }
 
+// A measured tag point: the tag must be on a static body (TagSLAM's rule) and, but for its centre,
+// have a size. false (with a note) for a tag on no body: TagSLAM ignores such a measurement too.
+bool measured_point(const YamlNode& m, const std::string& tag_key, const std::string& corner_key, Project& pr,
+                    TagPoint* out) {
+  out->tag = m.get_int(tag_key, Range::closed(0, 1e9));
+  out->corner = m.get_int(corner_key, Range::closed(-1, 3));
+  const BodySpec* b = pr.body_of_tag(out->tag);
+  if (!b) {
+    pr.notes.push_back(where(m, tag_key) + ": tag " + std::to_string(out->tag) +
+                       " is on no body: this measurement is ignored (as TagSLAM does)");
+    return false;
+  }
+  if (!b->is_static) {
+    m.fail(tag_key, "tag " + std::to_string(out->tag) + " is on body '" + b->name +
+                        "', which moves; measured tags must be on static bodies");
+  }
+  if (out->corner >= 0 && !(pr.tag_size(out->tag) > 0)) {
+    m.fail(tag_key, "tag " + std::to_string(out->tag) + " has no size (neither its own nor its body's default_tag_size)");
+  }
+  return true;
+}
+
+Eigen::Vector3d unit_direction(const YamlNode& m) {
+  const Eigen::Vector3d d = m.get_vector3("direction");
+  // TagSLAM's own tolerance.
+  if (!(std::abs(d.norm() - 1.0) <= 1e-5)) m.fail("direction", "must be a unit vector (its norm is " + std::to_string(d.norm()) + ")");
+  return d;
+}
+
+// TagSLAM's lists of single-key maps: - NAME: {fields}.
+template <typename F>
+void for_each_named(const YamlNode& list, const char* what, F&& f) {
+  if (!list.is_sequence()) list.fail(std::string("expected a list of {NAME: {...}} ") + what);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YamlNode e = list[i];
+    if (!e.is_map() || e.keys().size() != 1) e.fail(std::string("expected one {NAME: {...}} ") + what);
+    const std::string name = e.keys().front();
+    const YamlNode m = e.at(name);
+    if (!m.is_map()) m.fail("expected the measurement's fields");
+    f(name, m);
+    m.expect_done();
+    e.expect_done();
+  }
+}
+
+void parse_measurements(const YamlNode& root, Project& pr) {
+  if (const auto dm = root.find("distance_measurements")) {
+    for_each_named(*dm, "distance measurement", [&](const std::string& name, const YamlNode& m) {
+      DistanceSpec d;
+      d.name = name;
+      d.line = m.line();
+      d.distance_m = m.get_double("distance", Range::positive());
+      d.noise_m = m.get_double("noise", Range::positive());
+      const bool a = measured_point(m, "tag1", "corner1", pr, &d.a);
+      const bool b = measured_point(m, "tag2", "corner2", pr, &d.b);
+      if (a && b && d.a.tag == d.b.tag && d.a.corner == d.b.corner) m.fail("corner2", "the same point as tag1/corner1");
+      if (a && b) pr.distances.push_back(d);
+    });
+  }
+  if (const auto cm = root.find("coordinate_measurements")) {
+    for_each_named(*cm, "coordinate measurement", [&](const std::string& name, const YamlNode& m) {
+      CoordinateSpec c;
+      c.name = name;
+      c.line = m.line();
+      c.length_m = m.get_double("length");
+      c.noise_m = m.get_double("noise", Range::positive());
+      c.direction_E = unit_direction(m);
+      if (measured_point(m, "tag", "corner", pr, &c.point)) pr.coordinates.push_back(c);
+    });
+  }
+  if (const auto pm = root.find("plane_measurements")) {
+    for_each_named(*pm, "plane measurement", [&](const std::string& name, const YamlNode& m) {
+      const double dist = m.get_double("distance");
+      const double sigma = m.get_double("noise", Range::positive());
+      const Eigen::Vector3d dir = unit_direction(m);
+      const YamlNode tags = m.at("tags");
+      if (!tags.is_sequence() || tags.size() == 0) tags.fail("expected a non-empty list of tag ids");
+      for (std::size_t i = 0; i < tags.size(); ++i) {
+        CoordinateSpec c;
+        c.name = name + "_tag_" + std::to_string(tags[i].as_int(Range::closed(0, 1e9)));
+        c.line = tags[i].line();
+        c.length_m = dist;
+        c.noise_m = sigma;
+        c.direction_E = dir;
+        c.point.tag = tags[i].as_int();
+        c.point.corner = -1;
+        const BodySpec* b = pr.body_of_tag(c.point.tag);
+        if (!b) {
+          pr.notes.push_back(where(m, "tags") + ": tag " + std::to_string(c.point.tag) +
+                             " is on no body: its plane measurement is ignored (as TagSLAM does)");
+          continue;
+        }
+        if (!b->is_static) tags[i].fail("tag " + std::to_string(c.point.tag) + " is on a moving body; measured tags must be on static bodies");
+        pr.coordinates.push_back(c);
+      }
+    });
+  }
+}
+
 void parse_tagslam_yaml(const std::filesystem::path& path, Project& pr) {
   const YamlNode root = YamlNode::load_file(path);
   if (!root.is_map()) root.fail("expected TagSLAM's tagslam.yaml (a map with `bodies:`)");
@@ -264,12 +363,7 @@ void parse_tagslam_yaml(const std::filesystem::path& path, Project& pr) {
       e.expect_done();
     }
   }
-  for (const char* k : {"distance_measurements", "coordinate_measurements", "plane_measurements"}) {
-    if (root.has(k)) {
-      root.mark_used(k);
-      pr.notes.push_back(where(root, k) + ": measurements are not used by netpen yet; the map is built without them");
-    }
-  }
+  parse_measurements(root, pr);
   root.expect_done();
 }
 
@@ -393,6 +487,13 @@ Project load_project(const std::filesystem::path& dir) {
     }
   }
   return pr;
+}
+
+Eigen::Vector3d tag_point_in_tag(const TagPoint& p, double size_m) {
+  if (p.corner < 0) return Eigen::Vector3d::Zero();
+  static constexpr double kSigns[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};  // TagSLAM's corner order
+  const double h = 0.5 * size_m;
+  return {kSigns[p.corner][0] * h, kSigns[p.corner][1] * h, 0.0};
 }
 
 }  // namespace netpen::tagslam

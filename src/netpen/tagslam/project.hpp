@@ -98,6 +98,32 @@ struct Remap {
   std::string camera;  // empty: every camera
 };
 
+// TagSLAM's tag points: corner 0..3 of its own numbering (0 at (-s/2, -s/2), 1 (s/2, -s/2), 2 (s/2,
+// s/2), 3 (-s/2, s/2) in the tag frame, which is netpen's: TagSLAM corner c is netpen's corner 3 - c),
+// -1 the tag's centre.
+struct TagPoint {
+  int tag = -1;
+  int corner = -1;
+};
+
+// distance_measurements: |X_E(b) - X_E(a)| = distance_m, 1-sigma noise_m. Both tags on static bodies.
+struct DistanceSpec {
+  std::string name;
+  int line = 0;
+  TagPoint a, b;
+  double distance_m = 0, noise_m = 0;
+};
+
+// coordinate_measurements: direction_E . X_E(point) = length_m, 1-sigma noise_m (direction unit,
+// in the world frame E). plane_measurements are read as one of these per tag, of its centre.
+struct CoordinateSpec {
+  std::string name;
+  int line = 0;
+  TagPoint point;
+  Eigen::Vector3d direction_E = Eigen::Vector3d::UnitZ();
+  double length_m = 0, noise_m = 0;
+};
+
 struct Project {
   std::filesystem::path dir;
   std::filesystem::path tagslam_yaml, cameras_yaml, camera_poses_yaml;
@@ -116,7 +142,10 @@ struct Project {
   int max_hamming_distance = 100;
   // tagslam_parameters.pixel_noise (TagSLAM's default 1.0): the corners' 1-sigma, which the map builder takes.
   double pixel_noise_px = 1.0;
-  // Features of the file that netpen reads but does not use (fake odometry, measurements, ...),
+  // Surveyed measurements (TagSLAM's distance, coordinate and plane measurements), of tags on static bodies.
+  std::vector<DistanceSpec> distances;
+  std::vector<CoordinateSpec> coordinates;
+  // Features of the file that netpen reads but does not use (fake odometry, ...),
   // each "file:line: key: what netpen does with it", for the caller to print.
   std::vector<std::string> notes;
 
@@ -126,6 +155,9 @@ struct Project {
   // The tag's size: stated, else its body's default_tag_size (0 if neither).
   double tag_size(int id) const;
 };
+
+// The point in its tag's frame (netpen's and TagSLAM's tag frame), for a tag of size size_m.
+Eigen::Vector3d tag_point_in_tag(const TagPoint& p, double size_m);
 
 // Reads DIR/tagslam.yaml, DIR/cameras.yaml and DIR/camera_poses.yaml. Throws io::ConfigError.
 Project load_project(const std::filesystem::path& dir);

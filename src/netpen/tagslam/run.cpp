@@ -253,6 +253,31 @@ mapping::MapBuilderParams project_params(const Project& pr, mapping::MapBuilderP
     notes->push_back(pr.tagslam_yaml.string() +
                      ": no static body with a pose prior: the map's frame is the first keyframe's rig pose");
   }
+  // Surveyed measurements: points in the tags' frames (the same as TagSLAM's), directions from the
+  // project's world frame E (ENU) into netpen's map frame (NED), as the priors.
+  P.distance_measurements.clear();
+  P.coordinate_measurements.clear();
+  for (const DistanceSpec& d : pr.distances) {
+    mapping::MapBuilderParams::DistanceMeasurement m;
+    m.name = d.name;
+    m.tag_a = d.a.tag;
+    m.tag_b = d.b.tag;
+    m.p_Ta = tag_point_in_tag(d.a, pr.tag_size(d.a.tag));
+    m.p_Tb = tag_point_in_tag(d.b, pr.tag_size(d.b.tag));
+    m.distance_m = d.distance_m;
+    m.sigma_m = d.noise_m;
+    P.distance_measurements.push_back(m);
+  }
+  for (const CoordinateSpec& c : pr.coordinates) {
+    mapping::MapBuilderParams::CoordinateMeasurement m;
+    m.name = c.name;
+    m.tag = c.point.tag;
+    m.p_T = tag_point_in_tag(c.point, pr.tag_size(c.point.tag));
+    m.direction_W = enu_to_ned(c.direction_E);
+    m.value_m = c.length_m;
+    m.sigma_m = c.noise_m;
+    P.coordinate_measurements.push_back(m);
+  }
   const std::size_t n = pr.cameras.size();
   P.extrinsics_priors.assign(n, std::nullopt);
   P.uncalibrated_cameras.clear();

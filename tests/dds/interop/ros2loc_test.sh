@@ -17,6 +17,9 @@ export CYCLONEDDS_URI="file://$config"
 node_pid=$!
 "$feed" run 8 >"$tmp/feed.txt" 2>&1
 feed_rc=$?
+# The feed's last samples may still be in flight when it exits (on a loaded machine one IMU sample
+# of 800 was counted missing once): let them land before the node is stopped.
+sleep 1
 kill -INT "$node_pid"
 wait "$node_pid"
 node_rc=$?

@@ -13,6 +13,7 @@
 #include "netpen/mapping/internal/net_panel.hpp"
 #include "netpen/mapping/internal/odometry_residual.hpp"
 #include "netpen/mapping/internal/preintegration.hpp"
+#include "netpen/mapping/internal/measurement_residuals.hpp"
 #include "netpen/mapping/internal/prior_residuals.hpp"
 #include "netpen/mapping/internal/robust_loss.hpp"
 #include "netpen/mapping/internal/tag_residual.hpp"
@@ -67,8 +68,7 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
         if (!problem->HasParameterBlock(q)) problem->AddParameterBlock(q, 4, new RightQuaternionManifold);
       }
       problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<TagCornersResidual, 8, 7, 4, 3, 4, 3>(
-              new TagCornersResidual(g.make_residual(o))),
+          new TagCornersCost(g.make_residual(o)),
           loss, ep.x.data(), tv.q.data(), tv.p.data(), g.cam_q[c].data(), g.cam_p[c].data());
       tags_in.insert(o.ro.id);
       epochs_in.insert(e);
@@ -225,6 +225,35 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
       ++gs.body_priors;
     }
   }
+  // Surveyed measurements on the tags in the problem (a coordinate needs the map frame fixed by
+  // priors or a reference tag: measurement_frame_defined).
+  for (const auto& m : P.distance_measurements) {
+    if (!tags_in.count(m.tag_a) || !tags_in.count(m.tag_b)) continue;
+    auto* r = new PointDistanceResidual;
+    r->p_Ta = m.p_Ta;
+    r->p_Tb = m.p_Tb;
+    r->distance_m = m.distance_m;
+    r->inv_sigma = 1.0 / m.sigma_m;
+    TagVar& a = g.tags[m.tag_a];
+    TagVar& b = g.tags[m.tag_b];
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PointDistanceResidual, 1, 4, 3, 4, 3>(r), nullptr,
+                              a.q.data(), a.p.data(), b.q.data(), b.p.data());
+    ++gs.distance_measurements;
+  }
+  if (measurement_frame_defined(g, P)) {
+    for (const auto& m : P.coordinate_measurements) {
+      if (!tags_in.count(m.tag)) continue;
+      auto* r = new PointCoordinateResidual;
+      r->p_T = m.p_T;
+      r->direction_W = m.direction_W;
+      r->value_m = m.value_m;
+      r->inv_sigma = 1.0 / m.sigma_m;
+      TagVar& t = g.tags[m.tag];
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PointCoordinateResidual, 1, 4, 3>(r), nullptr,
+                                t.q.data(), t.p.data());
+      ++gs.coordinate_measurements;
+    }
+  }
   if (use_net_prior) {
     // Each tag is associated with the panel nearest its current estimate at every solve, so a
     // tag first placed a little off settles onto its own panel as the chain improves.
@@ -317,6 +346,10 @@ MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const
   }
   if (problem_out) *problem_out = std::move(problem);
   return gs;
+}
+
+bool measurement_frame_defined(const MapGraph& g, const MapBuilderParams& P) {
+  return g.gauge_from_priors || P.reference_tag_id >= 0;
 }
 
 }  // namespace netpen::mapping::internal

@@ -31,7 +31,12 @@ struct MapProblemSolve {
   ceres::Solver::Summary summary;
   int used = 0, depth_priors = 0, gravity_priors = 0, odometry_links = 0, net_priors = 0;
   int body_priors = 0, tags_in_bodies = 0;
+  int distance_measurements = 0, coordinate_measurements = 0;  // residuals of surveyed measurements
 };
+
+// Whether the map frame is fixed by the data (body priors or a reference tag), so that a
+// coordinate measurement, stated in it, means something; not when the first keyframe anchors it.
+bool measurement_frame_defined(const MapGraph& g, const MapBuilderParams& P);
 
 MapProblemSolve solve_map_problem(MapGraph& g, const SurveyRecording& rec, const MapBuilderParams& P,
                                   const std::function<bool(const Obs&)>& use_obs, int max_iterations,

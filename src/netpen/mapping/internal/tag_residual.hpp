@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <ceres/sized_cost_function.h>
 
 namespace netpen::mapping::internal {
 
@@ -43,6 +44,20 @@ struct TagCornersResidual {
     }
     return true;
   }
+};
+
+// The same residual with analytic Jacobians (the map problem's cost; TagCornersResidual's
+// automatic derivatives took about 40 % of a TagSLAM case's build). Its Jacobians are the exact
+// ambient derivatives of TagCornersResidual's expression (internal/quaternion_jacobians.hpp), so
+// the two agree in value and derivative to rounding (tests/mapping/test_residuals.cpp).
+class TagCornersCost final : public ceres::SizedCostFunction<8, 7, 4, 3, 4, 3> {
+ public:
+  explicit TagCornersCost(const TagCornersResidual& r) : r_(r) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  const TagCornersResidual& functor() const { return r_; }
+
+ private:
+  TagCornersResidual r_;
 };
 
 }  // namespace netpen::mapping::internal

@@ -256,8 +256,8 @@ TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
   }
 }
 
-TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
-  const Scene s;
+// The localizer's functor for the scene's tag seen by its camera.
+RigCornersResidual rig_functor(const Scene& s) {
   RigObs o;
   o.X_WT = s.X_WT;
   o.size_m = s.size_m;
@@ -267,8 +267,12 @@ TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
   k.width_px = 640;
   k.height_px = 480;
   k.fx = s.fx, k.fy = s.fy, k.cx = s.cx, k.cy = s.cy;
-  const vision::CameraModel cam(k, s.X_GC);
-  const RigCornersResidual f = make_rig_residual(o, cam);
+  return make_rig_residual(o, vision::CameraModel(k, s.X_GC));
+}
+
+TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
+  const Scene s;
+  const RigCornersResidual f = rig_functor(s);
   const auto q = q_block(s.X_WG.linear()), p = v_block(s.X_WG.translation());
   double r[8];
   ASSERT_TRUE(f(q.data(), p.data(), r));
@@ -281,6 +285,43 @@ TEST(Residuals, RigCornersAgreesWithTagCornersAndItsJacobians) {
   EXPECT_NEAR(whitened_rms_px(f, s.X_WG, 0.5), std::sqrt(sq / 4.0) * 0.5, 1e-9);
   const ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3> cost(new RigCornersResidual(f));
   expect_jacobians_match(cost, {q, p}, 1e-7, 1e-5);
+}
+
+// The localizer's analytic cost against autodiff of the same functor: residuals and every ambient
+// Jacobian entry, at the scene and at 200 random nearby points (quaternions off the unit sphere
+// included); against central differences; rejected behind the camera like the functor.
+TEST(Residuals, RigCornersAnalyticCostMatchesAutodiff) {
+  const Scene s;
+  const RigCornersResidual f = rig_functor(s);
+  const ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3> autodiff(new RigCornersResidual(f));
+  const RigCornersCost analytic(f);
+  const auto q = q_block(s.X_WG.linear()), p = v_block(s.X_WG.translation());
+  expect_jacobians_match(analytic, {q, p}, 1e-7, 1e-5);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> qq = q, pp = p;
+    if (trial > 0) {
+      for (double& v : qq) v += 0.02 * n(rng);
+      for (double& v : pp) v += 0.02 * n(rng);
+    }
+    const double* ptrs[2] = {qq.data(), pp.data()};
+    double ja_q[32], ja_p[24], jb_q[32], jb_p[24], ra[8], rb[8];
+    double* ja[2] = {ja_q, ja_p};
+    double* jb[2] = {jb_q, jb_p};
+    ASSERT_TRUE(autodiff.Evaluate(ptrs, ra, ja));
+    ASSERT_TRUE(analytic.Evaluate(ptrs, rb, jb));
+    double scale = 1.0;
+    for (double v : ja_q) scale = std::max(scale, std::abs(v));
+    for (double v : ja_p) scale = std::max(scale, std::abs(v));
+    for (int i = 0; i < 8; ++i) EXPECT_NEAR(rb[i], ra[i], 1e-9 * (1.0 + std::abs(ra[i]))) << trial;
+    for (int i = 0; i < 32; ++i) EXPECT_NEAR(jb_q[i], ja_q[i], 1e-10 * scale) << trial << " q " << i;
+    for (int i = 0; i < 24; ++i) EXPECT_NEAR(jb_p[i], ja_p[i], 1e-10 * scale) << trial << " p " << i;
+  }
+  const auto qb = q_block(s.X_WG.linear() * rot(0, 0, 3.14159));
+  const double* back[2] = {qb.data(), p.data()};
+  double r[8];
+  EXPECT_FALSE(analytic.Evaluate(back, r, nullptr));
 }
 
 TEST(Residuals, OdometryZeroAtTheMeasurementAndJacobians) {

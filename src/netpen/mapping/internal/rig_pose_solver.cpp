@@ -58,11 +58,10 @@ RefineOut refine(const std::vector<RigCornersResidual>& res, const std::vector<b
   ceres::Problem problem(popt);
   problem.AddParameterBlock(q.data(), 4, &manifold);
   problem.AddParameterBlock(p.data(), 3);
-  using Cost = ceres::AutoDiffCostFunction<RigCornersResidual, 8, 4, 3>;
   std::vector<ceres::ResidualBlockId> blocks;
   for (std::size_t i = 0; i < res.size(); ++i) {
     if (!use[i]) continue;
-    blocks.push_back(problem.AddResidualBlock(new Cost(new RigCornersResidual(res[i])), loss.get(), q.data(), p.data()));
+    blocks.push_back(problem.AddResidualBlock(new RigCornersCost(res[i]), loss.get(), q.data(), p.data()));
   }
   if (opt.hold_position && !blocks.empty()) problem.SetParameterBlockConstant(p.data());
   ceres::Solver::Summary summary;

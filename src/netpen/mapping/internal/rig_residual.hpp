@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <ceres/sized_cost_function.h>
 
 #include "netpen/core/pose.hpp"
 #include "netpen/mapping/internal/rig_observation.hpp"
@@ -43,6 +44,18 @@ struct RigCornersResidual {
     }
     return true;
   }
+};
+
+// The same residual with analytic Jacobians (the localizer's and the initialiser's cost), the exact
+// ambient derivatives of RigCornersResidual's expression (internal/quaternion_jacobians.hpp), so
+// the two agree in value and derivative to rounding (tests/mapping/test_residuals.cpp).
+class RigCornersCost final : public ceres::SizedCostFunction<8, 4, 3> {
+ public:
+  explicit RigCornersCost(const RigCornersResidual& r) : r_(r) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  RigCornersResidual r_;
 };
 
 // The residual functor for one prepared observation (o.X_WT set) seen by `cam`.

@@ -57,7 +57,7 @@ void print_run(const tagslam::RunResult& r, const std::string& out_dir) {
               "the solve %d, used %d; reprojection RMS %.3f px\n",
               r.report.observations, r.report.observations_invalid, r.report.observations_rejected_init,
               r.report.observations_rejected_solve, r.report.observations_used, r.report.reprojection_rms_px);
-  if (r.report.odometry_links > 0 || r.odometry_messages > 0) {
+  if (r.report.odometry_links > 0 || r.odometry_messages > 0 || r.report.odometry_rejected) {
     std::printf("odometry: %d links in the graph, %d keyframes placed by it, whitened residual RMS %.2f%s\n",
                 r.report.odometry_links, r.report.keyframes_initialized_by_odometry, r.report.odometry_residual_rms,
                 r.report.odometry_rejected ? " (REJECTED: the map was built without it)" : "");

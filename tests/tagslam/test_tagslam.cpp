@@ -529,6 +529,41 @@ TEST(TagSlamMeasurements, ASurveyedDistanceAndCoordinatePullTheMap) {
   EXPECT_GT(d1 - d0, 0.0045);  // moved by the measurement, not by chance
 }
 
+// TagSLAM's fake odometry on test_1's rig: loose noise links every two consecutive frames and leaves
+// the map where the views put it; noise far tighter than the rig's motion contradicts the tags and is
+// rejected (the map then built without it), as a real odometry that disagrees would be.
+TEST(TagSlamOdometry, FakeOdometryLinksTheFramesOrIsRejectedWhenTooTight) {
+  SKIP_WITHOUT_CASE("test_1");
+  const fs::path bag = cases_dir() / "test_1" / "tag_detections.bag.bz2";
+  const RunResult plain = run_project(load_project(cases_dir() / "test_1"), bag, tagslam_config());
+  EXPECT_EQ(plain.report.odometry_links, 0);
+  auto with_fake = [&](const std::string& name, double trans, double rot) {
+    const fs::path d = copy_case("test_1", name);
+    std::string y = io::read_file(d / "tagslam.yaml");
+    const std::string key = "     is_static: false\n";
+    const auto at = y.find(key, y.find(" - rig:"));
+    EXPECT_NE(at, std::string::npos);
+    y.insert(at + key.size(), "     fake_odom_translation_noise: " + std::to_string(trans) +
+                                  "\n     fake_odom_rotation_noise: " + std::to_string(rot) + "\n");
+    write(d / "tagslam.yaml", y);
+    const Project pr = load_project(d);
+    EXPECT_TRUE(pr.body("rig")->fake_odom());
+    return run_project(pr, bag, tagslam_config());
+  };
+  const RunResult loose = with_fake("fake_loose", 0.5, 0.5);
+  EXPECT_FALSE(loose.report.odometry_rejected);
+  EXPECT_GT(loose.report.odometry_links, 200);  // test_1 has 228 frames with a pose
+  EXPECT_EQ(loose.recording.rig_odometry.size(), static_cast<std::size_t>(loose.frames));
+  for (const auto& t : plain.map.bodies.front().tags) {
+    const mapping::MapTag* o = loose.map.find(t.id);
+    ASSERT_NE(o, nullptr) << t.id;
+    EXPECT_LT((o->X_WT.translation() - t.X_WT.translation()).norm(), 1e-3) << t.id;
+  }
+  const RunResult tight = with_fake("fake_tight", 1e-5, 1e-5);
+  EXPECT_TRUE(tight.report.odometry_rejected);
+  EXPECT_EQ(tight.map.tag_count(), plain.map.tag_count());
+}
+
 TEST(TagSlamOutput, ExtrinsicsSqrtInformationInvertsToTheCovarianceInThePosesFrame) {
   Eigen::Matrix<double, 6, 6> A;
   for (int i = 0; i < 36; ++i) A(i / 6, i % 6) = std::sin(1.0 + i) * 1e-3;

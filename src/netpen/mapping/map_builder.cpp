@@ -312,15 +312,26 @@ TagMap MapBuilder::build(const SurveyRecording& rec_in, MapBuildReport* report_o
                                          : place_uncalibrated_cameras(rec_in, &cams_placed, &cams_unplaced, &cache);
   const SurveyRecording& rec = params_.uncalibrated_cameras.empty() ? rec_in : rec_placed;
   MapBuildReport report;
-  TagMap map = build_once(rec, &report, true, &cache);
+  TagMap map;
   // Robust fallback: an odometry solution that disagrees with the tags (a folded chain) is worse
   // than none. Keep only what vision alone connects to the anchor, and say so.
-  // Two signs: residuals beyond their noise, or a chain so far off that the consistency gate had to
-  // drop a large share of the observations (the contradicting views never reach the residuals).
+  // Three signs: residuals beyond their noise; a chain so far off that the consistency gate had to
+  // drop a large share of the observations (the contradicting views never reach the residuals); or
+  // so far off that no consistent observation was left at all (the build with it failed).
+  const bool odometry_present =
+      params_.odometry.enabled && (!rec.rig_odometry.empty() || (!rec.dvl.empty() && !rec.imu.empty()));
+  bool failed_with_odometry = false;
+  try {
+    map = build_once(rec, &report, true, &cache);
+  } catch (const std::runtime_error&) {
+    if (!odometry_present) throw;
+    failed_with_odometry = true;  // rebuilt without it below; if that fails too, its error is the one reported
+  }
   const int usable = report.observations - report.observations_invalid;
-  if (report.odometry_links > 0 &&
-      (report.odometry_residual_rms > params_.odometry.max_residual_rms ||
-       report.observations_rejected_init > params_.odometry.max_rejected_fraction * usable)) {
+  if (failed_with_odometry ||
+      (report.odometry_links > 0 &&
+       (report.odometry_residual_rms > params_.odometry.max_residual_rms ||
+        report.observations_rejected_init > params_.odometry.max_rejected_fraction * usable))) {
     MapBuildReport fallback;
     map = build_once(rec, &fallback, false);
     fallback.odometry_rejected = true;

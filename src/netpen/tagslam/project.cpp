@@ -67,8 +67,7 @@ std::vector<int> id_list(const YamlNode& n) {
 }
 
 // Keys a TagSLAM body may carry that netpen reads without using.
-const std::set<std::string> kBodyNoteKeys = {"fake_odom_translation_noise", "fake_odom_rotation_noise",
-                                             "publish_covariance"};
+const std::set<std::string> kBodyNoteKeys = {"publish_covariance"};
 
 // A moving body's odometry keys (TagSLAM's names and defaults: body.cpp reads the acceleration
 // bounds from the old key names first, max = 10 x min).
@@ -126,13 +125,18 @@ BodySpec parse_body(const YamlNode& entry, const Project& pr, std::vector<std::s
   if (const auto ig = n.find("ignore_tags")) b.ignore_tags = id_list(*ig);
   b.odom = parse_odom(n, b.is_static);
   b.max_hamming_distance = n.get_int("max_hamming_distance", 2, Range::closed(0, 1000));
-  for (const std::string& k : n.keys()) {
-    if (kBodyNoteKeys.count(k)) {
-      n.mark_used(k);
-      if (k == "fake_odom_translation_noise") {
-        notes.push_back(where(n, k) + ": fake odometry is not used (keyframes are solved, not chained)");
-      }
+  // TagSLAM's fake odometry: both noises > 0 (its defaults are -1, off); a moving body's only.
+  b.fake_odom_translation_noise_m = n.get_double("fake_odom_translation_noise", -1.0, Range::any());
+  b.fake_odom_rotation_noise_rad = n.get_double("fake_odom_rotation_noise", -1.0, Range::any());
+  if (b.fake_odom()) {
+    b.fake_odom_line = n.line();
+    if (b.is_static) {
+      notes.push_back(where(n, "fake_odom_translation_noise") + ": fake odometry on a static body is not used (TagSLAM "
+                                                                "uses it on moving bodies only)");
     }
+  }
+  for (const std::string& k : n.keys()) {
+    if (kBodyNoteKeys.count(k)) n.mark_used(k);
   }
   if (const auto tags = n.find("tags")) {
     if (!tags->raw().IsNull()) {

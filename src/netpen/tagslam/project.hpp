@@ -73,6 +73,13 @@ struct BodySpec {
   std::optional<BoardSpec> board;
   std::vector<int> ignore_tags;
   std::optional<OdomSpec> odom;      // a moving body with an odom_topic
+  // TagSLAM's fake odometry (fake_odom_translation_noise, fake_odom_rotation_noise; both > 0 turns it
+  // on): a zero-motion increment between consecutive frames with these 1-sigma, for a moving body
+  // without odometry messages. netpen uses it on the camera rig.
+  double fake_odom_translation_noise_m = -1.0;
+  double fake_odom_rotation_noise_rad = -1.0;
+  int fake_odom_line = 0;
+  bool fake_odom() const { return fake_odom_translation_noise_m > 0 && fake_odom_rotation_noise_rad > 0; }
   int max_hamming_distance = 2;      // detections of its tags with more bit errors are dropped (TagSLAM's default)
 };
 

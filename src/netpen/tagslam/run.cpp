@@ -92,6 +92,37 @@ void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesyst
                            ".odom_topic: not read (netpen uses the odometry of the camera rig only)");
     }
   }
+  for (const BodySpec& bd : pr.bodies) {
+    if (bd.fake_odom() && !bd.is_static && &bd != rig) {
+      out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(bd.fake_odom_line) + ": bodies." + bd.name +
+                           ": fake odometry not used (netpen uses the camera rig's only)");
+    }
+  }
+  if (rig && !rig->odom && rig->fake_odom()) {
+    // TagSLAM's fake odometry: the rig held still between consecutive frames, within the noises.
+    std::vector<Time> stamps;
+    for (const auto& f : rec.frames) stamps.push_back(f.capture_stamp);
+    std::sort(stamps.begin(), stamps.end());
+    stamps.erase(std::unique(stamps.begin(), stamps.end()), stamps.end());
+    for (std::size_t k = 0; k < stamps.size(); ++k) {
+      mapping::RigOdometrySample s;
+      s.stamp = stamps[k];
+      if (k > 0) {
+        s.rotation_sigma_rad = rig->fake_odom_rotation_noise_rad;
+        s.position_sigma_m = rig->fake_odom_translation_noise_m;
+      }
+      rec.rig_odometry.push_back(s);
+    }
+    out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(rig->fake_odom_line) + ": bodies." + rig->name +
+                         ": fake odometry, a zero-motion link between consecutive frames (" +
+                         std::to_string(stamps.size()) + " frames)");
+    return;
+  }
+  if (rig && rig->odom && rig->fake_odom()) {
+    out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(rig->fake_odom_line) + ": bodies." + rig->name +
+                         ": fake odometry not used: the body has odom_topic (TagSLAM fakes only frames without a "
+                         "message; netpen interpolates the messages instead)");
+  }
   if (!rig || !rig->odom) return;
   const OdomSpec& os = *rig->odom;
   const std::string where = pr.tagslam_yaml.string() + ":" + std::to_string(os.line) + ": bodies." + rig->name +

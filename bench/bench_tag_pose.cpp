@@ -32,7 +32,7 @@ vision::CameraModel camera() {
   return vision::CameraModel(in);
 }
 
-std::vector<TagObservation> views(const vision::CameraModel& cam) {
+std::vector<TagObservation> views() {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, 0.5);
@@ -61,7 +61,7 @@ std::vector<TagObservation> views(const vision::CameraModel& cam) {
 
 void BM_TagPose(benchmark::State& state) {
   const vision::CameraModel cam = camera();
-  const std::vector<TagObservation> obs = views(cam);
+  const std::vector<TagObservation> obs = views();
   const vision::TagPoseParams params;
   std::size_t i = 0;
   for (auto _ : state) {

@@ -40,7 +40,7 @@ MarginalCovariance marginal_covariance(ceres::Problem& problem, const std::vecto
     if (problem.IsParameterBlockConstant(k)) return fail("a kept block is constant");
     if (!kept_set.insert(k).second) return fail("a kept block is listed twice");
   }
-  std::vector<double*> order;
+  std::vector<const double*> order;
   int n_e = 0;
   for (double* b : all) {
     if (kept_set.count(b) || problem.IsParameterBlockConstant(b)) continue;
@@ -52,7 +52,7 @@ MarginalCovariance marginal_covariance(ceres::Problem& problem, const std::vecto
     const int sz = problem.ParameterBlockTangentSize(k);
     out.index_[k] = {n_k, sz};
     n_k += sz;
-    order.push_back(const_cast<double*>(k));  // Evaluate's interface; the values are not written
+    order.push_back(k);
   }
   if (n_k == 0) return fail("no kept block");
   if (n_k > options.max_kept_dimension) return fail("the kept blocks' dimension exceeds max_kept_dimension");
@@ -64,7 +64,7 @@ MarginalCovariance marginal_covariance(ceres::Problem& problem, const std::vecto
   std::map<const double*, std::pair<int, int>> col;  // free block -> (column offset, tangent size)
   {
     int off = 0;
-    for (double* b : order) {
+    for (const double* b : order) {
       const int sz = problem.ParameterBlockTangentSize(b);
       col[b] = {off, sz};
       off += sz;

@@ -8,7 +8,10 @@
 // -fno-trapping-math -fno-math-errno (camera_sources.cmake), which lets GCC vectorise selects and
 // square roots without changing a value. fast_floor is floor() for |x| < 2^31 without a libm call
 // (x86-64's baseline has no SSE4.1 round).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// Not under ThreadSanitizer: the clones' ifunc resolver runs while the dynamic loader relocates the
+// program, before the TSan runtime is set up, and its instrumented code crashed every TSan binary
+// that links the renderer (`make tsan` stopped at the first test's listing).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define NETPEN_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define NETPEN_VECTOR_CLONES

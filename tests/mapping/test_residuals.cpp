@@ -111,13 +111,19 @@ struct Scene {
   }
 };
 
-TEST(Residuals, TagCornersValueAndJacobians) {
-  const Scene s;
+// The map problem's functor for the scene's tag seen by its camera.
+TagCornersResidual tag_functor(const Scene& s) {
   TagCornersResidual f;
   for (int i = 0; i < 4; ++i) f.p_tag[static_cast<std::size_t>(i)] = tag_corner_in_tag(i, s.size_m);
   f.u_meas = s.u_meas;
   f.W = s.W;
   f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
+  return f;
+}
+
+TEST(Residuals, TagCornersValueAndJacobians) {
+  const Scene s;
+  const TagCornersResidual f = tag_functor(s);
   const auto x = pose_block(s.X_WG);
   const auto qt = q_block(s.X_WT.linear()), pt = v_block(s.X_WT.translation());
   const auto qc = q_block(s.X_GC.linear()), pc = v_block(s.X_GC.translation());
@@ -139,11 +145,7 @@ TEST(Residuals, TagCornersValueAndJacobians) {
 // differences.
 TEST(Residuals, TagCornersAnalyticCostMatchesAutodiff) {
   const Scene s;
-  TagCornersResidual f;
-  for (int i = 0; i < 4; ++i) f.p_tag[static_cast<std::size_t>(i)] = tag_corner_in_tag(i, s.size_m);
-  f.u_meas = s.u_meas;
-  f.W = s.W;
-  f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
+  const TagCornersResidual f = tag_functor(s);
   const ceres::AutoDiffCostFunction<TagCornersResidual, 8, 7, 4, 3, 4, 3> autodiff(new TagCornersResidual(f));
   const TagCornersCost analytic(f);
   std::vector<double> x = pose_block(s.X_WG);
@@ -205,11 +207,7 @@ TEST(Residuals, TagCornersAnalyticCostMatchesAutodiff) {
 TEST(Residuals, TagCornersTangentJacobianMatchesPerturbationOnTheManifold) {
   // J_tangent = J_ambient * PlusJacobian against differences of r(Plus(x, +-h e_k)).
   const Scene s;
-  TagCornersResidual f;
-  for (int i = 0; i < 4; ++i) f.p_tag[static_cast<std::size_t>(i)] = tag_corner_in_tag(i, s.size_m);
-  f.u_meas = s.u_meas;
-  f.W = s.W;
-  f.fx = s.fx, f.fy = s.fy, f.cx = s.cx, f.cy = s.cy;
+  const TagCornersResidual f = tag_functor(s);
   const auto x = pose_block(s.X_WG);
   const auto qt = q_block(s.X_WT.linear()), pt = v_block(s.X_WT.translation());
   const auto qc = q_block(s.X_GC.linear()), pc = v_block(s.X_GC.translation());

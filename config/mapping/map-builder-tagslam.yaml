@@ -53,8 +53,9 @@ map_builder:
     dvl_noise_density: 1.8e-3     # m/s/sqrt(Hz), white velocity noise (5 mm/s per sample at 8 Hz)
     dvl_bias_m_s: 2.0e-3          # per-axis systematic velocity error (scale, misalignment); grows linearly in time
     dvl_max_gap_s: 1.0            # no link across a DVL (or IMU) dropout longer than this
-    pose_max_gap_s: 1.0           # pose odometry (a TagSLAM project's odom_topic; used without a DVL chain):
-                                  # no link across a gap in its stream longer than this
+    pose_max_gap_s: 600.0         # pose odometry (a TagSLAM project's odom_topic; used without a DVL chain):
+                                  # no link across a gap in its stream longer than this. TagSLAM links two
+                                  # consecutive messages (or fake-odometry frames) whatever the gap: as max_link_s
     max_link_s: 600.0             # consecutive keyframes further apart in time are not linked
     relinearize_bias_rad_s: 1.0e-4  # re-integrate the links at the solved bias while it moves more than this
     max_relinearizations: 3

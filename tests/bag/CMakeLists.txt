@@ -1,5 +1,5 @@
 find_package(BZip2 REQUIRED)
-netpen_add_test(test_bag SOURCES test_ros1.cpp test_mcap_source.cpp test_map_cli.cpp
+netpen_add_test(test_bag SOURCES test_ros1.cpp test_mcap_source.cpp test_map_cli.cpp test_approximate_sync.cpp
   DEPS netpen::bag netpen::vision netpen::mapping BZip2::BZip2 yaml-cpp)
 # Runs the real `netpen bag-info` and `netpen detect`.
 add_dependencies(test_bag netpen)

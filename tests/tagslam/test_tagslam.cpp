@@ -434,14 +434,23 @@ TEST(TagSlamOdometry, TheRigBodysOdometryIsReadAndPairedWithTheFrames) {
   EXPECT_TRUE(pr.use_approximate_sync);
   RunResult counts;
   const mapping::SurveyRecording rec = project_recording(pr, cases_dir() / "test_22" / "tag_detections.bag.bz2", &counts);
-  // 115 messages (python3-rosbag counts the same), each paired with one of the 115 frames.
+  // 115 messages (python3-rosbag counts the same). The approximate sync makes 112 sets of the 115
+  // detection and 115 odometry messages: exactly the 112 poses of TagSLAM's own trajectory (its sets).
   EXPECT_EQ(counts.odometry_messages, 115);
-  EXPECT_EQ(counts.odometry_paired, 115);
-  ASSERT_EQ(rec.rig_odometry.size(), 115u);
-  // Restamped to the frames, whose stamps they take in order.
+  EXPECT_EQ(counts.odometry_paired, 112);
+  EXPECT_EQ(counts.frames_unsynced, 3);
+  ASSERT_EQ(rec.rig_odometry.size(), 112u);
+  ASSERT_EQ(rec.frames.size(), 112u);
+  const auto ref = load_tum(cases_dir() / "test_22" / "reference_rig.tum");
+  ASSERT_EQ(ref.size(), 112u);
   std::vector<Time> frames;
   for (const auto& f : rec.frames) frames.push_back(f.capture_stamp);
-  for (std::size_t k = 0; k < rec.rig_odometry.size(); ++k) EXPECT_EQ(rec.rig_odometry[k].stamp, frames[k]);
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    // TagSLAM's TUM stamps went through a double: within 1 us.
+    EXPECT_NEAR(static_cast<double>(frames[k] - ref[k].first), 0.0, 1000.0) << k;
+    // Each set's odometry message is restamped to the set's (the frame's) stamp.
+    EXPECT_EQ(rec.rig_odometry[k].stamp, frames[k]);
+  }
   // The project's fixed noise on every increment.
   EXPECT_DOUBLE_EQ(rec.rig_odometry[1].position_sigma_m, 0.02);
   EXPECT_DOUBLE_EQ(rec.rig_odometry[1].rotation_sigma_rad, 0.02);
@@ -451,6 +460,7 @@ TEST(TagSlamOdometry, TheRigBodysOdometryIsReadAndPairedWithTheFrames) {
   RunResult c2;
   const mapping::SurveyRecording rec2 = project_recording(exact, cases_dir() / "test_22" / "tag_detections.bag.bz2", &c2);
   ASSERT_EQ(rec2.rig_odometry.size(), 115u);
+  EXPECT_EQ(rec2.frames.size(), 115u);
   EXPECT_NE(rec2.rig_odometry[2].stamp, frames[2]);
   // The same message, either way: the same pose.
   EXPECT_LT((rec2.rig_odometry[0].X_OG.translation() - rec.rig_odometry[0].X_OG.translation()).norm(), 1e-12);
@@ -704,7 +714,7 @@ TEST_P(TagSlamCase, MatchesTagSlam) {
 INSTANTIATE_TEST_SUITE_P(Cases, TagSlamCase,
                          ::testing::Values(CaseGoal{"test_1", true}, CaseGoal{"test_2", true}, CaseGoal{"test_7", false},
                                            CaseGoal{"test_16", true}, CaseGoal{"test_17", true},
-                                           CaseGoal{"test_22", false}),
+                                           CaseGoal{"test_22", true}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

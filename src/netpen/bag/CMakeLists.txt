@@ -4,5 +4,5 @@
 # never on sim.
 find_package(BZip2 REQUIRED)
 netpen_add_library(bag
-  SOURCES md5.cpp decompress.cpp ros1_bag_reader.cpp bag_source.cpp typed_decode.cpp image_convert.cpp
+  SOURCES md5.cpp decompress.cpp approximate_sync.cpp ros1_bag_reader.cpp bag_source.cpp typed_decode.cpp image_convert.cpp
   DEPS netpen::core netpen::mcap netpen::ros2msg netpen::vision opencv_imgcodecs opencv_imgproc BZip2::BZip2 PkgConfig::LZ4)

@@ -296,9 +296,10 @@ void parse_tagslam_yaml(const std::filesystem::path& path, Project& pr) {
   if (!root.is_map()) root.fail("expected TagSLAM's tagslam.yaml (a map with `bodies:`)");
   if (const auto tp = root.find("tagslam_parameters")) {
     // TagSLAM's optimiser settings: netpen's own (config/mapping/map-builder.yaml) apply instead, but
-    // for use_approximate_sync (how odometry pairs with the detections), max_hamming_distance and
+    // for use_approximate_sync and sync_queue_size (which messages make a frame), max_hamming_distance and
     // pixel_noise (the corners' sigma).
     pr.use_approximate_sync = tp->get_bool("use_approximate_sync", false);
+    pr.sync_queue_size = tp->get_int("sync_queue_size", 100, Range::closed(1, 1e7));
     pr.max_hamming_distance = tp->get_int("max_hamming_distance", 100, Range::closed(0, 1000));
     pr.pixel_noise_px = tp->get_double("pixel_noise", 1.0, Range::positive());
     for (const std::string& k : tp->keys()) tp->mark_used(k);

@@ -141,9 +141,11 @@ struct Project {
   std::vector<CameraSpec> cameras;
   std::vector<Squash> squash;
   std::vector<Remap> remaps;
-  // tagslam_parameters.use_approximate_sync: the detections and the odometry are paired by nearest
-  // stamp (else only equal stamps pair; netpen interpolates the odometry at a frame's stamp).
+  // tagslam_parameters.use_approximate_sync: the tag topics and odometry topics are synchronised
+  // approximately (ROS ApproximateTime, run.hpp), with sync_queue_size messages per topic; else netpen
+  // interpolates the odometry at each frame's stamp (TagSLAM would pair equal stamps only).
   bool use_approximate_sync = false;
+  int sync_queue_size = 100;
   // tagslam_parameters.max_hamming_distance (TagSLAM's default 100): no detection above it is used;
   // each body's own max_hamming_distance (default 2) applies to its tags.
   int max_hamming_distance = 100;

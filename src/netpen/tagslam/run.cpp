@@ -11,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "netpen/bag/approximate_sync.hpp"
 #include "netpen/bag/bag_source.hpp"
 #include "netpen/bag/typed_decode.hpp"
 #include "netpen/core/frames.hpp"
@@ -77,19 +78,134 @@ bool is_bzip2(const std::filesystem::path& p) {
   return f && m[0] == 'B' && m[1] == 'Z' && m[2] == 'h';
 }
 
+// One nav_msgs/Odometry message: its pose O of child_frame_id, header stamp and log (arrival) time.
+struct OdomMessage {
+  Time log_time = 0;
+  Time stamp = 0;
+  Pose3 O = Pose3::Identity();
+};
+
+// Every message of an odometry topic, in log-time order. Throws naming `where` (the topic missing from
+// the bag, of another type, a message that cannot be decoded or names another child frame).
+std::vector<OdomMessage> read_odometry_topic(bag::BagSource& b, const std::filesystem::path& bag_path, const OdomSpec& os,
+                                             const std::string& where) {
+  const bag::TopicInfo* topic = nullptr;
+  for (const auto& t : b.topics()) {
+    if (t.topic == os.topic) topic = &t;
+  }
+  if (!topic) throw std::runtime_error(where + ": the bag " + bag_path.string() + " has no topic " + os.topic);
+  if (bag::kind_of(*topic) != bag::MessageKind::kOdometry) {
+    throw std::runtime_error(where + ": topic " + os.topic + " is " + topic->type + ", not nav_msgs/Odometry");
+  }
+  std::vector<OdomMessage> odo;
+  std::vector<std::string> bad;
+  b.read({os.topic}, [&](const bag::BagMessage& m) {
+    bag::BagOdometry o;
+    std::string error;
+    if (!bag::decode_odometry(m, o, error)) {
+      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": " + error);
+      return;
+    }
+    if (!os.frame_id.empty() && o.child_frame_id != os.frame_id) {
+      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": child_frame_id '" + o.child_frame_id +
+                    "', not the body's odom_frame_id '" + os.frame_id + "'");
+      return;
+    }
+    odo.push_back({m.log_time_ns, o.stamp, make_pose(o.q_frame_child.toRotationMatrix(), o.p_frame_child_m)});
+  });
+  if (!bad.empty() || !b.problems().empty()) {
+    std::string msg = bag_path.string() + ": " + std::to_string(bad.size() + b.problems().size()) +
+                      " problem(s) reading the odometry (" + where + "):";
+    for (const auto& p : b.problems()) msg += "\n  " + p;
+    for (const auto& x : bad) msg += "\n  " + x;
+    throw std::runtime_error(msg);
+  }
+  return odo;
+}
+
+std::string odom_where(const Project& pr, const BodySpec& bd) {
+  return pr.tagslam_yaml.string() + ":" + std::to_string(bd.odom->line) + ": bodies." + bd.name + ".odom_topic";
+}
+
+// TagSLAM's use_approximate_sync: its bag player feeds every tag topic (the cameras, in order) and every
+// moving body's odom_topic, in log-time order, to one approximate-time synchroniser
+// (bag/approximate_sync.hpp) and processes only the sets it returns, each at the stamp of its first tag
+// message (camera 0's). So: the frames of a set are restamped to that stamp, the rig odometry message of
+// the set gives the rig pose there, and the frames and messages of no set are dropped. Returns the rig's
+// (stamp, O) in order (empty without rig odometry).
+std::vector<std::pair<Time, Pose3>> approximate_sync(const Project& pr, bag::BagSource& b,
+                                                     const std::filesystem::path& bag_path, mapping::SurveyRecording& rec,
+                                                     const BodySpec* rig, const std::vector<OdomMessage>& rig_odo,
+                                                     RunResult* out) {
+  struct Event {
+    Time log_time;
+    int stream;
+    std::size_t index;  // into rec.frames, or into the stream's odometry messages
+    Time stamp;
+  };
+  const int cameras = static_cast<int>(pr.cameras.size());
+  std::vector<Event> ev;
+  for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+    ev.push_back({rec.frames[i].delivery_stamp, rec.frames[i].camera_index, i, rec.frames[i].capture_stamp});
+  }
+  int streams = cameras, rig_stream = -1;
+  for (const BodySpec& bd : pr.bodies) {
+    if (bd.is_static || !bd.odom) continue;
+    const std::vector<OdomMessage> other =
+        &bd == rig ? std::vector<OdomMessage>{} : read_odometry_topic(b, bag_path, *bd.odom, odom_where(pr, bd));
+    const std::vector<OdomMessage>& msgs = &bd == rig ? rig_odo : other;
+    if (&bd == rig) rig_stream = streams;
+    for (std::size_t i = 0; i < msgs.size(); ++i) ev.push_back({msgs[i].log_time, streams, i, msgs[i].stamp});
+    ++streams;
+  }
+  if (streams < 2) return {};  // one stream: every message is its own set
+  // Ties in log time in the synchroniser's topic order (tags, then odometry), then in file order.
+  std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& c) {
+    return a.log_time != c.log_time ? a.log_time < c.log_time : a.stream < c.stream;
+  });
+  bag::ApproximateSyncParams sp;
+  sp.queue_size = static_cast<std::size_t>(pr.sync_queue_size);
+  bag::ApproximateSync sync(streams, sp);
+  std::vector<bag::ApproximateSync::Set> sets;
+  for (std::size_t e = 0; e < ev.size(); ++e) {
+    // Ids are event indices: each names its stream's message.
+    for (auto& s : sync.add(ev[e].stream, ev[e].stamp, e)) sets.push_back(std::move(s));
+  }
+  std::vector<DetectionFrame> kept;
+  std::vector<std::pair<Time, Pose3>> seq;
+  for (const auto& s : sets) {
+    const Time t = s.stamps[0];
+    for (int k = 0; k < cameras; ++k) {
+      DetectionFrame f = rec.frames[ev[s.ids[static_cast<std::size_t>(k)]].index];
+      f.capture_stamp = t;
+      kept.push_back(std::move(f));
+    }
+    if (rig_stream >= 0) seq.emplace_back(t, rig_odo[ev[s.ids[static_cast<std::size_t>(rig_stream)]].index].O);
+  }
+  out->notes.push_back("approximate sync (TagSLAM's use_approximate_sync: ROS ApproximateTime over " +
+                       std::to_string(cameras) + " tag topic(s) and " + std::to_string(streams - cameras) +
+                       " odometry topic(s), queue " + std::to_string(sp.queue_size) + "): " + std::to_string(sets.size()) +
+                       " set(s); " + std::to_string(rec.frames.size() - kept.size()) + " of " +
+                       std::to_string(rec.frames.size()) + " detection message(s) in no set, dropped" +
+                       (sync.dropped_by_queue() ? "; " + std::to_string(sync.dropped_by_queue()) + " over the queue" : ""));
+  out->frames_unsynced = static_cast<int>(rec.frames.size() - kept.size());
+  rec.frames = std::move(kept);
+  return seq;
+}
+
 // The rig's odometry: its moving body's odom_topic, as rig poses X_OG = O T_body_odom^-1 (so that
-// X_OG(a)^-1 X_OG(b) = T O_a^-1 O_b T^-1, TagSLAM's body increment), paired with the frames
-// (approximate sync: one message per frame within the window, in order, is taken as paired
-// upstream; otherwise each frame takes the nearest unused message; either way restamped to the
-// frame. Without it the messages keep their own stamps and the builder interpolates at each
-// frame), each increment with TagSLAM's noise (OdomSpec).
+// X_OG(a)^-1 X_OG(b) = T O_a^-1 O_b T^-1, TagSLAM's body increment), each increment with TagSLAM's noise
+// (OdomSpec). With approximate sync the messages are those of the synchroniser's sets, at the sets'
+// stamps (approximate_sync); without it they keep their own stamps and the builder interpolates at each
+// frame. Also TagSLAM's fake odometry.
 void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesystem::path& bag_path,
-                       mapping::SurveyRecording& rec, RunResult* out, double max_pair_s) {
+                       mapping::SurveyRecording& rec, RunResult* out) {
   const BodySpec* rig = pr.cameras.empty() ? nullptr : pr.body(pr.cameras.front().rig_body);
   for (const BodySpec& bd : pr.bodies) {
     if (bd.odom && &bd != rig) {
       out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(bd.odom->line) + ": bodies." + bd.name +
-                           ".odom_topic: not read (netpen uses the odometry of the camera rig only)");
+                           ".odom_topic: not used (netpen uses the odometry of the camera rig only)" +
+                           (pr.use_approximate_sync ? "; its messages take part in the approximate sync" : ""));
     }
   }
   for (const BodySpec& bd : pr.bodies) {
@@ -97,6 +213,16 @@ void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesyst
       out->notes.push_back(pr.tagslam_yaml.string() + ":" + std::to_string(bd.fake_odom_line) + ": bodies." + bd.name +
                            ": fake odometry not used (netpen uses the camera rig's only)");
     }
+  }
+  std::vector<OdomMessage> odo;
+  if (rig && rig->odom) {
+    odo = read_odometry_topic(b, bag_path, *rig->odom, odom_where(pr, *rig));
+    out->odometry_messages = static_cast<int>(odo.size());
+  }
+  std::vector<std::pair<Time, Pose3>> seq;  // (stamp, O) in the order the increments are taken
+  if (pr.use_approximate_sync) {
+    seq = approximate_sync(pr, b, bag_path, rec, rig, odo, out);
+    out->odometry_paired = static_cast<int>(seq.size());
   }
   if (rig && !rig->odom && rig->fake_odom()) {
     // TagSLAM's fake odometry: the rig held still between consecutive frames, within the noises.
@@ -125,77 +251,9 @@ void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesyst
   }
   if (!rig || !rig->odom) return;
   const OdomSpec& os = *rig->odom;
-  const std::string where = pr.tagslam_yaml.string() + ":" + std::to_string(os.line) + ": bodies." + rig->name +
-                            ".odom_topic";
-  const bag::TopicInfo* topic = nullptr;
-  for (const auto& t : b.topics()) {
-    if (t.topic == os.topic) topic = &t;
-  }
-  if (!topic) throw std::runtime_error(where + ": the bag " + bag_path.string() + " has no topic " + os.topic);
-  if (bag::kind_of(*topic) != bag::MessageKind::kOdometry) {
-    throw std::runtime_error(where + ": topic " + os.topic + " is " + topic->type + ", not nav_msgs/Odometry");
-  }
-  std::vector<std::pair<Time, Pose3>> odo;
-  std::vector<std::string> bad;
-  b.read({os.topic}, [&](const bag::BagMessage& m) {
-    bag::BagOdometry o;
-    std::string error;
-    if (!bag::decode_odometry(m, o, error)) {
-      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": " + error);
-      return;
-    }
-    if (!os.frame_id.empty() && o.child_frame_id != os.frame_id) {
-      bad.push_back(os.topic + " @ " + std::to_string(m.log_time_ns) + ": child_frame_id '" + o.child_frame_id +
-                    "', not the body's odom_frame_id '" + os.frame_id + "'");
-      return;
-    }
-    odo.emplace_back(o.stamp, make_pose(o.q_frame_child.toRotationMatrix(), o.p_frame_child_m));
-  });
-  if (!bad.empty() || !b.problems().empty()) {
-    std::string msg = bag_path.string() + ": " + std::to_string(bad.size() + b.problems().size()) +
-                      " problem(s) reading the odometry (" + where + "):";
-    for (const auto& p : b.problems()) msg += "\n  " + p;
-    for (const auto& x : bad) msg += "\n  " + x;
-    throw std::runtime_error(msg);
-  }
-  std::stable_sort(odo.begin(), odo.end(), [](const auto& a, const auto& c) { return a.first < c.first; });
-  out->odometry_messages = static_cast<int>(odo.size());
-  std::vector<std::pair<Time, Pose3>> seq;  // (stamp, O) in the order the increments are taken
-  std::string pairing;
-  if (pr.use_approximate_sync) {
-    std::vector<Time> stamps;
-    for (const auto& f : rec.frames) stamps.push_back(f.capture_stamp);
-    std::sort(stamps.begin(), stamps.end());
-    stamps.erase(std::unique(stamps.begin(), stamps.end()), stamps.end());
-    const Time max_pair = from_seconds(max_pair_s);
-    auto gap = [](Time a, Time c) { return a > c ? a - c : c - a; };
-    // One message per frame, each within the window of its frame in order: the two streams were
-    // paired upstream (TagSLAM's test_22: "approx-synced to 4 Hz with detector", the odometry 0.2-0.4 s
-    // behind its frame), and TagSLAM's graph holds exactly those pairs (its rig increments equal the
-    // odometry's, paired in order, to 1e-4 rad in most steps); take them as they are.
-    bool one_to_one = odo.size() == stamps.size();
-    for (std::size_t k = 0; one_to_one && k < stamps.size(); ++k) one_to_one = gap(odo[k].first, stamps[k]) <= max_pair;
-    if (one_to_one) {
-      for (std::size_t k = 0; k < stamps.size(); ++k) seq.emplace_back(stamps[k], odo[k].second);
-      pairing = "one message per frame, paired in order";
-    } else {
-      // Otherwise each frame the nearest unused message after the last one paired, within the window.
-      std::size_t j = 0;
-      for (Time t : stamps) {
-        while (j + 1 < odo.size() && gap(odo[j + 1].first, t) <= gap(odo[j].first, t)) ++j;
-        if (j >= odo.size()) break;
-        if (gap(odo[j].first, t) <= max_pair) {
-          seq.emplace_back(t, odo[j].second);
-          ++j;
-        } else if (odo[j].first < t) {
-          ++j;  // too old for this frame, and for every later one
-        }
-      }
-      pairing = "each frame the nearest unused message";
-    }
-    out->odometry_paired = static_cast<int>(seq.size());
-  } else {
-    seq = odo;
+  if (!pr.use_approximate_sync) {
+    std::stable_sort(odo.begin(), odo.end(), [](const auto& a, const auto& c) { return a.stamp < c.stamp; });
+    for (const auto& m : odo) seq.emplace_back(m.stamp, m.O);
   }
   const Pose3 T_inv = os.T_body_odom.inverse();
   const bool fixed = os.translation_noise_m > 0 && os.rotation_noise_rad > 0;
@@ -225,9 +283,8 @@ void read_rig_odometry(const Project& pr, bag::BagSource& b, const std::filesyst
     }
     rec.rig_odometry.push_back(s);
   }
-  out->notes.push_back(where + ": " + std::to_string(odo.size()) + " odometry message(s) read" +
-                       (pr.use_approximate_sync ? ", " + std::to_string(seq.size()) + " paired with a frame (approximate sync: " +
-                                                      pairing + ")"
+  out->notes.push_back(odom_where(pr, *rig) + ": " + std::to_string(odo.size()) + " odometry message(s) read" +
+                       (pr.use_approximate_sync ? ", " + std::to_string(seq.size()) + " in the approximate sync's sets"
                                                 : " (at their own stamps, interpolated at each frame)") +
                        (fixed ? "" : "; adaptive noise from the acceleration bounds"));
 }
@@ -329,8 +386,7 @@ mapping::MapBuilderParams project_params(const Project& pr, mapping::MapBuilderP
   return P;
 }
 
-mapping::SurveyRecording project_recording(const Project& pr, const std::filesystem::path& bag_path, RunResult* out,
-                                          double odometry_max_pair_s) {
+mapping::SurveyRecording project_recording(const Project& pr, const std::filesystem::path& bag_path, RunResult* out) {
   std::optional<TempBag> tmp;
   std::filesystem::path path = bag_path;
   if (is_bzip2(bag_path)) {
@@ -409,8 +465,8 @@ mapping::SurveyRecording project_recording(const Project& pr, const std::filesys
     }
     f.tags = std::move(kept);
   }
+  read_rig_odometry(pr, *b, bag_path, rec, out);
   out->frames = static_cast<int>(rec.frames.size());
-  read_rig_odometry(pr, *b, bag_path, rec, out, odometry_max_pair_s);
   if (out->detections_over_hamming > 0) {
     out->notes.push_back(std::to_string(out->detections_over_hamming) +
                          " detection(s) dropped over the Hamming limit (max_hamming_distance: the project's, its body's)");
@@ -426,7 +482,7 @@ RunResult run_project(const Project& pr, const std::filesystem::path& bag, const
   RunResult r;
   r.notes = pr.notes;
   const auto t0 = std::chrono::steady_clock::now();
-  mapping::SurveyRecording rec = project_recording(pr, bag, &r, base.odometry.pose_max_gap_s);
+  mapping::SurveyRecording rec = project_recording(pr, bag, &r);
   const mapping::MapBuilderParams P = project_params(pr, base, &r.notes);
   const auto t1 = std::chrono::steady_clock::now();
   r.map = mapping::MapBuilder(P).build(rec, &r.report);

@@ -31,7 +31,8 @@ struct RunResult {
   int detections_remapped = 0;          // tag_id_remap
   int detections_over_hamming = 0;      // above max_hamming_distance (the project's or the tag's body's)
   int odometry_messages = 0;            // the rig body's odom_topic
-  int odometry_paired = 0;              // ...paired with a frame (approximate sync)
+  int odometry_paired = 0;              // ...in the approximate sync's sets
+  int frames_unsynced = 0;              // detection messages in no approximate-sync set (dropped)
   double read_s = 0.0, build_s = 0.0;
   mapping::SurveyRecording recording;   // what the map was built from (project_recording)
   std::vector<std::string> notes;       // what netpen did differently from TagSLAM, for the user
@@ -45,12 +46,12 @@ mapping::MapBuilderParams project_params(const Project& project, mapping::MapBui
 
 // The detections of the project's cameras from the bag (a recording without IMU, depth or DVL),
 // after tag_id_remap, squash and ignore_tags, and the rig body's odometry (its odom_topic) as the
-// recording's rig_odometry: with use_approximate_sync each frame takes the nearest unused message
-// within odometry_max_pair_s, restamped to the frame (TagSLAM's pairing); else the messages keep
-// their stamps. Throws std::runtime_error naming the bag (a topic the bag does not hold, a topic of
+// recording's rig_odometry. With use_approximate_sync, TagSLAM's: the tag topics and every moving body's
+// odom_topic go through one ROS ApproximateTime synchroniser (bag/approximate_sync.hpp) in log-time
+// order; only its sets are kept, each frame and odometry message restamped to the set's camera-0 stamp.
+// Without it the messages keep their stamps. Throws std::runtime_error naming the bag (a topic the bag does not hold, a topic of
 // the wrong type, problems reading it, corrupt chunks, an odometry child frame not the body's).
-mapping::SurveyRecording project_recording(const Project& project, const std::filesystem::path& bag, RunResult* counts,
-                                           double odometry_max_pair_s = 1.0);
+mapping::SurveyRecording project_recording(const Project& project, const std::filesystem::path& bag, RunResult* counts);
 
 // Reads, builds, localizes every stamp for the trajectory. Throws std::runtime_error.
 RunResult run_project(const Project& project, const std::filesystem::path& bag, const mapping::MapBuilderParams& base);

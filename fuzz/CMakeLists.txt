@@ -41,5 +41,6 @@ netpen_add_fuzzer(recording SMOKE_RUNS 5000 DEPS netpen::mapping)
 netpen_add_fuzzer(mcap SMOKE_RUNS 20000 DEPS netpen::mcap)
 netpen_add_fuzzer(mavlink SMOKE_RUNS 50000 DEPS netpen::mavlink)
 netpen_add_fuzzer(dvl SMOKE_RUNS 20000 DEPS netpen::dvl)
+netpen_add_fuzzer(ros1_bag SMOKE_RUNS 20000 DEPS netpen::bag)
 
 add_custom_target(fuzzers DEPENDS ${NETPEN_FUZZ_TARGETS})

@@ -234,6 +234,7 @@ void register_campaign(CLI::App& app) {
     double run_timeout_s = 3600.0;
     std::optional<double> draw_current;
     std::string perturbations;
+    std::optional<std::uint64_t> world_seed;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -271,6 +272,11 @@ void register_campaign(CLI::App& app) {
   sub->add_flag("--mcap", o->mcap, "keep each run's run.mcap (default: runs get --no-mcap)");
   sub->add_option("--perturbations", o->perturbations,
                   std::string(kPerturbationsHelp) + " (passed to every run as `netpen run --perturbations`)");
+  sub->add_option("--world-seed", o->world_seed,
+                  "with --map: every run's true world is this seed's draw (the perturbations of the world whose survey "
+                  "built the map: one cage mapped once, flown under each seed's noise and current; passed as "
+                  "`netpen run --world-seed`)")
+      ->needs("--map");
   sub->callback([o] {
     const fs::path out = fs::absolute(o->out).lexically_normal();
     if (o->fresh && o->aggregate_only) throw CommandError("--fresh and --aggregate-only exclude each other", 2);
@@ -307,6 +313,7 @@ void register_campaign(CLI::App& app) {
       cfg.mcap = o->mcap;
       cfg.draw_current_max_m_s = o->draw_current;
       cfg.perturbations = o->perturbations;
+      cfg.world_seed = o->world_seed;
       cfg.controller = o->controller.empty() ? std::string() : absolute_if_file(o->controller).string();
       if (recorded) {
         const auto diff = campaign::config_differences(*recorded, cfg);

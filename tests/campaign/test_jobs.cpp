@@ -154,6 +154,35 @@ TEST(CampaignJobs, PerturbationsArePassedToEveryRunAndRecorded) {
   EXPECT_EQ(std::count(plain.begin(), plain.end(), std::string("--perturbations")), 0);
 }
 
+TEST(CampaignJobs, AWorldSeedIsPassedToEveryRunAndRecorded) {
+  CampaignConfig c = two_fault_config();
+  c.map = "/maps/sea.yaml";
+  c.world_seed = 7;
+  for (const Job& j : make_jobs(c)) {
+    const auto a = run_arguments(c, j, "d");
+    ASSERT_GE(a.size(), 2u);
+    EXPECT_EQ(a[a.size() - 2], "--world-seed");
+    EXPECT_EQ(a.back(), "7");  // every seed flies seed 7's world
+    EXPECT_EQ(std::count(a.begin(), a.end(), std::string("--map")), 1);
+  }
+  const CampaignConfig back = parse_config(io::YamlNode::parse_string(config_to_yaml(c, "", ""), "campaign.yaml"));
+  ASSERT_TRUE(back.world_seed);
+  EXPECT_EQ(*back.world_seed, 7u);
+  CampaignConfig other = c;
+  other.world_seed.reset();
+  const auto diff = config_differences(c, other);
+  ASSERT_EQ(diff.size(), 1u);
+  EXPECT_EQ(diff[0], "world_seed: 7 in the folder, (none) requested");
+  // A folder written before world_seed existed (no key) reads as none.
+  const CampaignConfig old = parse_config(io::YamlNode::parse_string(
+      "scenario: tank-line\nseeds: 2\nseed_start: 1\nfaults: []\nduration_s: ~\nmap: \"\"\ncontroller: \"\"\n"
+      "mcap: false\ndraw_current_max_m_s: ~\nperturbations: \"\"\n",
+      "campaign.yaml"));
+  EXPECT_FALSE(old.world_seed);
+  const auto plain = run_arguments(two_fault_config(), make_jobs(two_fault_config())[0], "d");
+  EXPECT_EQ(std::count(plain.begin(), plain.end(), std::string("--world-seed")), 0);
+}
+
 TEST(ShellQuote, BareWhenSafeSingleQuotedOtherwise) {
   EXPECT_EQ(shell_quote("no_tags@20+10,k=v"), "no_tags@20+10,k=v");
   EXPECT_EQ(shell_quote("a b"), "'a b'");

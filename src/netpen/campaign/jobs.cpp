@@ -123,6 +123,7 @@ std::vector<std::string> run_arguments(const CampaignConfig& config, const Job& 
     a.insert(a.end(), {"--current-mean", buf});
   }
   if (!config.perturbations.empty()) a.insert(a.end(), {"--perturbations", config.perturbations});
+  if (config.world_seed) a.insert(a.end(), {"--world-seed", std::to_string(*config.world_seed)});
   return a;
 }
 
@@ -195,6 +196,9 @@ std::string config_to_yaml(const CampaignConfig& config, const std::string& netp
   if (config.draw_current_max_m_s) e << number_text(*config.draw_current_max_m_s);
   else e << YAML::Null;
   e << YAML::Key << "perturbations" << YAML::Value << YAML::DoubleQuoted << config.perturbations;
+  e << YAML::Key << "world_seed" << YAML::Value;
+  if (config.world_seed) e << *config.world_seed;
+  else e << YAML::Null;
   e << YAML::Key << "netpen_version" << YAML::Value << YAML::DoubleQuoted << netpen_version;
   e << YAML::Key << "git_describe_at_configure" << YAML::Value << YAML::DoubleQuoted << git_describe;
   e << YAML::EndMap;
@@ -222,6 +226,9 @@ CampaignConfig parse_config(const io::YamlNode& node) {
     c.draw_current_max_m_s = draw->as_double(io::Range::closed(0.0, 5.0));
   }
   c.perturbations = node.get_string("perturbations", "");
+  if (const auto w = node.find("world_seed"); w && !w->raw().IsNull()) {
+    c.world_seed = static_cast<std::uint64_t>(w->as_double(io::Range::closed(0, 9.007199254740992e15)));
+  }
   node.mark_used("netpen_version");
   node.mark_used("git_describe_at_configure");
   node.expect_done();
@@ -245,6 +252,8 @@ std::vector<std::string> config_differences(const CampaignConfig& recorded, cons
   differ("draw_current_max_m_s", recorded.draw_current_max_m_s ? number_text(*recorded.draw_current_max_m_s) : "",
          requested.draw_current_max_m_s ? number_text(*requested.draw_current_max_m_s) : "");
   differ("perturbations", recorded.perturbations, requested.perturbations);
+  differ("world_seed", recorded.world_seed ? std::to_string(*recorded.world_seed) : "",
+         requested.world_seed ? std::to_string(*requested.world_seed) : "");
   return d;
 }
 

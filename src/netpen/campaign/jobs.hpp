@@ -27,6 +27,10 @@ struct CampaignConfig {
   std::optional<double> draw_current_max_m_s;
   // Passed to every run as `--perturbations` (the honest twin's effects); empty = not passed.
   std::string perturbations;
+  // With `map`: every run's true world is this seed's draw (`netpen run --world-seed`), the world whose
+  // survey built the map: one cage, mapped once, flown under each seed's noise and current. None = each
+  // run draws its own world (with perturbations, a world the map was not built in).
+  std::optional<std::uint64_t> world_seed;
 };
 
 // The current drawn for a seed: {speed m/s, direction deg toward}, a deterministic function of the
@@ -64,7 +68,8 @@ std::vector<RunSet> make_sets(const CampaignConfig& config);
 std::vector<Job> make_jobs(const CampaignConfig& config);
 
 // The arguments after the binary: run --scenario S --seed K --out RUN_DIR --no-plots [--map M]
-// [--duration D] [--controller C] [--no-mcap] [--fault SPEC] [--current-mean S@D] [--perturbations SEL].
+// [--duration D] [--controller C] [--no-mcap] [--fault SPEC] [--current-mean S@D] [--perturbations SEL]
+// [--world-seed W].
 std::vector<std::string> run_arguments(const CampaignConfig& config, const Job& job,
                                        const std::filesystem::path& run_dir);
 

@@ -88,23 +88,30 @@ def sensors(bag, k, stamp):
     bag.write("/pressure", p, stamp)
 
 
-def write(path, compression, with_sensors, n=6):
-    with rosbag.Bag(path, "w", compression=compression, chunk_threshold=2048) as bag:
+def write(path, compression, what, n=3):
+    # Small bags (a few kB: the message definitions are most of it) keep the fuzzer fast.
+    with rosbag.Bag(path, "w", compression=compression, chunk_threshold=1024) as bag:
         for k in range(n):
             s = t(1000.0 + 0.25 * k)
-            bag.write("/detector/tags/left", tags(k, s), s)
-            bag.write("/camera/odom/sample", odom(k, t(1000.0 + 0.25 * k - 0.05)), t(1000.0 + 0.25 * k + 0.01))
-            if with_sensors:
+            if "tags" in what:
+                bag.write("/detector/tags/left", tags(k, s), s)
+            if "odom" in what:
+                bag.write("/camera/odom/sample", odom(k, t(1000.0 + 0.25 * k - 0.05)), t(1000.0 + 0.25 * k + 0.01))
+            if "sensors" in what:
                 sensors(bag, k, s)
 
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "corpus", "ros1_bag")
     os.makedirs(out, exist_ok=True)
+    for name in os.listdir(out):
+        os.remove(os.path.join(out, name))
     for comp in ("none", "bz2", "lz4"):
-        write(os.path.join(out, "tags-odom-%s.bag" % comp), comp, False)
-    write(os.path.join(out, "sensors-lz4.bag"), "lz4", True, n=3)
-    full = os.path.join(out, "tags-odom-none.bag")
+        write(os.path.join(out, "tags-%s.bag" % comp), comp, ("tags",))
+    write(os.path.join(out, "odom-none.bag"), "none", ("odom",))
+    write(os.path.join(out, "tags-odom-bz2.bag"), "bz2", ("tags", "odom"), n=2)
+    write(os.path.join(out, "sensors-lz4.bag"), "lz4", ("sensors",), n=2)
+    full = os.path.join(out, "tags-odom-bz2.bag")
     data = open(full, "rb").read()
     # A bag cut short: its index_pos points past the end, so the reader scans what is left.
     open(os.path.join(out, "truncated.bag"), "wb").write(data[: len(data) * 2 // 3])

@@ -61,6 +61,7 @@ void register_run(CLI::App& app) {
     std::string current_mean;
     std::string perturbations;
     std::optional<std::uint64_t> world_seed;
+    int threads = 0;
     std::string actuation;
     std::optional<double> control_hz;
     std::string autopilot = "ardusub";
@@ -104,6 +105,11 @@ void register_run(CLI::App& app) {
                   "simulated world: replace the world's mean current by SPEED_M_S@DIRECTION_DEG (toward; 0 = north, "
                   "90 = east), keeping its variability; e.g. 0.3@45 (netpen campaign --draw-current uses it)");
   sub->add_option("--perturbations", o->perturbations, kPerturbationsHelp);
+  sub->add_option("--threads", o->threads,
+                  "camera pipeline: 2 detects each frame on a second thread beside the plant and the next render, with "
+                  "the same results as 1 (0, the default: the cores present, at most 2; one thread regardless with "
+                  "--inspect or --record-sensors)")
+      ->check(CLI::Range(0, 2));
   sub->add_option("--world-seed", o->world_seed,
                   "simulated world: draw the true world (perturbations) of this seed instead of the run's, e.g. the "
                   "seed whose survey built --map (default: the run's seed)")
@@ -161,6 +167,7 @@ void register_run(CLI::App& app) {
     ro.failed_thrusters = o->failed_thrusters;
     ro.current_mean = current_mean;
     ro.world_seed = o->world_seed;
+    ro.threads = o->threads;
     ro.ros2 = resolve_ros2(o->ros2);
     if (ro.ros2.enabled) {
       std::printf("ros2: publishing on DDS domain %u (%s)\n", ro.ros2.participant.domain_id,

@@ -66,7 +66,7 @@ struct ControlEvent {
   const onboard::ControlStep& step;
   const sim::TruthState& truth;
   const SimEnvironment& env;
-  int tags_in_view = 0;  // in the newest captured frame
+  int tags_in_view = 0;  // in the newest frame delivered to the stack (delivery stamp <= now)
   bool measured = false; // counted in the path-frame metrics
   PathFrameError error;  // truth against the reference, path frame (NaN without a reference)
   double net_distance_m = 0.0;  // true distance to the net curtain

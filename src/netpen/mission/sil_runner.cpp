@@ -7,8 +7,11 @@
 #include <cstdio>
 #include <algorithm>
 #include <array>
+#include <deque>
+#include <future>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "netpen/findings/output.hpp"
 #include "netpen/io/atomic_file.hpp"
@@ -25,6 +28,12 @@
 
 namespace netpen::mission {
 
+int resolved_threads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(std::min(n, 2u));
+}
+
 void write_summary(const std::filesystem::path& path, const nlohmann::json& summary) {
   io::write_file_atomic(path, summary.dump(2) + "\n");
 }
@@ -38,6 +47,14 @@ using Clock = std::chrono::steady_clock;
 double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The calling thread's CPU time: the per-frame components' clock when the camera pipeline runs a
+// second thread (the process clock would count the other thread's work in each component too).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
@@ -63,31 +80,36 @@ Component component_of(onboard::Stage s) {
 }
 
 // Times the simulator's parts with scopes and the stack's stages through onboard::StageObserver.
+// Each component is entered from one thread only (detect from the pipeline's, when it runs), so the
+// per-component slots need no lock; the totals are read after the loop.
 class ComponentTimer final : public onboard::StageObserver {
  public:
+  // per_thread: time the CPU-timed components with their thread's clock (then OpenCV's own worker
+  // threads land in rest_cpu); else with the process clock.
+  void set_per_thread_cpu(bool per_thread) { per_thread_ = per_thread; }
   void enter(onboard::Stage stage) override {
     const Component c = component_of(stage);
     Open& o = open_[static_cast<std::size_t>(c)];
     o.start = Clock::now();
-    if (with_cpu(c)) o.cpu_start = process_cpu_s();
+    if (with_cpu(c)) o.cpu_start = cpu_now();
   }
   void leave(onboard::Stage stage) override {
     const Component c = component_of(stage);
     const Open& o = open_[static_cast<std::size_t>(c)];
     Totals& tot = totals_[static_cast<std::size_t>(c)];
     tot.wall_s += std::chrono::duration<double>(Clock::now() - o.start).count();
-    if (with_cpu(c)) tot.cpu_s += process_cpu_s() - o.cpu_start;
+    if (with_cpu(c)) tot.cpu_s += cpu_now() - o.cpu_start;
   }
 
   class Scope {
    public:
     Scope(ComponentTimer& t, Component c) : t_(t), c_(c), start_(Clock::now()) {
-      if (with_cpu(c_)) cpu_start_ = process_cpu_s();
+      if (with_cpu(c_)) cpu_start_ = t_.cpu_now();
     }
     ~Scope() {
       Totals& tot = t_.totals_[static_cast<std::size_t>(c_)];
       tot.wall_s += std::chrono::duration<double>(Clock::now() - start_).count();
-      if (with_cpu(c_)) tot.cpu_s += process_cpu_s() - cpu_start_;
+      if (with_cpu(c_)) tot.cpu_s += t_.cpu_now() - cpu_start_;
     }
     Scope(const Scope&) = delete;
     Scope& operator=(const Scope&) = delete;
@@ -146,6 +168,8 @@ class ComponentTimer final : public onboard::StageObserver {
     Clock::time_point start;
     double cpu_start = 0.0;
   };
+  double cpu_now() const { return per_thread_ ? thread_cpu_s() : process_cpu_s(); }
+  bool per_thread_ = false;
   std::array<Open, static_cast<std::size_t>(Component::kCount)> open_{};
   std::array<Totals, static_cast<std::size_t>(Component::kCount)> totals_{};
 };
@@ -293,6 +317,35 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   timer.add(Component::kSetup, std::chrono::duration<double>(Clock::now() - wall_start).count(),
             process_cpu_s() - cpu_start_s);
 
+  // The camera pipeline (RunOptions::threads, docs/simulator.md): a frame's detection may run on a
+  // second thread while the loop steps the plant and renders the next frame. It joins (localized with
+  // the gravity hint of its capture, then the observers told) before the next detection starts and
+  // before the first tick at or after its delivery, when the stack would fuse its pose: the stack sees
+  // the same calls with the same inputs in the same order as on one thread, so the run is the same.
+  // One thread with inspection (it reads the EKF at capture) or a sensor log (recorded in call order).
+  const bool pipelined = resolved_threads(opt.threads) >= 2 && !stack.inspection() && !opt.record_sensors;
+  struct PendingFrame {
+    ImageFrame image;
+    Eigen::Vector3d gravity_hint = Eigen::Vector3d::Zero();
+    Pose3 X_WB_true = Pose3::Identity();
+    bool dropped = false;
+    std::future<DetectionFrame> detection;  // on the second thread; else `ready`
+    DetectionFrame ready;
+  };
+  std::optional<PendingFrame> pending;
+  std::deque<std::pair<Time, int>> delivered_tags;  // (delivery stamp, tags) of the frames joined
+  const auto finish_frame = [&] {
+    if (!pending) return;
+    DetectionFrame frame = pending->detection.valid() ? pending->detection.get() : std::move(pending->ready);
+    if (pending->dropped) frame.tags.clear();
+    const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame, pending->gravity_hint);
+    stack.inspect(pending->image, frame);  // the net inspection (profile `inspection:`; nothing when off)
+    delivered_tags.emplace_back(frame.delivery_stamp, static_cast<int>(frame.tags.size()));
+    for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, pending->X_WB_true, pending->dropped, &pending->image});
+    pending.reset();
+  };
+  timer.set_per_thread_cpu(pipelined);
+
   Time t = 0;
   for (; t < t_end; t += dt_plant) {
     if (opt.stop_requested && opt.stop_requested->load()) {
@@ -373,15 +426,26 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       // Captured at t; the stack is told the stamp the camera pipeline gives it (camera.timing).
       image.capture_stamp = env.camera_params.told_capture_stamp(t, static_cast<std::uint64_t>(frame_index - 1));
       image.delivery_stamp = t + env.camera_params.delivery_delay() + from_seconds(faults.extra_camera_latency_s(ts));
-      DetectionFrame frame = stack.detect(image);
+      finish_frame();  // the previous frame first: the detector's ROI tracking is a stream
+      pending.emplace();
+      pending->image = std::move(image);
+      pending->gravity_hint = stack.navigator().gravity_hint_rig_m_s2();
+      pending->X_WB_true = truth.X_WB();
       // Injected fault (scenario `evaluation:`): every detection of the frame is lost.
-      const bool dropped = in_dropout(sc.evaluation, t);
-      if (dropped) frame.tags.clear();
-      const std::optional<RigPoseMeasurement> pose = stack.add_detections(frame);
-      stack.inspect(image, frame);  // the net inspection (profile `inspection:`; nothing when off)
-      tags_in_view = static_cast<int>(frame.tags.size());
-      const Pose3 X_WB = truth.X_WB();
-      for (auto* o : observers) o->on_frame(FrameEvent{frame, pose, X_WB, dropped, &image});
+      pending->dropped = in_dropout(sc.evaluation, t);
+      // On a second thread unless the pose queue could fill before this frame joins it.
+      if (pipelined && stack.navigator().pending_poses() + 2 < static_cast<std::size_t>(sc.onboard.stack.max_pending_frames)) {
+        pending->detection = std::async(std::launch::async, [&stack, im = &pending->image] { return stack.detect(*im); });
+      } else {
+        pending->ready = stack.detect(pending->image);
+        finish_frame();
+      }
+    }
+    // The frame in flight joins the stack before the first tick its pose could be due at.
+    if (pending && pending->image.delivery_stamp <= t) finish_frame();
+    while (!delivered_tags.empty() && delivered_tags.front().first <= t) {
+      tags_in_view = delivered_tags.front().second;
+      delivered_tags.pop_front();
     }
 
     // --- the stack's tick: due poses, then mission + control at the control rate ---
@@ -426,6 +490,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
       env.step(commands, opt.extra_current_W_m_s.value_or(Eigen::Vector3d::Zero()) + faults.current_W_m_s(ts));
     }
   }
+  finish_frame();  // a frame still in flight at the end was captured: the stack and observers get it
   for (auto* o : observers) o->on_end(t, result.interrupted);
 
   const double sim_time_s = to_seconds(t);
@@ -467,7 +532,8 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
                  {"realtime_factor", wall_s > 0 ? sim_time_s / wall_s : 0.0},
                  {"cpu_time_s", cpu_s},
                  {"realtime_factor_cpu", cpu_s > 0 ? sim_time_s / cpu_s : 0.0},
-                 {"components", timer.to_json(sim_time_s, cpu_s)}};
+                 {"components", timer.to_json(sim_time_s, cpu_s)},
+                 {"threads", pipelined ? 2 : 1}};
   // The contract's top-level names for the timing figures live inside `timing` so that the rest of
   // the summary stays byte-identical for a given seed.
   if (const onboard::InspectionStage* insp = stack.inspection()) {

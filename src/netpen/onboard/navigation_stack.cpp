@@ -374,10 +374,15 @@ DetectionFrame NavigationStack::detect(const ImageFrame& image) {
 }
 
 std::optional<RigPoseMeasurement> NavigationStack::add_detections(const DetectionFrame& frame) {
+  return add_detections(frame, navigator_.gravity_hint_rig_m_s2());
+}
+
+std::optional<RigPoseMeasurement> NavigationStack::add_detections(const DetectionFrame& frame,
+                                                                  const Eigen::Vector3d& gravity_hint_rig_m_s2) {
   std::optional<RigPoseMeasurement> pose;
   {
     StageScope s(observer_, Stage::kLocalize);
-    pose = front_end_.localize(frame, navigator_.gravity_hint_rig_m_s2());
+    pose = front_end_.localize(frame, gravity_hint_rig_m_s2);
   }
   if (pose) navigator_.add_pose(*pose);
   return pose;

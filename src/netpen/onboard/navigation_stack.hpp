@@ -161,6 +161,8 @@ class Navigator {
 
   // The low-passed specific force in the rig frame for the localizer; (0, 0, -g) before any IMU.
   const Eigen::Vector3d& gravity_hint_rig_m_s2() const { return gravity_hint_; }
+  // Poses queued for delivery (at most stack.max_pending_frames).
+  std::size_t pending_poses() const { return pending_.size(); }
   NavState state() const { return ekf_.initialized() ? ekf_.state() : NavState{}; }
   const std::optional<ControlStep>& last_step() const { return last_; }
   Time last_pose_stamp() const { return last_pose_stamp_; }
@@ -230,6 +232,10 @@ class NavigationStack {
   DetectionFrame detect(const ImageFrame& image);
   // Localizes the frame now and queues its pose (if any) for delivery; returns the pose.
   std::optional<RigPoseMeasurement> add_detections(const DetectionFrame& frame);
+  // The same with the gravity hint given (navigator().gravity_hint_rig_m_s2() as it was when the frame
+  // was captured): a caller that detects on another thread localizes later with the same result, as
+  // long as it adds the frame before the tick its pose is due at and in capture order.
+  std::optional<RigPoseMeasurement> add_detections(const DetectionFrame& frame, const Eigen::Vector3d& gravity_hint_rig_m_s2);
   // The net inspection of one frame (profile `inspection.enabled`; otherwise nothing): the inspector
   // on the image, its detections placed with the EKF's current state (docs/inspection.md). It feeds
   // nothing back into the navigation.

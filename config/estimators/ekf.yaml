@@ -156,7 +156,12 @@ rig_pose:
   mask: {x: true, y: true, z: true, roll: true, pitch: true, yaw: true}
   covariance_scale: 1.0            # multiplies the reported covariance
   min_position_std_m: 0.001        # floors added in quadrature
-  min_attitude_std_rad: 0.001
+  # The camera mount's calibration and the map's tag tilts, which the localizer's covariance does not
+  # hold: a hand/CAD-measured mount is good to about 0.5 deg per axis. With a tighter floor a pose's
+  # tilt error outweighs gravity in roll and pitch and leaks into the velocity (0.5 deg = 0.086
+  # m/s^2); the DVL is then rejected as an outlier and the filter drifts once the tags are out of
+  # view (docs/estimation.md, "The attitude floor").
+  min_attitude_std_rad: 0.01
   rejection_threshold: 6.0         # Mahalanobis distance
   # delivery - capture above this (or negative): invalid. At most history_length_s (a later pose
   # could not be fused at its capture stamp); checked at load time.

@@ -62,15 +62,18 @@ TEST_F(TankLine, NfcClosedLoopTracksTheNet) {
   EXPECT_EQ(s["state_source"], "estimate");
 
   // The timing breakdown must not count anything twice: the components' wall times fit inside
-  // the run's wall time, and the CPU-timed components inside the process CPU time.
+  // the run's wall time (with the camera pipeline, detect runs beside the loop's thread: the loop's
+  // components fit, and detect alone fits), and the CPU-timed components inside the process CPU time.
   const auto& timing = s["timing"];
+  const bool pipelined = timing["threads"].get<int>() == 2;
   double component_wall_s = 0.0;
   for (const auto& [name, c] : timing["components"].items()) {
     if (name == "rest_cpu") continue;
     EXPECT_GE(c["wall_s"].get<double>(), 0.0) << name;
-    component_wall_s += c["wall_s"].get<double>();
+    if (!(pipelined && name == "detect")) component_wall_s += c["wall_s"].get<double>();
   }
   EXPECT_LE(component_wall_s, timing["wall_time_s"].get<double>()) << timing.dump(2);
+  EXPECT_LE(timing["components"]["detect"]["wall_s"].get<double>(), timing["wall_time_s"].get<double>());
   for (const char* name : {"render", "detect", "localize"}) {
     EXPECT_GT(timing["components"][name]["cpu_s"].get<double>(), 0.0) << name;
   }

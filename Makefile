@@ -16,8 +16,9 @@ TEST_TIMEOUT ?= 900
 
 FUZZ_TIME ?= 5
 # The ctest labels `make tsan` runs: the modules with threads of their own (the camera capture thread,
-# the DVL client, the vehicle runtime, the simulated vehicle) and the MAVLink links between them.
-TSAN_LABELS ?= video|dvl|vehicle|mavlink|simvehicle
+# the DVL client, the vehicle runtime, the simulated vehicle), the MAVLink links between them, and the
+# SIL runner's camera pipeline (threads).
+TSAN_LABELS ?= video|dvl|vehicle|mavlink|simvehicle|threads
 
 .PHONY: all deps configure build demo test bench asan tsan fuzz-build fuzz-smoke clean
 

@@ -1,7 +1,7 @@
 // The closed loop end to end: run_mission on tank-line (20 s simulated, seed 1, the world's true tag
 // map so that no survey runs first), with the camera pipeline off (threads 1) and on (threads 2).
 // Counter realtime_x: simulated seconds per wall second. Issue 20's goals: >= 25 on one core
-// (taskset -c 0), >= 40 on two. Same runs either way (test Faults.TheCameraPipelineGivesTheSameRunAsOneThread).
+// (taskset -c 0), >= 40 on two. Same runs either way (test SilCameraPipeline.GivesTheSameRunAsOneThread).
 #include <benchmark/benchmark.h>
 
 #include <chrono>

@@ -27,6 +27,8 @@ netpen_add_test(test_integration_campaign SOURCES test_campaign.cpp DEPS netpen:
 # Injected faults on short seeded tank-line runs (docs/faults.md).
 netpen_add_test(test_integration_faults SOURCES test_faults.cpp DEPS netpen::mission LABELS integration
   DEFINITIONS NETPEN_INTEGRATION_MAP="${NETPEN_INTEGRATION_MAP}" FIXTURES_REQUIRED tank_line_map)
+# The camera pipeline (two threads) against one thread, on the true map; `make tsan` runs it (label threads).
+netpen_add_test(test_integration_pipeline SOURCES test_pipeline.cpp DEPS netpen::mission LABELS integration threads)
 # The honest twin's sensing half through the binary: a perturbed run, and in-run survey + map, twice.
 netpen_add_test(test_integration_twin_sensing SOURCES test_twin_sensing.cpp DEPS nlohmann_json::nlohmann_json
   LABELS integration)

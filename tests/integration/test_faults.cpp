@@ -2,7 +2,6 @@
 // onboard stack must find each fault in its data and react as docs/faults.md says. The nominal run
 // (seed 1): WaitForLocalization -> Descend 1.1 s, Approach 6.5 s, FollowNet 16.3 s, Return 34.2 s,
 // Surface 44.1 s, Done 50.1 s. Bounds are fixed from the docs' rules, not tuned per run.
-#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -31,11 +30,10 @@ class Faults : public ::testing::Test {
     delete scenario_;
     delete map_;
   }
-  static RunResult run(const std::vector<std::string>& specs, double duration_s, const Scenario* sc = nullptr,
-                       int threads = 1) {
+  static RunResult run(const std::vector<std::string>& specs, double duration_s, const Scenario* sc = nullptr) {
     if (!map_) throw std::runtime_error("no map (see the set-up failure)");
     RunOptions o;
-    o.threads = threads;
+    o.threads = 1;  // the pipeline's own test: test_pipeline.cpp
     o.seed = 1;
     o.duration_s = duration_s;
     o.show_progress = false;
@@ -55,34 +53,6 @@ class Faults : public ::testing::Test {
 };
 Scenario* Faults::scenario_ = nullptr;
 mapping::TagMap* Faults::map_ = nullptr;
-
-// The camera pipeline (RunOptions::threads = 2: each frame detected on a second thread) gives the
-// same run as one thread, through the faults that change the frame stream's timing: a frozen camera,
-// extra latency (several frames in flight), a dropout of every tag and a lost stream.
-TEST_F(Faults, TheCameraPipelineGivesTheSameRunAsOneThread) {
-  const std::vector<std::string> f = {"camera_freeze@8+3", "camera_latency@13+5,extra_s=0.4", "no_tags@20+3",
-                                      "camera_loss@25+2"};
-  RunResult one = run(f, 30.0, nullptr, 1);
-  RunResult two = run(f, 30.0, nullptr, 2);
-  EXPECT_EQ(one.summary["timing"]["threads"], 1);
-  EXPECT_EQ(two.summary["timing"]["threads"], 2);
-  one.summary.erase("timing");
-  two.summary.erase("timing");
-  EXPECT_EQ(one.summary.dump(), two.summary.dump());
-  ASSERT_EQ(one.samples.size(), two.samples.size());
-  // Bit for bit (NaN where either is: memcmp of each field's bytes, not of the struct's padding).
-  const auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
-  for (std::size_t i = 0; i < one.samples.size(); ++i) {
-    const LogSample& a = one.samples[i];
-    const LogSample& b = two.samples[i];
-    ASSERT_TRUE(same(a.t_s, b.t_s) && same(a.eta_true, b.eta_true) && same(a.eta_est, b.eta_est) &&
-                same(a.eta_ref, b.eta_ref) && same(a.err_x_m, b.err_x_m) && same(a.err_yaw_rad, b.err_yaw_rad) &&
-                a.measured == b.measured && a.fsm_state == b.fsm_state && same(a.commands, b.commands) &&
-                same(a.pos_err_W_m, b.pos_err_W_m) && same(a.pos_cov_W_m2, b.pos_cov_W_m2))
-        << "sample " << i << " at " << a.t_s << " s";
-  }
-  EXPECT_GT(one.summary["frames"].get<double>(), 0.0) << one.summary.dump(2);
-}
 
 TEST_F(Faults, CameraLossHoldsThenResumes) {
   const RunResult r = run({"camera_loss@20+4"}, 32.0);

@@ -107,7 +107,7 @@ void register_run(CLI::App& app) {
   sub->add_option("--perturbations", o->perturbations, kPerturbationsHelp);
   sub->add_option("--threads", o->threads,
                   "camera pipeline: 2 detects each frame on a second thread beside the plant and the next render, with "
-                  "the same results as 1 (0, the default: the cores present, at most 2; one thread regardless with "
+                  "the same results as 1 (0, the default: the cores this process may use, at most 2; one thread regardless with "
                   "--inspect or --record-sensors)")
       ->check(CLI::Range(0, 2));
   sub->add_option("--world-seed", o->world_seed,

@@ -1,5 +1,6 @@
 #include "netpen/mission/sil_runner.hpp"
 
+#include <sched.h>
 #include <time.h>
 
 #include <chrono>
@@ -30,7 +31,12 @@ namespace netpen::mission {
 
 int resolved_threads(int threads) {
   if (threads > 0) return threads;
-  const unsigned n = std::thread::hardware_concurrency();
+  // The cores this process may run on (taskset, a cgroup's cpuset), not the machine's: on one
+  // allowed core the pipeline's hand-off only costs (about 4 % on tank-line).
+  unsigned n = std::thread::hardware_concurrency();
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) n = static_cast<unsigned>(CPU_COUNT(&set));
   return n == 0 ? 1 : static_cast<int>(std::min(n, 2u));
 }
 

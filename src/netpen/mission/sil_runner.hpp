@@ -75,13 +75,13 @@ struct RunOptions {
   std::vector<int> failed_thrusters;
   // Each event (fault start/end, the stack's findings) as a stdout line "[t s] event: TEXT".
   bool print_events = true;
-  // The camera pipeline: with 2 (0: the cores present, at most 2) each frame's detection runs on a
+  // The camera pipeline: with 2 (0: the cores this process may use, at most 2) each frame's detection runs on a
   // second thread beside the plant and the next render, with the same results as with 1
   // (docs/simulator.md). One thread regardless with inspection on or record_sensors.
   int threads = 0;
 };
 
-// RunOptions::threads resolved: 0 -> the cores present, at most 2; else as given.
+// RunOptions::threads resolved: 0 -> the cores this process may run on (its affinity), at most 2; else as given.
 int resolved_threads(int threads);
 
 struct RunResult {

@@ -323,7 +323,7 @@ RunResult run_mission(const Scenario& sc, const mapping::TagMap& map, const RunO
   timer.add(Component::kSetup, std::chrono::duration<double>(Clock::now() - wall_start).count(),
             process_cpu_s() - cpu_start_s);
 
-  // The camera pipeline (RunOptions::threads, docs/simulator.md): a frame's detection may run on a
+  // The camera pipeline (RunOptions::threads, docs/architecture.md): a frame's detection may run on a
   // second thread while the loop steps the plant and renders the next frame. It joins (localized with
   // the gravity hint of its capture, then the observers told) before the next detection starts and
   // before the first tick at or after its delivery, when the stack would fuse its pose: the stack sees

@@ -1,16 +1,17 @@
-// Fuzz target: the ROS 1 bag reader (bag::Ros1BagReader::from_bytes) and the typed decoders behind
-// `netpen map --bag`, `replay --bag` and the TagSLAM reader. Accepted: a BagError naming the file, or a
-// reader whose problems each name the file; every message of every connection is then visited in time
-// order and handed to the decoder of its type, which must return true or false, never throw.
+// Fuzz target: the ROS 1 bag reader behind BagSource (bag::ros1_bag_from_bytes, open_bag's ROS 1 path)
+// and the typed decoders behind `netpen map --bag`, `replay --bag` and the TagSLAM reader. Accepted: a
+// BagError naming the file, or a source whose problems each name the file; every message of every topic
+// is then visited in time order and handed to the decoder of its type, which must return, never throw.
 #include <climits>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common.hpp"
-#include "netpen/bag/ros1_bag_reader.hpp"
+#include "netpen/bag/bag_source.hpp"
 #include "netpen/bag/typed_decode.hpp"
 
 namespace {
@@ -65,41 +66,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Ros1ReadOptions options;
   options.max_chunk_bytes = std::uint64_t{1} << 24;  // 16 MiB: a fuzz input may claim any size
   try {
-    Ros1BagReader r = Ros1BagReader::from_bytes(std::vector<std::uint8_t>(data, data + size), name, options);
-    // The BagSource view of each connection, as bag_source.cpp builds it.
-    std::vector<TopicInfo> topics;
-    topics.reserve(r.connections().size());
-    for (const auto& [id, c] : r.connections()) {
-      TopicInfo t;
-      t.topic = c.topic;
-      t.type = c.type;
-      t.encoding = Encoding::kRos1;
-      t.encoding_name = "ros1";
-      t.md5sum = c.md5sum;
-      topics.push_back(t);
+    // The BagSource every reader of netpen's goes through (open_bag's ROS 1 path, from memory).
+    const std::unique_ptr<BagSource> bag =
+        ros1_bag_from_bytes(std::vector<std::uint8_t>(data, data + size), name, options);
+    std::vector<std::string> names;
+    std::uint64_t listed = 0;
+    for (const TopicInfo& t : bag->topics()) {
+      names.push_back(t.topic);
+      listed += t.count;
     }
-    (void)r.connection_stats();
+    (void)bag->format();
+    (void)bag->compression();
     std::int64_t last = INT64_MIN;
-    std::size_t visited = 0;
-    r.read_messages({}, [&](const Ros1Message& m) {
+    std::uint64_t visited = 0;
+    bag->read(names, [&](const BagMessage& m) {
       ++visited;
-      if (m.connection == nullptr) netpen::fuzz::finding("message without connection", "");
-      if (m.time_ns < last) netpen::fuzz::finding("messages out of time order", "");
-      last = m.time_ns;
-      std::size_t k = 0;
-      for (const auto& [id, c] : r.connections()) {
-        if (&c == m.connection) break;
-        ++k;
-      }
-      if (k == topics.size()) netpen::fuzz::finding("message of a connection the reader does not list", "");
-      BagMessage bm;
-      bm.topic = &topics[k];
-      bm.log_time_ns = m.time_ns;
-      bm.bytes = m.data;
-      decode(bm);
+      if (m.topic == nullptr) netpen::fuzz::finding("message without topic", "");
+      if (m.log_time_ns < last) netpen::fuzz::finding("messages out of time order", "");
+      last = m.log_time_ns;
+      decode(m);
     });
-    if (visited > r.message_count()) netpen::fuzz::finding("more messages visited than indexed", "");
-    for (const std::string& p : r.problems()) netpen::fuzz::check_names_source(p, name);
+    if (visited > listed) netpen::fuzz::finding("more messages visited than the topics list", "");
+    for (const std::string& p : bag->problems()) netpen::fuzz::check_names_source(p, name);
   } catch (const BagError& e) {
     netpen::fuzz::check_names_source(e.what(), name);
   }

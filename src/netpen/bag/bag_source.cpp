@@ -27,7 +27,7 @@ std::string megabytes(std::uint64_t bytes) {
 
 class Ros1Source final : public BagSource {
  public:
-  explicit Ros1Source(const std::filesystem::path& path) : path_(path.string()), reader_(Ros1BagReader::open(path)) {
+  Ros1Source(std::string path, Ros1BagReader reader) : path_(std::move(path)), reader_(std::move(reader)) {
     const auto stats = reader_.connection_stats();
     std::map<std::string, TopicInfo> by_topic;
     for (const auto& [id, c] : reader_.connections()) {
@@ -192,13 +192,19 @@ const TopicInfo& BagSource::topic(const std::string& name) const {
   missing_topic(path(), name, topics());
 }
 
+std::unique_ptr<BagSource> ros1_bag_from_bytes(std::vector<std::uint8_t> bytes, std::string name,
+                                               const Ros1ReadOptions& options) {
+  Ros1BagReader reader = Ros1BagReader::from_bytes(std::move(bytes), name, options);
+  return std::make_unique<Ros1Source>(std::move(name), std::move(reader));
+}
+
 std::unique_ptr<BagSource> open_bag(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw BagError(path.string() + ": offset 0: cannot open the file");
   char head[13] = {};
   in.read(head, sizeof head);
   const std::string h(head, static_cast<std::size_t>(in.gcount()));
-  if (h.rfind("#ROSBAG V", 0) == 0) return std::make_unique<Ros1Source>(path);
+  if (h.rfind("#ROSBAG V", 0) == 0) return std::make_unique<Ros1Source>(path.string(), Ros1BagReader::open(path));
   if (h.size() >= 5 && h[0] == '\x89' && h.compare(1, 4, "MCAP") == 0) return std::make_unique<McapSource>(path);
   if (h.size() >= 3 && h.compare(0, 3, "BZh") == 0)
     throw BagError(path.string() + ": offset 0: a bzip2-compressed file, not a bag: decompress it first (bunzip2 -k)");

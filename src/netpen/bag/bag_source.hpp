@@ -67,5 +67,8 @@ class BagSource {
 
 // Throws BagError (not a bag, unreadable) or mcap::McapError (an MCAP file unreadable from its header).
 std::unique_ptr<BagSource> open_bag(const std::filesystem::path& path);
+// A ROS 1 bag held in memory, `name` standing for its path in messages (fuzz_ros1_bag). Throws BagError.
+std::unique_ptr<BagSource> ros1_bag_from_bytes(std::vector<std::uint8_t> bytes, std::string name,
+                                               const Ros1ReadOptions& options = {});
 
 }  // namespace netpen::bag

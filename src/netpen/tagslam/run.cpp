@@ -151,8 +151,8 @@ std::vector<std::pair<Time, Pose3>> approximate_sync(const Project& pr, bag::Bag
   int streams = cameras, rig_stream = -1;
   for (const BodySpec& bd : pr.bodies) {
     if (bd.is_static || !bd.odom) continue;
-    const std::vector<OdomMessage> other =
-        &bd == rig ? std::vector<OdomMessage>{} : read_odometry_topic(b, bag_path, *bd.odom, odom_where(pr, bd));
+    std::vector<OdomMessage> other;  // another moving body's messages: read only to take part in the sync
+    if (&bd != rig) other = read_odometry_topic(b, bag_path, *bd.odom, odom_where(pr, bd));
     const std::vector<OdomMessage>& msgs = &bd == rig ? rig_odo : other;
     if (&bd == rig) rig_stream = streams;
     for (std::size_t i = 0; i < msgs.size(); ++i) ev.push_back({msgs[i].log_time, streams, i, msgs[i].stamp});
